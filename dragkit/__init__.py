@@ -1,0 +1,1 @@
+"""dragkit: Stokes drag of bodies approaching a plane wall."""

@@ -1,0 +1,76 @@
+"""Options and output helpers shared by the subcommands."""
+
+from __future__ import annotations
+
+import json
+import math
+from collections.abc import Callable, Sequence
+
+import click
+
+from ..geometry import Body, make_body
+
+DIM = click.option(
+    "--dim", type=click.Choice(["2", "3"]), required=True,
+    help="2: planar (a cylinder, D per unit length); 3: axisymmetric.",
+)
+JSON = click.option("--json", "as_json", is_flag=True, help="Print one JSON array on stdout.")
+
+
+def body_options(function: Callable) -> Callable:
+    """--body and its shape parameters; the command receives them as keyword arguments."""
+    options = [
+        click.option("--body", type=click.Choice(["sphere", "power"]), default="sphere",
+                     show_default=True, help="sphere: radius R; power: h + gamma|x|^(1+alpha)."),
+        click.option("--radius", type=float, default=None, help="Sphere radius R [default: 1]."),
+        click.option("--alpha", type=float, default=None, help="Power body: exponent alpha > 0."),
+        click.option("--gamma", type=float, default=None,
+                     help="Power body: prefactor gamma > 0 [default: 0.5]."),
+        click.option("--width", type=float, default=None,
+                     help="Power body: half-width w of the graph part [default: 0.5]."),
+    ]
+    for option in reversed(options):
+        function = option(function)
+    return function
+
+
+def body_from_options(body: str, radius, alpha, gamma, width) -> Body:
+    """Build the body, rejecting parameters that belong to the other body kind."""
+    if body == "sphere":
+        stray = [n for n, v in [("--alpha", alpha), ("--gamma", gamma), ("--width", width)]
+                 if v is not None]
+        if stray:
+            raise click.UsageError(f"{', '.join(stray)} apply to --body power, not sphere.")
+        return make_body("sphere", radius=radius)
+    if radius is not None:
+        raise click.UsageError("--radius applies to --body sphere, not power.")
+    if alpha is None:
+        raise click.UsageError("--body power needs --alpha (the exponent, alpha > 0).")
+    return make_body("power", alpha=alpha, gamma=gamma, width=width)
+
+
+def echo_json(rows: Sequence[dict]) -> None:
+    """Print rows as one JSON array; non-finite floats become null (JSON has no NaN)."""
+    click.echo(json.dumps([_jsonable(row) for row in rows], indent=2))
+
+
+def _jsonable(value):
+    if isinstance(value, dict):
+        return {k: _jsonable(v) for k, v in value.items()}
+    if isinstance(value, list | tuple):
+        return [_jsonable(v) for v in value]
+    if isinstance(value, float) and not math.isfinite(value):
+        return None
+    return value
+
+
+def echo_table(rows: Sequence[dict], columns: Sequence[tuple[str, str, str]]) -> None:
+    """Print a readable table: columns are (key, header, format spec)."""
+    cells = [[format(row[key], spec) if row.get(key) is not None else "-"
+              for key, _, spec in columns] for row in rows]
+    headers = [header for _, header, _ in columns]
+    widths = [max(len(h), *(len(c[i]) for c in cells)) if cells else len(h)
+              for i, h in enumerate(headers)]
+    click.echo("  ".join(h.rjust(w) for h, w in zip(headers, widths)))
+    for row in cells:
+        click.echo("  ".join(c.rjust(w) for c, w in zip(row, widths)))

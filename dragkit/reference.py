@@ -1,0 +1,137 @@
+"""Exact drag of a sphere and of a circular cylinder approaching a plane wall.
+
+No FEM here: these are the literature results that the solver is tested
+against. In every case cosh(beta) = (R + h) / R, computed as
+beta = log1p(d + sqrt(d (2 + d))) with d = h / R so that small gaps keep
+full precision.
+
+Sphere-wall, Brenner (1961), J. Chem. Phys. Sci. 16, 242, eq. (2.19):
+
+    D = 6 pi R lambda,
+    lambda = 4/3 sinh(beta) sum_{n>=1} n(n+1)/((2n-1)(2n+3)) [N_n / E_n - 1],
+    N_n = 2 sinh((2n+1) beta) + (2n+1) sinh(2 beta),
+    E_n = 4 sinh^2((n+1/2) beta) - (2n+1)^2 sinh^2(beta).
+
+Cylinder-wall per unit length, Jeffrey & Onishi (1981), Q. J. Mech. Appl.
+Math. 34, 129:
+
+    D = 4 pi / (beta - tanh(beta)).
+
+Near contact these tend to the lubrication limits 6 pi R^2 / h (sphere) and
+3 sqrt(2) pi (R/h)^(3/2) (cylinder), paper eq. (2.14).
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from .errors import check_choice, check_positive
+
+__all__ = [
+    "brenner_drag", "cylinder_lubrication_limit", "jeffrey_onishi_drag", "reference_drag",
+    "sphere_lubrication_limit",
+]
+
+_SERIES_TAIL = 45.0  # stop Brenner's sum where (2n+1) beta exceeds this: terms ~ y^2 e^-y < 1e-17
+_CHUNK = 1 << 20  # terms summed per vectorised chunk (bounds memory for tiny gaps)
+
+
+def _beta(h: float, R: float) -> float:
+    d = h / R
+    return math.log1p(d + math.sqrt(d * (2.0 + d)))
+
+
+def _sinh_minus_identity(t: np.ndarray) -> np.ndarray:
+    """sinh(t) - t without cancellation: Taylor series below 0.5, direct above."""
+    t = np.asarray(t, dtype=float)
+    small = np.abs(t) < 0.5
+    ts = np.where(small, t, 0.0)
+    t2 = ts * ts
+    # t^3 (1/3! + t^2/5! + ... + t^14/17!) by Horner; the first omitted term is < 1e-16 relative.
+    series = np.zeros_like(ts)
+    for k in range(17, 1, -2):
+        series = series * t2 + 1.0 / math.factorial(k)
+    return np.where(small, series * t2 * ts, np.sinh(t) - t)
+
+
+def _brenner_terms(n: np.ndarray, beta: float) -> np.ndarray:
+    m = 2.0 * n + 1.0  # 2n + 1
+    y = m * beta
+    sb = math.sinh(beta)
+    # N_n/E_n - 1 = (N_n - E_n)/E_n, with N_n - E_n written as a sum of positive terms
+    # (4 sinh^2(y/2) = 2 cosh y - 2) and E_n factored so that its cancellation is explicit:
+    # 2 sinh(y/2) - m sinh(beta) = 2 shx(y/2) - m shx(beta), shx(t) = sinh(t) - t.
+    excess = -2.0 * np.expm1(-y) + m * math.sinh(2.0 * beta) + (m * sb) ** 2
+    first = 2.0 * _sinh_minus_identity(0.5 * y) - m * _sinh_minus_identity(np.array(beta))
+    second = 2.0 * np.sinh(0.5 * y) + m * sb
+    prefactor = n * (n + 1.0) / ((2.0 * n - 1.0) * (2.0 * n + 3.0))
+    return prefactor * excess / (first * second)
+
+
+def brenner_drag(h: float, R: float = 1.0) -> float:
+    """Exact drag D(h) = 6 pi R lambda of a sphere moving towards a wall (Brenner 1961).
+
+    Parameters
+    ----------
+    h : float
+        Gap between the sphere and the wall, h > 0.
+    R : float
+        Sphere radius.
+
+    Examples
+    --------
+    >>> round(brenner_drag(1e6) / (6 * math.pi), 5)  # far from the wall: Stokes' law
+    1.0
+    >>> round(brenner_drag(1e-4) * 1e-4 / (6 * math.pi), 3)  # near contact: 6 pi R^2 / h
+    1.0
+    """
+    h = check_positive("h", h)
+    R = check_positive("R", R)
+    beta = _beta(h, R)
+    n_max = int(math.ceil(_SERIES_TAIL / (2.0 * beta))) + 10
+    partial = []
+    for start in range(1, n_max + 1, _CHUNK):
+        n = np.arange(start, min(start + _CHUNK, n_max + 1), dtype=float)
+        partial.append(float(np.sum(_brenner_terms(n, beta))))
+    lam = 4.0 / 3.0 * math.sinh(beta) * math.fsum(partial)
+    return 6.0 * math.pi * R * lam
+
+
+def _beta_minus_tanh(beta: float) -> float:
+    if beta < 0.1:
+        # Taylor series of beta - tanh(beta); the omitted term is below 1e-17 relative.
+        coefficients = [1 / 3, -2 / 15, 17 / 315, -62 / 2835, 1382 / 155925, -21844 / 6081075,
+                        929569 / 638512875]
+        b2 = beta * beta
+        return beta**3 * sum(c * b2**k for k, c in enumerate(coefficients))
+    return beta - math.tanh(beta)
+
+
+def jeffrey_onishi_drag(h: float, R: float = 1.0) -> float:
+    """Exact drag per unit length D(h) = 4 pi / (beta - tanh beta) of a cylinder (N = 2).
+
+    >>> d = jeffrey_onishi_drag(1e-6)
+    >>> round(d / (3 * math.sqrt(2) * math.pi * 1e9), 4)  # near contact: 3 sqrt2 pi (R/h)^1.5
+    1.0
+    """
+    h = check_positive("h", h)
+    R = check_positive("R", R)
+    return 4.0 * math.pi / _beta_minus_tanh(_beta(h, R))
+
+
+def sphere_lubrication_limit(h: float, R: float = 1.0) -> float:
+    """The near-contact limit 6 pi R^2 / h of the sphere drag (paper eq. (2.14), N = 3)."""
+    return 6.0 * math.pi * R * R / check_positive("h", h)
+
+
+def cylinder_lubrication_limit(h: float, R: float = 1.0) -> float:
+    """The near-contact limit 3 sqrt(2) pi (R/h)^(3/2) of the cylinder drag (eq. (2.14), N = 2)."""
+    return 3.0 * math.sqrt(2.0) * math.pi * (R / check_positive("h", h)) ** 1.5
+
+
+def reference_drag(dim: int, h: float, R: float = 1.0) -> float:
+    """Brenner's sphere (dim = 3) or Jeffrey & Onishi's cylinder (dim = 2)."""
+    check_choice("dim", str(dim), {"2", "3"})
+    return brenner_drag(h, R) if dim == 3 else jeffrey_onishi_drag(h, R)

@@ -1,0 +1,150 @@
+"""Linear solvers for the condensed saddle-point system, found by name in ``SOLVERS``.
+
+    superlu   scipy's SuperLU (COLAMD ordering); works everywhere.
+    pardiso   MKL PARDISO through pypardiso (x86 only; the optional extra ``fast``).
+    minres    MINRES preconditioned by an AMG V-cycle on the velocity block and the
+              lumped pressure mass matrix (pyamg); for systems too large to factor.
+    auto      pardiso when importable, else superlu.
+
+Every direct solve is checked: the relative residual must be below 1e-10 after
+at most two steps of iterative refinement, or SolverError is raised.
+"""
+
+from __future__ import annotations
+
+import functools
+from collections.abc import Callable
+from dataclasses import dataclass
+
+import numpy as np
+import scipy.sparse as sp
+import scipy.sparse.linalg as spla
+
+from ..errors import InputError, SolverError
+
+RESIDUAL_TOL = 1e-10  # relative residual a direct solve must reach
+KRYLOV_RTOL = 1e-13  # MINRES stopping tolerance (D is quadratic in the error: ~1e-12 in D)
+PARDISO_IPARM = {
+    1: 1,  # use the values below instead of the defaults
+    2: 0,  # minimum-degree ordering: faster than METIS on these 2D systems at 1e4-1e5
+    #        unknowns (measured: 0.18 s against 0.30 s at 3.2e4)
+    8: 2,  # at most two steps of iterative refinement
+    10: 13,  # pivot perturbation 1e-13
+    11: 1,  # scaling and
+    13: 1,  # weighted matching: both guard the zero pressure block
+}
+
+
+@dataclass(frozen=True)
+class SaddleSystem:
+    """K x = b with K = [[A, B^T], [B, 0]] restricted to the free unknowns."""
+
+    K: sp.csr_matrix
+    b: np.ndarray
+    n_velocity: int  # the first n_velocity unknowns are velocities, the rest pressures
+    pressure_mass: sp.csr_matrix  # weighted P1 mass matrix on the free pressures
+
+
+def _residual(system: SaddleSystem, x: np.ndarray) -> float:
+    return float(np.linalg.norm(system.K @ x - system.b) / max(np.linalg.norm(system.b), 1e-300))
+
+
+def _refine(system: SaddleSystem, x: np.ndarray, solve: Callable[[np.ndarray], np.ndarray]):
+    """Up to two steps of iterative refinement with an existing factorisation."""
+    for _ in range(2):
+        if _residual(system, x) <= RESIDUAL_TOL:
+            break
+        x = x + solve(system.b - system.K @ x)
+    residual = _residual(system, x)
+    if residual > RESIDUAL_TOL:
+        raise SolverError(
+            f"the direct solve reached a relative residual of {residual:.1e} only "
+            f"(needed {RESIDUAL_TOL:.0e}); the mesh may be degenerate"
+        )
+    return x
+
+
+def solve_superlu(system: SaddleSystem) -> np.ndarray:
+    lu = spla.splu(system.K.tocsc(), permc_spec="COLAMD")
+    return _refine(system, lu.solve(system.b), lu.solve)
+
+
+def pardiso_available() -> bool:
+    try:
+        import pypardiso  # noqa: F401
+    except (ImportError, OSError):
+        return False
+    return True
+
+
+@functools.cache
+def _pardiso_solver():
+    """One solver per process: creating one searches the file system for MKL (0.15 s)."""
+    import pypardiso
+
+    solver = pypardiso.PyPardisoSolver(mtype=11)  # real unsymmetric: the symmetric
+    # indefinite mode (-2) returned wrong solutions for this saddle-point matrix.
+    # pypardiso numbers iparm from 1, as the PARDISO manual does.
+    for index, value in PARDISO_IPARM.items():
+        solver.set_iparm(index, value)
+    return solver
+
+
+def solve_pardiso(system: SaddleSystem) -> np.ndarray:
+    solver = _pardiso_solver()
+    A = system.K.tocsr()
+    A.sort_indices()
+    try:
+        solver.factorize(A)
+        solve = lambda r: solver.solve(A, np.asarray(r, dtype=float))  # noqa: E731
+        return _refine(system, solve(system.b), solve)
+    finally:
+        solver.free_memory()  # the factors; MKL keeps its own buffers for the next solve
+
+
+def solve_minres(system: SaddleSystem) -> np.ndarray:
+    import pyamg
+
+    n = system.n_velocity
+    A = system.K[:n, :n].tocsr()
+    amg = pyamg.smoothed_aggregation_solver(A, symmetry="symmetric", max_coarse=500)
+    velocity = amg.aspreconditioner(cycle="V")
+    lumped = np.asarray(system.pressure_mass.sum(axis=1)).ravel()
+
+    def apply(r):
+        return np.concatenate([velocity @ r[:n], r[n:] / lumped])
+
+    M = spla.LinearOperator(system.K.shape, matvec=apply, dtype=float)
+    maxiter = 20 * system.K.shape[0]
+    x, info = spla.minres(system.K, system.b, M=M, rtol=KRYLOV_RTOL, maxiter=maxiter)
+    if info != 0:
+        raise SolverError(f"MINRES did not converge (info={info}); use a direct solver")
+    return x
+
+
+SOLVERS: dict[str, Callable[[SaddleSystem], np.ndarray]] = {
+    "superlu": solve_superlu,
+    "pardiso": solve_pardiso,
+    "minres": solve_minres,
+}
+
+
+def resolve(method: str) -> str:
+    """Map ``"auto"`` to a concrete solver name and check that it can run here."""
+    if method == "auto":
+        return "pardiso" if pardiso_available() else "superlu"
+    if method not in SOLVERS:
+        raise InputError(
+            f"`solver` must be one of auto, {', '.join(SOLVERS)}; got {method!r}."
+        )
+    if method == "pardiso" and not pardiso_available():
+        raise InputError(
+            "`solver` pardiso needs pypardiso (x86 only): pip install 'dragkit[fast]', "
+            "or use --solver superlu."
+        )
+    return method
+
+
+def solve_saddle(system: SaddleSystem, method: str = "auto") -> np.ndarray:
+    """Solve the condensed system with the named method (see the module docstring)."""
+    return SOLVERS[resolve(method)](system)
