@@ -52,7 +52,8 @@ class Arc:
         angle = math.atan2(z - self.centre, x)
         if self.start <= angle <= self.stop:
             return abs(math.hypot(x, z - self.centre) - self.radius)
-        return min(math.dist((x, z), self.point(self.start)), math.dist((x, z), self.point(self.stop)))
+        ends = (self.point(self.start), self.point(self.stop))
+        return min(math.dist((x, z), end) for end in ends)
 
     def project(self, x: np.ndarray, z: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """Move points radially onto the circle (they are already close to it)."""
