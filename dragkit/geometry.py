@@ -61,6 +61,11 @@ class Arc:
         scale = self.radius / np.hypot(dx, dz)
         return dx * scale, self.centre + dz * scale
 
+    def midpoint(self, a: np.ndarray, b: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """The point of the arc halfway (in angle) between points a and b, given as (2, n)."""
+        angle = 0.5 * (np.arctan2(a[1] - self.centre, a[0]) + np.arctan2(b[1] - self.centre, b[0]))
+        return self.radius * np.cos(angle), self.centre + self.radius * np.sin(angle)
+
 
 @dataclass(frozen=True)
 class Graph:
@@ -85,6 +90,11 @@ class Graph:
         """Move points vertically onto the graph (they are already close to it)."""
         xq = np.clip(x, self.x0, self.x1)
         return xq, self.psi(xq)
+
+    def midpoint(self, a: np.ndarray, b: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """The point of the graph halfway (in x) between points a and b, given as (2, n)."""
+        x = np.clip(0.5 * (a[0] + b[0]), self.x0, self.x1)
+        return x, self.psi(x)
 
 
 @dataclass(frozen=True)

@@ -19,11 +19,14 @@ follows the gap: about 1/c cells across it at every x. Away from the gap the
 size grows linearly with the distance from the body, so the cost of a large
 truncation radius L is logarithmic.
 
-Nested levels come from gmsh's uniform refinement of the level-0 mesh; the
-second-order nodes of every level are placed on the geometry, and the body
-nodes are then moved exactly onto the body outline (vertically onto graph
-pieces, radially onto arcs), so that no spline approximation of the body
-survives in the returned meshes.
+Nested levels come from gmsh's uniform refinement of the level-0 mesh. On
+every level the body vertices are moved exactly onto the body outline
+(vertically onto graph pieces, radially onto arcs) and the midpoint of each
+body edge is placed on the outline halfway between its ends (in x on a graph,
+in angle on an arc). gmsh's own midpoints on a spline sit at the spline's
+parametric middle, which is far from the geometric middle where the control
+points are clustered: that produced inverted curved cells. No spline
+approximation of the body survives in the returned meshes.
 """
 
 from __future__ import annotations
@@ -225,17 +228,21 @@ def _size_callback(body: Body, h: float, L: float, sizing: MeshSizing):
 
 
 def _extract(gmsh, pieces: dict[int, object], h: float) -> RawMesh:
-    """Read the current mesh from gmsh; project body nodes onto the exact outline."""
+    """Read the current mesh from gmsh; put the body nodes exactly on the outline."""
     tags, xyz, _ = gmsh.model.mesh.getNodes()
     tags = tags.astype(np.int64)
     index = np.full(int(tags.max()) + 1, -1, dtype=np.int64)
     index[tags] = np.arange(len(tags))
     points = xyz.reshape(-1, 3)[:, :2].T.copy()
+    shift = np.array([[0.0], [h]])
     for curve, piece in pieces.items():
-        node_tags, _, _ = gmsh.model.mesh.getNodes(1, curve, includeBoundary=True)
-        ix = index[node_tags.astype(np.int64)]
-        x, z = piece.project(points[0, ix], points[1, ix] - h)
-        points[0, ix], points[1, ix] = x, z + h
+        _, line_nodes = gmsh.model.mesh.getElementsByType(_LINE3, curve)
+        ends, middle = np.split(index[line_nodes.astype(np.int64)].reshape(-1, 3).T, [2])
+        vertices = np.unique(ends)
+        x, z = piece.project(points[0, vertices], points[1, vertices] - h)
+        points[:, vertices] = np.vstack([x, z]) + shift
+        x, z = piece.midpoint(points[:, ends[0]] - shift, points[:, ends[1]] - shift)
+        points[:, middle[0]] = np.vstack([x, z]) + shift
     _, element_nodes = gmsh.model.mesh.getElementsByType(_TRIANGLE6)
     triangles = index[element_nodes.astype(np.int64)].reshape(-1, 6).T.copy()
     lines = {}

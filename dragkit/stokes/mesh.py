@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import numpy as np
 from skfem import MeshTri2
+from skfem.quadrature import get_quadrature
 
 from ..errors import SolverError
 from ..meshing import RawMesh
@@ -19,6 +20,7 @@ from ..meshing import RawMesh
 def to_skfem(raw: RawMesh) -> MeshTri2:
     """Build the curved P2 mesh and attach the physical groups as ``mesh.boundaries``."""
     mesh = MeshTri2(raw.points, raw.triangles)
+    _check_jacobians(mesh)
     # MeshTri2 renumbers the vertices (those in t[:3]) in increasing order of their old index.
     old_vertices = np.unique(raw.triangles[:3])
     n = mesh.nvertices
@@ -41,6 +43,20 @@ def to_skfem(raw: RawMesh) -> MeshTri2:
     if len(np.unique(tagged)) != len(tagged) or len(tagged) != boundary.sum():
         raise SolverError("the named boundaries must cover every boundary facet exactly once")
     return mesh.with_boundaries(named)
+
+
+def _check_jacobians(mesh: MeshTri2) -> None:
+    """Every curved cell must map one-to-one: det J > 0 at the points of a rich quadrature."""
+    points, _ = get_quadrature(mesh.refdom, 6)
+    det = mesh._mapping().detDF(points)
+    ratio = det.min(axis=1) / det.max(axis=1)
+    bad = np.flatnonzero(ratio <= 0.0)
+    if bad.size:
+        where = mesh.doflocs[:, mesh.t[:3, bad[0]]].mean(axis=1)
+        raise SolverError(
+            f"{bad.size} curved cells are inverted (first near x={where[0]:.3g}, "
+            f"z={where[1]:.3g}); the body outline is too coarsely resolved there"
+        )
 
 
 def _edge_keys(ends: np.ndarray, n: int) -> np.ndarray:
