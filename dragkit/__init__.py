@@ -1,1 +1,52 @@
-"""dragkit: Stokes drag of bodies approaching a plane wall."""
+"""dragkit: Stokes drag of bodies approaching a plane wall, and what follows from it.
+
+The drag coefficient D(h) = 2 int_{F_h} |D s_h|^2 of a rigid body at gap h
+above a no-slip wall (the force is -mu D(h) hdot; paper Lemma 2.2), computed
+with certified accuracy by finite elements, compared with lubrication
+theory, tabulated over families of deformed bodies, and used to drive the
+paper's reduced rebound model.
+
+Notation (Gravina, Schwarzacher, Soucek, Tuma, "Contactless rebound of
+elastic bodies in a viscous incompressible fluid")
+
+    =========  ====================================================  ==========
+    symbol     meaning                                               paper
+    =========  ====================================================  ==========
+    N, dim     space dimension: 2 planar, 3 axisymmetric             §2.2.1
+    h          gap between the body's lowest point and the wall      (2.1)
+    s_h        Stokes velocity for unit approach speed               Lemma 2.1
+    D(h)       drag coefficient 2 int |D s_h|^2 (force for mu = 1)   Lemma 2.2
+    D_check    traction integral int (2 D s_h - pi I) n . e_N        (2.5)
+    alpha      near-contact exponent: psi(x) = gamma |x|^(1+alpha)   (2.9)
+    gamma      near-contact prefactor                                (2.9)
+    g(x)       gap function h + psi(x)                               (2.13)
+    D_lub      lubrication (Reynolds) drag                           (2.14)
+    xi         internal deformation of the shell                     §2.2.2
+    M, m, k    shell mass, inner mass, spring stiffness              §2.2.2
+    mu         viscosity                                             §2.2
+    =========  ====================================================  ==========
+"""
+
+from importlib import import_module
+
+__version__ = "0.1.0"
+
+# public name -> module that defines it; imported on first use so that `import dragkit`
+# (and `dragkit --help`) does not load the FEM stack.
+_EXPORTS = {
+    "drag": "dragkit.solver",
+    "DragResult": "dragkit.solver",
+    "Sphere": "dragkit.geometry",
+    "PowerBody": "dragkit.geometry",
+    "make_body": "dragkit.geometry",
+    "brenner_drag": "dragkit.reference",
+    "jeffrey_onishi_drag": "dragkit.reference",
+}
+
+__all__ = sorted(_EXPORTS)
+
+
+def __getattr__(name: str):
+    if name in _EXPORTS:
+        return getattr(import_module(_EXPORTS[name]), name)
+    raise AttributeError(f"module 'dragkit' has no attribute {name!r}")

@@ -244,7 +244,7 @@ def _extract(gmsh, pieces: dict[int, object], h: float) -> RawMesh:
         x, z = piece.midpoint(points[:, ends[0]] - shift, points[:, ends[1]] - shift)
         points[:, middle[0]] = np.vstack([x, z]) + shift
     _, element_nodes = gmsh.model.mesh.getElementsByType(_TRIANGLE6)
-    triangles = index[element_nodes.astype(np.int64)].reshape(-1, 6).T.copy()
+    triangles = index[element_nodes.astype(np.int64)].reshape(-1, 6).T
     lines = {}
     for dim, group in gmsh.model.getPhysicalGroups(1):
         name = gmsh.model.getPhysicalName(dim, group)
@@ -253,4 +253,8 @@ def _extract(gmsh, pieces: dict[int, object], h: float) -> RawMesh:
             _, line_nodes = gmsh.model.mesh.getElementsByType(_LINE3, entity)
             blocks.append(index[line_nodes.astype(np.int64)].reshape(-1, 3).T)
         lines[name] = np.hstack(blocks)
-    return RawMesh(points=points, triangles=triangles, lines=lines)
+    # gmsh keeps a node for every geometry point (arc centres, too): keep only cell nodes.
+    used, renumber = np.unique(triangles, return_inverse=True)
+    triangles = renumber.reshape(triangles.shape)
+    lines = {name: np.searchsorted(used, edge) for name, edge in lines.items()}
+    return RawMesh(points=points[:, used], triangles=triangles, lines=lines)

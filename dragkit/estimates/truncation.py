@@ -1,0 +1,51 @@
+"""The error from truncating the half-space at radius L, and the L that keeps it small.
+
+Pure Python. The outer boundary carries s = 0 instead of the decaying far
+field, which raises D by an amount that decays like a power of L and grows
+with the body's size and its distance from the wall. Measured (the study in
+benchmarks/truncation_study.py; D at L against D at L = 2e4 on the same
+near-field mesh) for spheres and power bodies over 1e-3 <= h <= 10:
+
+    Delta D(L) ~ K_N (ell/d)^A_N (d/L)^P_N  x ell^(N-2),
+
+with ell the body scale (largest extent), d = h + height/2 the height of
+the body's centre, and the constants below. The planar far field decays
+more slowly (P_2 < P_3) and needs L of several hundred body sizes at
+h/R = 10 for rtol = 1e-6; the graded mesh makes that cheap (cost ~ log L).
+"""
+
+from __future__ import annotations
+
+import math
+
+from ..geometry import Body
+
+# Fitted constants per dimension N; SAFETY multiplies the fit (largest measured
+# model/true ratio was ~1/1.5: the fit never undershot by more than that).
+MODEL = {
+    2: {"K": 800.0, "A": 1.5, "P": 3.7},
+    3: {"K": 1400.0, "A": 1.75, "P": 4.3},
+}
+SAFETY = 2.0
+MIN_RADIUS = 8.0  # L is at least this many times max(ell, d)
+
+
+def _scales(body: Body, h: float) -> tuple[float, float]:
+    return body.scale, h + 0.5 * body.height
+
+
+def truncation_error(body: Body, h: float, dim: int, L: float) -> float:
+    """Estimated D(L) - D(infinity) >= 0 (absolute), with the safety factor included."""
+    ell, d = _scales(body, h)
+    m = MODEL[dim]
+    size = ell if dim == 3 else 1.0
+    return SAFETY * m["K"] * (ell / d) ** m["A"] * (d / L) ** m["P"] * size
+
+
+def truncation_radius(body: Body, h: float, dim: int, budget: float) -> float:
+    """The smallest L (>= MIN_RADIUS body sizes) whose estimated truncation error <= budget."""
+    ell, d = _scales(body, h)
+    m = MODEL[dim]
+    size = ell if dim == 3 else 1.0
+    needed = d * (SAFETY * m["K"] * (ell / d) ** m["A"] * size / budget) ** (1.0 / m["P"])
+    return max(needed, MIN_RADIUS * max(ell, d), 1.5 * math.hypot(body.half_width, h + body.height))

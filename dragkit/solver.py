@@ -1,0 +1,220 @@
+"""The drag D(h) of a body to a requested relative accuracy: the refinement controller.
+
+For a request (body, h, N, rtol):
+
+1. L is chosen from the truncation model so that the truncation error is at
+   most TRUNCATION_SHARE * rtol * D (D from a cheap a-priori guess, checked
+   after the solve; L is enlarged and the ladder restarted if the guess was
+   too high).
+2. The level-0 mesh size follows from rtol (BASE_SIZE), then nested levels
+   are solved until the Richardson estimate plus the truncation estimate is
+   below rtol * |D| (at least three levels), or the next level would exceed
+   ``max_unknowns``: then the result is returned with ``converged = False``
+   and a message saying why; never a silent wrong number.
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from dataclasses import asdict, dataclass, field
+
+from .errors import SolverError, check_choice, check_interval, check_positive
+from .estimates import extrapolate, truncation_error, truncation_radius
+from .geometry import Body
+from .meshing import MeshSizing, build_meshes
+from .reference import brenner_drag, jeffrey_onishi_drag
+from .stokes import StokesSolution, solve_stokes, to_skfem
+from .stokes.linear import resolve
+
+DEFAULT_RTOL = 1e-5  # requested relative accuracy of D when none is given
+MAX_RTOL = 0.1  # looser requests are refused: three levels always cost about the same
+TRUNCATION_SHARE = 0.1  # fraction of the error budget given to the truncation at L
+DEFAULT_MAX_UNKNOWNS = 2_000_000  # the finest level allowed (memory: ~2 GB with PARDISO)
+MIN_LEVELS = 3  # the estimator needs three nested levels
+
+
+def base_size(rtol: float) -> float:
+    """Level-0 size factor c (cells per gap ~ 1/c) for a requested rtol.
+
+    Calibrated on the sphere and cylinder (benchmarks/calibrate_levels.py):
+    with three levels the Richardson estimate scales like c^6 and meets
+    rtol = 1e-6 at c = 0.5.
+    """
+    return min(max(0.5 * (rtol / 1e-6) ** (1.0 / 6.0), 0.25), 1.0)
+
+
+@dataclass(frozen=True)
+class Level:
+    """One refinement level: its size and its two drag values."""
+
+    unknowns: int
+    D: float
+    D_check: float
+    seconds_assembly: float
+    seconds_solve: float
+
+
+@dataclass
+class DragResult:
+    """D(h) with its error estimate and the record of how it was obtained.
+
+    ``D`` is the best estimate (Richardson-extrapolated when the levels are in
+    the asymptotic range), ``error_estimate`` its estimated absolute error
+    (discretisation + truncation), ``D_check`` the traction integral on the
+    finest level (it converges more slowly: O(size^2)).
+    """
+
+    h: float
+    dim: int
+    body: dict
+    rtol: float
+    D: float
+    D_check: float
+    error_estimate: float
+    dofs: int
+    seconds: float
+    converged: bool
+    message: str
+    D_finest: float
+    discretization_error: float
+    truncation_error: float
+    observed_order: float
+    method: str
+    L: float
+    solver: str
+    seconds_mesh: float
+    levels: list[Level] = field(default_factory=list)
+    solution: StokesSolution | None = field(default=None, repr=False, compare=False)
+
+    @property
+    def relative_error_estimate(self) -> float:
+        return self.error_estimate / abs(self.D)
+
+    @property
+    def check_gap(self) -> float:
+        """|D_check - D_finest| / D: how far the traction integral is from the dissipation."""
+        return abs(self.D_check - self.D_finest) / abs(self.D_finest)
+
+    def to_dict(self) -> dict:
+        data = asdict(self)
+        data.pop("solution")
+        data["check_gap"] = self.check_gap
+        return data
+
+
+def drag_guess(body: Body, h: float, dim: int) -> float:
+    """A cheap estimate of D used only to size the domain: the sphere of the body's scale."""
+    exact = brenner_drag if dim == 3 else jeffrey_onishi_drag
+    return exact(h, body.scale)
+
+
+def compute_drag(
+    body: Body, h: float, dim: int, rtol: float = DEFAULT_RTOL, *, solver: str = "auto",
+    max_unknowns: int = DEFAULT_MAX_UNKNOWNS, keep_solution: bool = False,
+) -> DragResult:
+    """Compute D(h) for ``body`` to relative accuracy ``rtol`` (see the module docstring)."""
+    h = check_positive("h", h, "Give the gap between the body's lowest point and the wall.")
+    check_choice("dim", str(dim), {"2", "3"})
+    rtol = check_interval("rtol", rtol, 0.0, MAX_RTOL, closed_low=False, closed_high=True,
+                          hint=f"The default is {DEFAULT_RTOL:g}.")
+    solver = resolve(solver)
+    start = time.perf_counter()
+    budget = TRUNCATION_SHARE * rtol * drag_guess(body, h, dim)
+    L = truncation_radius(body, h, dim, budget)
+    for _attempt in range(3):
+        record = _ladder(body, h, dim, rtol, L, solver, max_unknowns, keep_solution)
+        allowed = TRUNCATION_SHARE * rtol * abs(record["D"])
+        if record["truncation_error"] <= 2.0 * allowed:
+            break
+        L = truncation_radius(body, h, dim, allowed)  # the guess of D was too high: enlarge L
+    return DragResult(
+        h=h, dim=dim, body=body.params(), rtol=rtol, solver=solver,
+        seconds=time.perf_counter() - start, **record,
+    )
+
+
+def _ladder(body, h, dim, rtol, L, solver, max_unknowns, keep_solution) -> dict:
+    sizing = MeshSizing(c=base_size(rtol))
+    symmetry = "axis" if dim == 3 else "symmetry"
+    levels: list[Level] = []
+    seconds_mesh = 0.0
+    n_levels = MIN_LEVELS
+    while True:
+        t0 = time.perf_counter()
+        raws = build_meshes(body, h, L, sizing=sizing, levels=n_levels, symmetry_name=symmetry)
+        seconds_mesh += time.perf_counter() - t0
+        for raw in raws[len(levels):]:
+            solution = solve_stokes(to_skfem(raw), dim, solver)
+            levels.append(Level(
+                unknowns=int(solution.unknowns), D=solution.D, D_check=solution.D_check,
+                seconds_assembly=solution.seconds["assembly"], seconds_solve=solution.seconds["solve"],
+            ))
+        estimate = extrapolate([level.D for level in levels])
+        trunc = truncation_error(body, h, dim, L)
+        total = estimate.error + trunc
+        converged = total <= rtol * abs(estimate.value)
+        next_unknowns = 4 * levels[-1].unknowns
+        if converged or next_unknowns > max_unknowns:
+            break
+        n_levels += 1
+    if not math.isfinite(estimate.value):
+        raise SolverError(f"the drag is not finite on the finest level ({levels[-1].D!r})")
+    if converged:
+        message = (f"converged: estimated relative error {total / abs(estimate.value):.1e} "
+                   f"<= rtol {rtol:g} with {len(levels)} levels")
+    else:
+        message = (f"not converged: estimated relative error {total / abs(estimate.value):.1e} "
+                   f"> rtol {rtol:g}; the next level would need ~{next_unknowns:.2g} unknowns "
+                   f"(max_unknowns={max_unknowns:.2g}); loosen rtol or raise max_unknowns")
+    return dict(
+        D=estimate.value, D_check=levels[-1].D_check, error_estimate=total,
+        dofs=levels[-1].unknowns, converged=converged, message=message,
+        D_finest=levels[-1].D, discretization_error=estimate.error, truncation_error=trunc,
+        observed_order=estimate.observed_order, method=estimate.method, L=L,
+        seconds_mesh=seconds_mesh, levels=levels, solution=solution if keep_solution else None,
+    )
+
+
+def drag(
+    body: Body | str, h: float, *, dim: int, rtol: float = DEFAULT_RTOL, solver: str = "auto",
+    max_unknowns: int = DEFAULT_MAX_UNKNOWNS, keep_solution: bool = False, **shape,
+) -> DragResult:
+    """The Stokes drag coefficient D(h) of a body approaching the wall, to relative accuracy rtol.
+
+    Mirrors ``dragkit drag``: ``drag("sphere", 0.01, dim=3)``,
+    ``drag("power", 0.01, dim=2, alpha=2.0, gamma=0.5)``, or pass a Body.
+
+    Parameters
+    ----------
+    body
+        A :class:`~dragkit.geometry.Body`, or its kind ("sphere", "power") with the
+        shape parameters as keywords (radius; alpha, gamma, width).
+    h
+        Gap between the body's lowest point and the wall, h > 0.
+    dim
+        2 (planar: D per unit length of a cylindrical body) or 3 (axisymmetric).
+    rtol
+        Requested relative accuracy of D, in (0, 0.1]; default 1e-5.
+    solver
+        Linear solver: "auto" (PARDISO when installed, else SuperLU), "superlu",
+        "pardiso", "minres" (AMG-preconditioned; for very large levels).
+    max_unknowns
+        Largest refinement level allowed; beyond it the result says ``converged=False``.
+    keep_solution
+        Keep the finest-level velocity and pressure in ``result.solution``.
+
+    Returns
+    -------
+    DragResult
+        D = 2 int |D s_h|^2 (the drag force for mu = 1, paper Lemma 2.2), its error
+        estimate, D_check (traction integral) and the refinement record.
+    """
+    if isinstance(body, str):
+        from .geometry import make_body
+
+        body = make_body(body, **shape)
+    elif shape:
+        raise TypeError(f"shape keywords {sorted(shape)} are only accepted with a body name")
+    return compute_drag(body, h, dim, rtol, solver=solver, max_unknowns=max_unknowns,
+                        keep_solution=keep_solution)
