@@ -22,7 +22,7 @@ PowerBody(alpha, gamma, width)
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from functools import cached_property
 
 import numpy as np
@@ -43,6 +43,9 @@ class Arc:
     radius: float
     start: float
     stop: float
+
+    def lifted(self, h: float) -> Arc:
+        return replace(self, centre=self.centre + h)
 
     def point(self, angle: float) -> tuple[float, float]:
         return (self.radius * math.cos(angle), self.centre + self.radius * math.sin(angle))
@@ -69,22 +72,30 @@ class Arc:
 
 @dataclass(frozen=True)
 class Graph:
-    """The power-law lower surface z = gamma x^(1+alpha) for ``x0 <= x <= x1`` (body at h = 0)."""
+    """The power-law lower surface z = z0 + gamma x^(1+alpha) for ``x0 <= x <= x1``.
+
+    ``z0`` is 0 for a body at h = 0; ``lifted(h)`` places the piece at height h.
+    """
 
     gamma: float
     alpha: float
     x0: float
     x1: float
+    z0: float = 0.0
+
+    def lifted(self, h: float) -> Graph:
+        return replace(self, z0=self.z0 + h)
 
     def psi(self, x):
-        return self.gamma * np.power(np.abs(x), 1.0 + self.alpha)
+        return self.z0 + self.gamma * np.power(np.abs(x), 1.0 + self.alpha)
 
     def distance(self, x: float, z: float) -> float:
         """Approximate distance to the graph: to its tangent line at the nearest abscissa."""
         xq = min(max(x, self.x0), self.x1)
         power = xq**self.alpha
         slope = self.gamma * (1.0 + self.alpha) * power
-        return math.hypot(x - xq, (z - self.gamma * power * xq) / math.sqrt(1.0 + slope * slope))
+        height = self.z0 + self.gamma * power * xq
+        return math.hypot(x - xq, (z - height) / math.sqrt(1.0 + slope * slope))
 
     def project(self, x: np.ndarray, z: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """Move points vertically onto the graph (they are already close to it)."""
@@ -142,6 +153,10 @@ class Body:
     def distance(self, x: float, z: float, h: float) -> float:
         """Approximate distance from (x, z) to the body placed at height h (for mesh sizes)."""
         return min(piece.distance(x, z - h) for piece in self.outline)
+
+    def placed(self, h: float) -> tuple[Arc | Graph, ...]:
+        """The outline pieces of the body at height h (absolute coordinates)."""
+        return tuple(piece.lifted(h) for piece in self.outline)
 
     def label(self) -> str:
         return " ".join(f"{k}={v:g}" for k, v in self.params().items() if k != "kind")

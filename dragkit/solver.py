@@ -34,14 +34,19 @@ DEFAULT_MAX_UNKNOWNS = 2_000_000  # the finest level allowed (memory: ~2 GB with
 MIN_LEVELS = 3  # the estimator needs three nested levels
 
 
-def base_size(rtol: float) -> float:
-    """Level-0 size factor c (cells per gap ~ 1/c) for a requested rtol.
+def base_size(rtol: float, h: float, scale: float) -> float:
+    """Level-0 size factor c (about 1/c cells across the gap) for a requested rtol.
 
-    Calibrated on the sphere and cylinder (benchmarks/calibrate_levels.py):
-    with three levels the Richardson estimate scales like c^6 and meets
-    rtol = 1e-6 at c = 0.5.
+    Calibrated on the sphere and the cylinder (benchmarks/calibrate_levels.py):
+    with three levels the error estimate scales like c^5 and is about 7e-7 at
+    c = 0.5 for h/R <= 0.1, about 4x larger for h/R >= 1 (the body and the far
+    field then carry more of the dissipation). The base is chosen so that the
+    estimate lands near rtol / 2 with three levels; a fourth level (4x the
+    unknowns) is added when it does not.
     """
-    return min(max(0.5 * (rtol / 1e-6) ** (1.0 / 6.0), 0.25), 1.0)
+    spread = 1.0 + 3.0 * min(h / scale, 1.0)
+    c = 0.5 * (0.5 * rtol / (7e-7 * spread)) ** 0.2
+    return min(max(c, 0.2), 0.65)
 
 
 @dataclass(frozen=True)
@@ -135,7 +140,7 @@ def compute_drag(
 
 
 def _ladder(body, h, dim, rtol, L, solver, max_unknowns, keep_solution) -> dict:
-    sizing = MeshSizing(c=base_size(rtol))
+    sizing = MeshSizing(c=base_size(rtol, h, body.scale))
     symmetry = "axis" if dim == 3 else "symmetry"
     levels: list[Level] = []
     seconds_mesh = 0.0
@@ -148,7 +153,8 @@ def _ladder(body, h, dim, rtol, L, solver, max_unknowns, keep_solution) -> dict:
             solution = solve_stokes(to_skfem(raw), dim, solver)
             levels.append(Level(
                 unknowns=int(solution.unknowns), D=solution.D, D_check=solution.D_check,
-                seconds_assembly=solution.seconds["assembly"], seconds_solve=solution.seconds["solve"],
+                seconds_assembly=solution.seconds["assembly"],
+                seconds_solve=solution.seconds["solve"],
             ))
         estimate = extrapolate([level.D for level in levels])
         trunc = truncation_error(body, h, dim, L)

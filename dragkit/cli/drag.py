@@ -34,9 +34,9 @@ def _numbered(path: Path | None, h: float, many: bool) -> Path | None:
               help="Largest refinement level allowed [default: 2e6].")
 @JSON
 @click.option("--vtu", type=click.Path(dir_okay=False, path_type=Path), default=None,
-              help="Write velocity and pressure of the finest level (.vtu or .xdmf).")
+              help="Write velocity and pressure of the finest level (.vtu) for ParaView.")
 @click.option("--mesh-out", type=click.Path(dir_okay=False, path_type=Path), default=None,
-              help="Write the finest mesh with its named boundaries (.msh, .vtu or .xdmf).")
+              help="Write the finest mesh with its named boundaries (.msh or .vtu).")
 def command(dim, body, radius, alpha, gamma, width, hs, rtol, solver, max_unknowns, as_json,
             vtu, mesh_out):
     """Stokes drag D(h) = 2 int |D s_h|^2 of a body approaching the wall (force for mu = 1).

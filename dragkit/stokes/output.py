@@ -1,7 +1,7 @@
 """Write meshes and Stokes solutions for inspection (meshio; imported only when asked for).
 
-Files: ``.vtu`` (VTK XML, written atomically) and ``.xdmf`` (XDMF + HDF5, both
-files written atomically), or ``.msh`` for meshes (Gmsh MSH 2.2 with named
+Files (written atomically): ``.vtu`` (VTK XML; ParaView reads the curved cells),
+or ``.msh`` for meshes (Gmsh MSH 2.2 with named
 physical groups). Cells are 6-node curved triangles; boundary edges are
 3-node lines carrying the physical group as an integer (``gmsh:physical``):
 wall = 1, body = 2, axis (N = 3) or symmetry (N = 2) = 3, outer = 4, fluid = 10.
@@ -10,8 +10,6 @@ wall = 1, body = 2, axis (N = 3) or symmetry (N = 2) = 3, outer = 4, fluid = 10.
 from __future__ import annotations
 
 import os
-import shutil
-import tempfile
 from pathlib import Path
 
 import numpy as np
@@ -22,7 +20,8 @@ from ..fileio import atomic_path
 
 BOUNDARY_IDS = {"wall": 1, "body": 2, "axis": 3, "symmetry": 3, "outer": 4}
 FLUID_ID = 10
-SUFFIXES = {"mesh": (".msh", ".vtu", ".xdmf"), "solution": (".vtu", ".xdmf")}
+# XDMF is not offered: meshio's XDMF writer needs h5py even for inline data.
+SUFFIXES = {"mesh": (".msh", ".vtu"), "solution": (".vtu",)}
 
 
 def check_suffix(path: str | os.PathLike | None, kind: str) -> None:
@@ -57,30 +56,18 @@ def _meshio_mesh(mesh: MeshTri2, point_data: dict | None = None):
 def _write(data, path: str | os.PathLike) -> None:
     path = Path(path)
     suffix = path.suffix.lower()
-    if suffix == ".xdmf":
-        # XDMF refers to its HDF5 file by name: write both under their final names in a
-        # scratch directory, then move them into place.
-        path.parent.mkdir(parents=True, exist_ok=True)
-        scratch = Path(tempfile.mkdtemp(dir=path.parent, prefix=".xdmf-"))
-        try:
-            data.write(scratch / path.name)
-            for item in scratch.iterdir():
-                os.replace(item, path.parent / item.name)
-        finally:
-            shutil.rmtree(scratch, ignore_errors=True)
-        return
     with atomic_path(path) as tmp:
         data.write(tmp, file_format="gmsh22" if suffix == ".msh" else None)
 
 
 def write_mesh(mesh: MeshTri2, path: str | os.PathLike) -> None:
-    """Write the curved mesh with its named boundaries (.msh, .vtu or .xdmf)."""
+    """Write the curved mesh with its named boundaries (.msh or .vtu)."""
     check_suffix(path, "mesh")
     _write(_meshio_mesh(mesh), path)
 
 
 def write_solution(solution, path: str | os.PathLike) -> None:
-    """Write velocity (s_x, s_z, 0) and pressure on the P2 nodes (.vtu or .xdmf).
+    """Write velocity (s_x, s_z, 0) and pressure on the P2 nodes (.vtu).
 
     The P1 pressure is evaluated at the edge midpoints as the mean of the two
     vertex values (exact for P1).

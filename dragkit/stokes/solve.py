@@ -30,7 +30,7 @@ from .forms import divergence_blocks, pressure_mass, velocity_blocks
 from .linear import SaddleSystem, solve_saddle
 
 INTORDER = 4  # exact for the divergence rows on P2-curved cells (degree 3); see tests
-COMPATIBILITY_TOL = 1e-9  # |dropped divergence row| relative to the row's scale
+COMPATIBILITY_TOL = 1e-10  # |dropped divergence row| relative to the domain's flux scale
 SYMMETRY_NAMES = ("axis", "symmetry")
 
 
@@ -123,9 +123,10 @@ def _pressure_pin(mesh: MeshTri2) -> int:
 
 def _check_compatibility(B: sp.csr_matrix, u: np.ndarray, pin: int) -> None:
     """The dropped divergence row must vanish: the body neither gains nor loses fluid."""
-    row = B.getrow(pin)
-    scale = float(np.abs(row.data) @ np.abs(u[row.indices])) or 1.0
-    defect = abs(float((row @ u)[0])) / scale
+    # relative to the flux scale of the whole domain, sum_i sum_j |B_ij u_j|: an iterative
+    # solve leaves small residuals in every row, and all of them add up in the pinned one
+    scale = float(np.sum(abs(B) @ np.abs(u))) or 1.0
+    defect = abs(float((B.getrow(pin) @ u)[0])) / scale
     if defect > COMPATIBILITY_TOL:
         raise SolverError(f"the discrete flux balance fails by {defect:.1e} (relative)")
 

@@ -1,0 +1,104 @@
+"""Gmsh meshes and their scikit-fem form: exact boundaries, tags, nesting, gap sizing."""
+
+import math
+
+import meshio
+import numpy as np
+import pytest
+from skfem import Basis, ElementTriP2
+
+from dragkit.errors import SolverError
+from dragkit.geometry import PowerBody, Sphere
+from dragkit.meshing import MeshSizing, build_meshes
+from dragkit.stokes import to_skfem
+from dragkit.stokes.output import write_mesh
+
+
+def boundary_nodes(mesh, name):
+    """Coordinates of all P2 nodes (vertices and edge midpoints) on a named boundary."""
+    dofs = Basis(mesh, ElementTriP2()).get_dofs(name).all()
+    return mesh.doflocs[:, dofs]
+
+
+@pytest.fixture(scope="module")
+def sphere_meshes():
+    return [to_skfem(r) for r in build_meshes(Sphere(1.0), 1e-3, 30.0, levels=2)]
+
+
+def test_named_boundaries_cover_the_boundary_exactly(sphere_meshes):
+    for mesh in sphere_meshes:
+        assert set(mesh.boundaries) == {"wall", "body", "axis", "outer"}
+        tagged = np.concatenate(list(mesh.boundaries.values()))
+        assert np.array_equal(np.sort(tagged), np.sort(mesh.boundary_facets()))
+
+
+def test_boundary_nodes_lie_exactly_on_their_curves(sphere_meshes):
+    h, L = 1e-3, 30.0
+    for mesh in sphere_meshes:
+        x, z = boundary_nodes(mesh, "body")
+        # on the circle to rounding, relative to the local gap (the quantity D depends on)
+        assert np.max(np.abs(np.hypot(x, z - 1 - h) - 1) / z) < 1e-11
+        assert np.all(boundary_nodes(mesh, "wall")[1] == 0.0)
+        assert np.all(boundary_nodes(mesh, "axis")[0] == 0.0)
+        x, z = boundary_nodes(mesh, "outer")
+        assert np.max(np.abs(np.hypot(x, z) / L - 1)) < 1e-13
+
+
+@pytest.mark.parametrize("alpha", [0.5, 3.0])
+def test_power_body_nodes_lie_on_the_exact_outline(alpha):
+    body, h = PowerBody(alpha=alpha, gamma=0.5, width=0.5), 1e-2
+    mesh = to_skfem(build_meshes(body, h, 40.0, levels=2)[1])  # a refined level
+    x, z = boundary_nodes(mesh, "body")
+    on_graph = z - h <= body.gamma * body.width ** (1 + alpha) * (1 + 1e-12)
+    assert np.max(np.abs(z[on_graph] - h - 0.5 * x[on_graph] ** (1 + alpha)) / z[on_graph]) < 1e-12
+    radius = np.hypot(x[~on_graph], z[~on_graph] - h - body.arc_centre)
+    assert np.max(np.abs(radius / body.arc_radius - 1)) < 1e-13
+
+
+@pytest.mark.parametrize("body", [Sphere(1.0), PowerBody(alpha=0.5)])
+def test_levels_are_nested_and_quadruple(body):
+    raws = build_meshes(body, 0.05, 20.0, levels=3)
+    cells = [r.triangles.shape[1] for r in raws]
+    assert cells[1] == 4 * cells[0] and cells[2] == 4 * cells[1]
+    # exactly nested: the nodes of level k are the first nodes of level k+1, unchanged
+    for coarse, fine in zip(raws, raws[1:]):
+        n = coarse.points.shape[1]
+        assert np.array_equal(fine.points[:, :n], coarse.points)
+
+
+@pytest.mark.parametrize("h", [1e-3, 1e-5])
+def test_mesh_size_follows_the_gap(h):
+    # Requested: about c * g(x) in the gap. The shortest edges touching the wall under
+    # the contact point must be ~ c h (within the factor 2 that a Delaunay mesher leaves).
+    c = 0.5
+    mesh = to_skfem(build_meshes(Sphere(1.0), h, 20.0, sizing=MeshSizing(c=c), levels=1)[0])
+    p = mesh.doflocs[:, : mesh.nvertices]
+    edges = mesh.facets
+    length = np.linalg.norm(p[:, edges[0]] - p[:, edges[1]], axis=0)
+    mid_x = 0.5 * (p[0, edges[0]] + p[0, edges[1]])
+    under = mid_x < 0.2 * math.sqrt(2 * h)  # where the gap is within 2 % of h
+    assert c * h / 2 < np.median(length[under]) < 2 * c * h
+
+
+def test_both_symmetry_names():
+    for name in ["axis", "symmetry"]:
+        mesh = to_skfem(build_meshes(Sphere(), 0.1, 20.0, levels=1, symmetry_name=name)[0])
+        assert name in mesh.boundaries
+
+
+def test_domain_must_contain_the_body():
+    with pytest.raises(SolverError, match="truncation radius"):
+        build_meshes(Sphere(1.0), 0.1, 2.0)
+
+
+@pytest.mark.parametrize("suffix", [".msh", ".vtu"])
+def test_mesh_file_keeps_named_boundaries(tmp_path, suffix):
+    mesh = to_skfem(build_meshes(Sphere(), 0.1, 20.0, levels=1)[0])
+    path = tmp_path / f"mesh{suffix}"
+    write_mesh(mesh, path)
+    back = meshio.read(path)
+    lines = back.cells_dict["line3"]
+    assert len(lines) == sum(len(f) for f in mesh.boundaries.values())
+    assert back.cells_dict["triangle6"].shape == (mesh.nelements, 6)
+    if suffix == ".msh":
+        assert {"wall", "body", "axis", "outer", "fluid"} <= set(back.field_data)
