@@ -11,15 +11,18 @@ From the last three levels D0, D1, D2 (differences d1 = D1 - D0, d2 = D2 - D1):
   the asymptotic range (|p_obs - p| <= ORDER_TOLERANCE, d1 and d2 of one sign);
 * if they are, D is the extrapolated value R2 = D2 + d2 / (2^p - 1), and its
   error is estimated like Romberg integration does: from the difference of
-  the last two extrapolants, |R2 - R1| / (2^q - 1), with q = p + 1, but never
-  below |d2| / ((2^p - 1) 2^q) (extrapolation is not trusted to gain more than
-  the factor 2^q over the finest level);
+  the last two extrapolants, SAFETY |R2 - R1| / (2^q - 1), with q = p + 1, but
+  never below |d2| / ((2^p - 1) 2^q) (extrapolation is not trusted to gain
+  more than the factor 2^q over the finest level);
 * if they are not (a singular body, or levels too coarse), D is the finest
   value D2 and the error |d2| / (2^p' - 1) uses the more pessimistic of the
   observed and nominal orders, p' = clip(p_obs, P_FLOOR, p).
 
-Measured (tests/test_drag.py): on the sphere and the cylinder for 1e-3 <= h/R
-<= 10 the true error of D stays below the estimate.
+Measured on the sphere and the cylinder (1e-3 <= h/R <= 10, base sizes 0.5 to
+1, three and four levels; benchmarks/calibrate_levels.py): without the safety
+factor the ratio true error / estimate was 0.4-1.6 on the extrapolated branch
+(so |R2 - R1| / (2^q - 1) is nearly asymptotically exact) and 0.46-0.74 on the
+finest-level branch. SAFETY = 2 puts every measured ratio below 0.82.
 """
 
 from __future__ import annotations
@@ -33,6 +36,7 @@ NEXT_ORDER = 5.0  # q: the next term of the expansion assumed by the extrapolant
 ORDER_TOLERANCE = 0.75  # |p_obs - p| up to which the levels count as asymptotic
 P_FLOOR = 1.0  # the most pessimistic order used when the levels are not asymptotic
 ROUNDOFF = 1e-13  # relative error floor of the assembled and solved dissipation
+SAFETY = 2.0  # multiplies the extrapolant's error estimate (see the module docstring)
 
 
 @dataclass(frozen=True)
@@ -67,7 +71,7 @@ def extrapolate(values: Sequence[float], ratio: float = 2.0, order: float = NOMI
     if math.isfinite(p_obs) and abs(p_obs - order) <= ORDER_TOLERANCE:
         r1, r2 = v1 + d1 / gain, v2 + d2 / gain
         next_gain = ratio**NEXT_ORDER
-        error = max(abs(r2 - r1) / (next_gain - 1.0), abs(d2) / (gain * next_gain))
+        error = max(SAFETY * abs(r2 - r1) / (next_gain - 1.0), abs(d2) / (gain * next_gain))
         return Extrapolation(r2, error + floor, p_obs, True, "richardson")
     p_used = order if not math.isfinite(p_obs) else min(max(p_obs, P_FLOOR), order)
     if not math.isfinite(p_obs):  # oscillating levels: the last change bounds nothing better

@@ -2,9 +2,9 @@
 
 Pure Python. The outer boundary carries s = 0 instead of the decaying far
 field, which raises D by an amount that decays like a power of L and grows
-with the body's size and its distance from the wall. Measured (the study in
-benchmarks/truncation_study.py; D at L against D at L = 2e4 on the same
-near-field mesh) for spheres and power bodies over 1e-3 <= h <= 10:
+with the body's size and its distance from the wall. Measured for the sphere
+and the cylinder (benchmarks/truncation_study.py: Richardson-extrapolated D
+at 5 <= L/R <= 1280 against the exact drag, 1e-2 <= h/R <= 10):
 
     Delta D(L) ~ K_N (ell/d)^A_N (d/L)^P_N  x ell^(N-2),
 
@@ -20,11 +20,12 @@ import math
 
 from ..geometry import Body
 
-# Fitted constants per dimension N; SAFETY multiplies the fit (largest measured
-# model/true ratio was ~1/1.5: the fit never undershot by more than that).
+# Least-squares fits of log Delta D per dimension N (8 and 7 points above the
+# discretisation floor); SAFETY multiplies the fit: the fit's model/true ratio
+# lay in [0.81, 1.33], so SAFETY = 2 bounds every measured point.
 MODEL = {
-    2: {"K": 800.0, "A": 1.5, "P": 3.7},
-    3: {"K": 1400.0, "A": 1.75, "P": 4.3},
+    2: {"K": 801.0, "A": 1.54, "P": 3.68},
+    3: {"K": 1399.0, "A": 1.75, "P": 4.29},
 }
 SAFETY = 2.0
 MIN_RADIUS = 8.0  # L is at least this many times max(ell, d)
@@ -48,4 +49,5 @@ def truncation_radius(body: Body, h: float, dim: int, budget: float) -> float:
     m = MODEL[dim]
     size = ell if dim == 3 else 1.0
     needed = d * (SAFETY * m["K"] * (ell / d) ** m["A"] * size / budget) ** (1.0 / m["P"])
-    return max(needed, MIN_RADIUS * max(ell, d), 1.5 * math.hypot(body.half_width, h + body.height))
+    reach = math.hypot(body.half_width, h + body.height)
+    return max(needed, MIN_RADIUS * max(ell, d), 1.5 * reach)
