@@ -38,15 +38,21 @@ def base_size(rtol: float, h: float, scale: float) -> float:
     """Level-0 size factor c (about 1/c cells across the gap) for a requested rtol.
 
     Calibrated on the sphere and the cylinder (benchmarks/calibrate_levels.py):
-    with three levels the error estimate scales like c^5 and is about 7e-7 at
-    c = 0.5 for h/R <= 0.1, about 4x larger for h/R >= 1 (the body and the far
-    field then carry more of the dissipation). The base is chosen so that the
+    with three levels the error estimate scales like c^5; at c = 0.5 it is
+    about 7e-7 at h/R = 0.01, about 4x larger for h/R >= 1 (the body and the
+    far field carry more of the dissipation) and smaller for thinner gaps,
+    roughly like (h/R)^(1/2) (the lubrication profile is parabolic across the
+    gap, which P2 represents exactly). The base is chosen so that the
     estimate lands near rtol / 2 with three levels; a fourth level (4x the
-    unknowns) is added when it does not.
+    unknowns) is added when it does not. Above c = 0.65 the three levels were
+    not yet asymptotic for 0.03 <= h/R <= 1; below h/R = 1e-3 they are even at
+    c = 1.
     """
-    spread = 1.0 + 3.0 * min(h / scale, 1.0)
+    ratio = h / scale
+    spread = (1.0 + 3.0 * min(ratio, 1.0)) * min(1.0, math.sqrt(ratio / 0.01))
     c = 0.5 * (0.5 * rtol / (7e-7 * spread)) ** 0.2
-    return min(max(c, 0.2), 0.65)
+    cap = min(max(0.65 * (0.03 / ratio) ** 0.125, 0.65), 1.0)
+    return min(max(c, 0.2), cap)
 
 
 @dataclass(frozen=True)
@@ -129,10 +135,10 @@ def compute_drag(
     L = truncation_radius(body, h, dim, budget)
     for _attempt in range(3):
         record = _ladder(body, h, dim, rtol, L, solver, max_unknowns, keep_solution)
-        allowed = TRUNCATION_SHARE * rtol * abs(record["D"])
-        if record["truncation_error"] <= 2.0 * allowed:
+        if not record.pop("domain_too_small"):
             break
-        L = truncation_radius(body, h, dim, allowed)  # the guess of D was too high: enlarge L
+        # the guess of D was too high: size the domain for the D just computed
+        L = truncation_radius(body, h, dim, TRUNCATION_SHARE * rtol * abs(record["D"]))
     return DragResult(
         h=h, dim=dim, body=body.params(), rtol=rtol, solver=solver,
         seconds=time.perf_counter() - start, **record,
@@ -160,8 +166,10 @@ def _ladder(body, h, dim, rtol, L, solver, max_unknowns, keep_solution) -> dict:
         trunc = truncation_error(body, h, dim, L)
         total = estimate.error + trunc
         converged = total <= rtol * abs(estimate.value)
+        # refining cannot help when the truncation alone is over twice its share
+        domain_too_small = trunc > 2.0 * TRUNCATION_SHARE * rtol * abs(estimate.value)
         next_unknowns = 4 * levels[-1].unknowns
-        if converged or next_unknowns > max_unknowns:
+        if converged or domain_too_small or next_unknowns > max_unknowns:
             break
         n_levels += 1
     if not math.isfinite(estimate.value):
@@ -179,6 +187,7 @@ def _ladder(body, h, dim, rtol, L, solver, max_unknowns, keep_solution) -> dict:
         D_finest=levels[-1].D, discretization_error=estimate.error, truncation_error=trunc,
         observed_order=estimate.observed_order, method=estimate.method, L=L,
         seconds_mesh=seconds_mesh, levels=levels, solution=solution if keep_solution else None,
+        domain_too_small=domain_too_small,
     )
 
 

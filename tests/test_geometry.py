@@ -26,7 +26,7 @@ def test_power_body_outline_is_c1_at_the_joint():
     assert isinstance(graph, Graph) and isinstance(arc, Arc)
     joint = arc.point(arc.start)
     assert_allclose(joint, (0.6, 0.7 * 0.6**3), rtol=1e-13)
-    # tangent of the arc at the joint equals the slope of the graph: the normal points at the centre
+    # the arc is tangent to the graph at the joint (its normal there points at the centre)
     slope_graph = 0.7 * 3 * 0.6**2
     slope_arc = -1.0 / math.tan(arc.start)
     assert_allclose(slope_arc, slope_graph, rtol=1e-12)

@@ -79,8 +79,13 @@ def main(argv: list[str] | None = None) -> int:
     except click.exceptions.Abort:
         click.echo("dragkit: aborted", err=True)
         return 130
-    except click.ClickException as problem:  # usage errors, bad option values
-        problem.show()
+    except click.UsageError as problem:  # bad options or values: one line, exit 2
+        command = problem.ctx.command_path if problem.ctx is not None else "dragkit"
+        click.echo(f"dragkit: error: {problem.format_message()} (see '{command} --help')",
+                   err=True)
+        return 2
+    except click.ClickException as problem:  # e.g. a file click could not open
+        click.echo(f"dragkit: error: {problem.format_message()}", err=True)
         return 2
     except InputError as problem:
         return _fail(problem, 2)

@@ -40,7 +40,8 @@ def body_from_options(body: str, radius, alpha, gamma, width) -> Body:
         stray = [n for n, v in [("--alpha", alpha), ("--gamma", gamma), ("--width", width)]
                  if v is not None]
         if stray:
-            raise click.UsageError(f"{', '.join(stray)} apply to --body power, not sphere.")
+            verb = "applies" if len(stray) == 1 else "apply"
+            raise click.UsageError(f"{', '.join(stray)} {verb} to --body power, not sphere.")
         return make_body("sphere", radius=radius)
     if radius is not None:
         raise click.UsageError("--radius applies to --body sphere, not power.")
