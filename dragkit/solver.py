@@ -19,7 +19,9 @@ import math
 import time
 from dataclasses import asdict, dataclass, field
 
-from .errors import SolverError, check_choice, check_interval, check_positive
+import numpy as np
+
+from .errors import InputError, SolverError, check_choice, check_interval, check_positive
 from .estimates import extrapolate, truncation_error, truncation_radius
 from .geometry import Body
 from .meshing import MeshSizing, build_meshes
@@ -32,6 +34,7 @@ MAX_RTOL = 0.1  # looser requests are refused: three levels always cost about th
 TRUNCATION_SHARE = 0.1  # fraction of the error budget given to the truncation at L
 DEFAULT_MAX_UNKNOWNS = 2_000_000  # the finest level allowed (memory: ~2 GB with PARDISO)
 MIN_LEVELS = 3  # the estimator needs three nested levels
+MAX_BASE_SIZE = 2.0  # coarsest level-0 size factor allowed when max_unknowns forces it
 
 
 def base_size(rtol: float, h: float, scale: float) -> float:
@@ -145,16 +148,35 @@ def compute_drag(
     )
 
 
+def _unknowns(raw) -> int:
+    """Taylor-Hood unknowns: two velocity components per P2 node, a pressure per vertex."""
+    return 2 * raw.points.shape[1] + len(np.unique(raw.triangles[:3]))
+
+
+def _first_levels(body, h, L, c, symmetry, max_unknowns):
+    """The first MIN_LEVELS meshes, coarsened if needed so that the finest fits max_unknowns."""
+    for _ in range(8):
+        raws = build_meshes(body, h, L, sizing=MeshSizing(c=c), levels=MIN_LEVELS,
+                            symmetry_name=symmetry)
+        finest = _unknowns(raws[-1])
+        if finest <= max_unknowns:
+            return raws, c
+        if c >= MAX_BASE_SIZE:
+            break
+        c = min(c * 1.05 * math.sqrt(finest / max_unknowns), MAX_BASE_SIZE)
+    raise InputError(
+        f"`max_unknowns` = {max_unknowns} is too small: the coarsest three-level ladder for "
+        f"h={h:g} needs {finest} unknowns on its finest level; raise max_unknowns."
+    )
+
+
 def _ladder(body, h, dim, rtol, L, solver, max_unknowns, keep_solution) -> dict:
-    sizing = MeshSizing(c=base_size(rtol, h, body.scale))
     symmetry = "axis" if dim == 3 else "symmetry"
     levels: list[Level] = []
-    seconds_mesh = 0.0
-    n_levels = MIN_LEVELS
+    t0 = time.perf_counter()
+    raws, c = _first_levels(body, h, L, base_size(rtol, h, body.scale), symmetry, max_unknowns)
+    seconds_mesh = time.perf_counter() - t0
     while True:
-        t0 = time.perf_counter()
-        raws = build_meshes(body, h, L, sizing=sizing, levels=n_levels, symmetry_name=symmetry)
-        seconds_mesh += time.perf_counter() - t0
         for raw in raws[len(levels):]:
             solution = solve_stokes(to_skfem(raw), dim, solver)
             levels.append(Level(
@@ -171,7 +193,10 @@ def _ladder(body, h, dim, rtol, L, solver, max_unknowns, keep_solution) -> dict:
         next_unknowns = 4 * levels[-1].unknowns
         if converged or domain_too_small or next_unknowns > max_unknowns:
             break
-        n_levels += 1
+        t0 = time.perf_counter()
+        raws = build_meshes(body, h, L, sizing=MeshSizing(c=c), levels=len(levels) + 1,
+                            symmetry_name=symmetry)
+        seconds_mesh += time.perf_counter() - t0
     if not math.isfinite(estimate.value):
         raise SolverError(f"the drag is not finite on the finest level ({levels[-1].D!r})")
     if converged:

@@ -81,11 +81,11 @@ def main(argv: list[str] | None = None) -> int:
         return 130
     except click.UsageError as problem:  # bad options or values: one line, exit 2
         command = problem.ctx.command_path if problem.ctx is not None else "dragkit"
-        click.echo(f"dragkit: error: {problem.format_message()} (see '{command} --help')",
-                   err=True)
+        click.echo(f"dragkit: error: {_one_line(problem.format_message())} "
+                   f"(see '{command} --help')", err=True)
         return 2
     except click.ClickException as problem:  # e.g. a file click could not open
-        click.echo(f"dragkit: error: {problem.format_message()}", err=True)
+        click.echo(f"dragkit: error: {_one_line(problem.format_message())}", err=True)
         return 2
     except InputError as problem:
         return _fail(problem, 2)
@@ -105,10 +105,13 @@ def main(argv: list[str] | None = None) -> int:
     return result if isinstance(result, int) else 0
 
 
+def _one_line(message: str) -> str:
+    return " ".join(message.split())
+
+
 def _fail(problem: Exception, code: int) -> int:
     if os.environ.get("DRAGKIT_DEBUG"):
         raise problem
-    message = " ".join(str(problem).split())  # one line
-    click.echo(f"dragkit: error: {message}", err=True)
+    click.echo(f"dragkit: error: {_one_line(str(problem))}", err=True)
     return code
 

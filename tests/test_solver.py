@@ -1,0 +1,141 @@
+"""The accuracy contract of dragkit.drag: rtol met, honest estimates, hard cases, bad input.
+
+References: Brenner's sphere series and Jeffrey & Onishi's cylinder formula, as
+implemented in dragkit.reference (tested on their own in test_reference.py).
+"""
+
+import math
+
+import numpy as np
+import pytest
+
+from dragkit import drag
+from dragkit.errors import InputError
+from dragkit.geometry import PowerBody
+from dragkit.reference import reference_drag
+
+GAPS = [10.0, 1.0, 0.1, 0.01, 1e-3]  # h/R, the range of the issue's accuracy contract
+
+
+@pytest.mark.parametrize("dim", [2, 3])
+@pytest.mark.parametrize("h", GAPS)
+def test_sphere_and_cylinder_meet_rtol_honestly(dim, h):
+    rtol = 1e-5
+    result = drag("sphere", h, dim=dim, rtol=rtol)
+    exact = reference_drag(dim, h)
+    error = abs(result.D - exact)
+    assert result.converged, result.message
+    assert error <= rtol * exact, f"relative error {error / exact:.2e} > rtol"
+    # Honest estimate, stated factor 1: the true error never exceeds the estimate
+    # (measured ratio 0.29-0.62 over this grid at rtol 1e-4, 1e-5, 1e-6).
+    assert error <= result.error_estimate, f"true {error:.2e} > estimate {result.error_estimate:.2e}"
+
+
+@pytest.mark.parametrize("dim", [2, 3])
+@pytest.mark.parametrize("rtol", [1e-3, 1e-4])
+def test_estimate_is_honest_at_loose_tolerances(dim, rtol):
+    for h in [1.0, 0.05]:
+        result = drag("sphere", h, dim=dim, rtol=rtol)
+        assert abs(result.D - reference_drag(dim, h)) <= result.error_estimate
+
+
+@pytest.mark.parametrize("dim", [2, 3])
+def test_observed_order_is_four(dim):
+    result = drag("sphere", 0.01, dim=dim, rtol=1e-5)
+    # D of Taylor-Hood P2/P1 on P2-curved cells converges like size^4 (energy error squared).
+    assert 3.3 <= result.observed_order <= 4.5, result.observed_order
+    d = np.diff([level.D for level in result.levels])
+    rates = np.log2(np.abs(d[:-1] / d[1:]))
+    assert np.all(rates > 3.3), rates
+
+
+@pytest.mark.parametrize("dim", [2, 3])
+def test_traction_check_converges_to_the_dissipation(dim):
+    result = drag("sphere", 0.01, dim=dim, rtol=1e-5)
+    gaps = np.array([abs(level.D_check - level.D) / level.D for level in result.levels])
+    # The traction integral converges like size^2 (boundary gradients): each level cuts the
+    # gap by at least 2^1.5; measured gaps on the finest level 3e-5 (N = 2), 5e-5 (N = 3).
+    assert np.all(gaps[:-1] / gaps[1:] > 2**1.5), gaps
+    assert result.check_gap == gaps[-1] < 2e-4
+
+
+@pytest.mark.parametrize("alpha", [0.5, 2.0])
+def test_power_body_converges(alpha):
+    result = drag(PowerBody(alpha=alpha), 0.01, dim=3, rtol=1e-4)
+    assert result.converged, result.message
+    assert result.observed_order > 3.0
+    assert result.relative_error_estimate <= 1e-4
+
+
+def test_quadratic_power_body_approaches_the_sphere_limit():
+    # alpha = 1, gamma = 0.5: locally the sphere of radius R = 1/(2 gamma) = 1, so
+    # D h -> 6 pi R^2 (paper eq. 2.14, N = 3). Measured D h / (6 pi) - 1: 0.089 (h = 1e-2),
+    # 0.016 (h = 1e-3); the deviation shrinks roughly like h |log h|.
+    deviations = []
+    for h in [1e-2, 1e-3]:
+        result = drag(PowerBody(alpha=1.0, gamma=0.5), h, dim=3, rtol=1e-5)
+        deviations.append(result.D * h / (6 * math.pi / (2 * 0.5) ** 2) - 1)
+    assert 0 < deviations[1] < deviations[0] / 3
+    assert deviations[1] < 0.02
+
+
+@pytest.mark.parametrize("dim", [2, 3])
+def test_tiny_gap(dim):
+    # h/R = 1e-4: ~5e4 unknowns on the finest level, about a second.
+    result = drag("sphere", 1e-4, dim=dim, rtol=1e-4)
+    exact = reference_drag(dim, 1e-4)
+    assert result.converged and abs(result.D - exact) <= min(result.error_estimate, 1e-4 * exact)
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("dim", [2, 3])
+def test_tinier_gap(dim):
+    result = drag("sphere", 1e-5, dim=dim, rtol=1e-5)
+    exact = reference_drag(dim, 1e-5)
+    assert result.converged and abs(result.D - exact) <= min(result.error_estimate, 1e-5 * exact)
+
+
+@pytest.mark.parametrize("dim", [2, 3])
+@pytest.mark.parametrize("alpha", [0.25, 8.0])
+def test_sharp_and_flat_bodies(dim, alpha):
+    result = drag(PowerBody(alpha=alpha), 0.01, dim=dim, rtol=1e-3)
+    assert result.converged, result.message
+    assert np.isfinite(result.D) and result.D > 0
+
+
+def test_resource_limit_is_reported_not_hidden():
+    # rtol 1e-8 needs ~4e5 unknowns at h/R = 0.01: with a cap of 3e4 the ladder is coarsened
+    # to fit, and the result says that it missed rtol instead of pretending.
+    result = drag("sphere", 0.01, dim=3, rtol=1e-8, max_unknowns=30_000)
+    assert not result.converged
+    assert "max_unknowns" in result.message and "not converged" in result.message
+    assert result.dofs <= 30_000
+    assert np.isfinite(result.D) and result.relative_error_estimate > 1e-8
+    exact = reference_drag(3, 0.01)
+    assert abs(result.D - exact) <= result.error_estimate  # still honest
+
+
+def test_impossible_resource_limit_is_refused():
+    with pytest.raises(InputError, match="`max_unknowns`"):
+        drag("sphere", 0.01, dim=3, max_unknowns=500)
+
+
+@pytest.mark.parametrize("kwargs, name", [
+    (dict(h=0.0), "h"), (dict(h=-1.0), "h"), (dict(h=math.nan), "h"),
+    (dict(rtol=0.0), "rtol"), (dict(rtol=0.2), "rtol"), (dict(rtol=math.nan), "rtol"),
+    (dict(dim=4), "dim"), (dict(solver="lu"), "solver"),
+])
+def test_bad_input_is_refused(kwargs, name):
+    args = dict(h=0.1, dim=3) | kwargs
+    with pytest.raises(InputError, match=f"`{name}`"):
+        drag("sphere", args.pop("h"), **args)
+
+
+@pytest.mark.parametrize("kind, shape, name", [
+    ("sphere", dict(radius=0.0), "radius"), ("power", dict(alpha=-1.0), "alpha"),
+    ("power", dict(alpha=1.0, gamma=0.0), "gamma"), ("power", dict(alpha=1.0, width=0.0), "width"),
+    ("cube", {}, "body"),
+])
+def test_bad_bodies_are_refused(kind, shape, name):
+    with pytest.raises(ValueError, match=f"`{name}`"):
+        drag(kind, 0.1, dim=3, **shape)
