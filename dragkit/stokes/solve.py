@@ -58,11 +58,11 @@ def solve_stokes(mesh: MeshTri2, dim: int, solver: str = "auto") -> StokesSoluti
     t0 = time.perf_counter()
     basis = Basis(mesh, ElementTriP2(), intorder=INTORDER)
     pbasis = basis.with_element(ElementTriP1())
-    blocks = {name: form.assemble(basis) for name, form in velocity_blocks(dim).items()}
-    A = sp.bmat([[blocks["a11"], blocks["a12"]], [blocks["a12"].T, blocks["a22"]]], format="csr")
-    div = {name: form.assemble(basis, pbasis) for name, form in divergence_blocks(dim).items()}
-    B = sp.hstack([div["b1"], div["b2"]], format="csr")
-    K = sp.bmat([[A, B.T], [B, None]], format="csr")
+    a = {name: form.assemble(basis) for name, form in velocity_blocks(dim).items()}
+    b = {name: form.assemble(basis, pbasis) for name, form in divergence_blocks(dim).items()}
+    K = sp.bmat([[a["a11"], a["a12"], b["b1"].T],
+                 [a["a12"].T, a["a22"], b["b2"].T],
+                 [b["b1"], b["b2"], None]], format="csr")
     n, m = basis.N, pbasis.N
     x, fixed, pin = _dirichlet_data(mesh, basis, n)
     Kc, bc, _, free = condense(K, np.zeros(K.shape[0]), x=x, D=fixed)
@@ -75,11 +75,11 @@ def solve_stokes(mesh: MeshTri2, dim: int, solver: str = "auto") -> StokesSoluti
     t1 = time.perf_counter()
     x[free] = solve_saddle(system, solver)
     t2 = time.perf_counter()
-    u = x[: 2 * n]
-    _check_compatibility(B, u, pin)
+    velocity = x[: 2 * n].reshape(2, n)
+    ux, uz = velocity
+    _check_compatibility(b["b1"], b["b2"], ux, uz, pin)
     factor = geometry_factor(dim)
-    D = factor * float(u @ (A @ u))
-    velocity = u.reshape(2, n)
+    D = factor * float(ux @ (a["a11"] @ ux + 2.0 * (a["a12"] @ uz)) + uz @ (a["a22"] @ uz))
     pressure = x[2 * n :]
     D_check = factor * _traction(mesh, dim, velocity, pressure)
     t3 = time.perf_counter()
@@ -121,12 +121,12 @@ def _pressure_pin(mesh: MeshTri2) -> int:
     return int(vertices[np.argmin(np.abs(np.arctan2(z, x) - math.pi / 4))])
 
 
-def _check_compatibility(B: sp.csr_matrix, u: np.ndarray, pin: int) -> None:
+def _check_compatibility(b1, b2, ux: np.ndarray, uz: np.ndarray, pin: int) -> None:
     """The dropped divergence row must vanish: the body neither gains nor loses fluid."""
     # relative to the flux scale of the whole domain, sum_i sum_j |B_ij u_j|: an iterative
     # solve leaves small residuals in every row, and all of them add up in the pinned one
-    scale = float(np.sum(abs(B) @ np.abs(u))) or 1.0
-    defect = abs(float((B.getrow(pin) @ u)[0])) / scale
+    scale = float(np.sum(abs(b1) @ np.abs(ux) + abs(b2) @ np.abs(uz))) or 1.0
+    defect = abs(float((b1.getrow(pin) @ ux + b2.getrow(pin) @ uz)[0])) / scale
     if defect > COMPATIBILITY_TOL:
         raise SolverError(f"the discrete flux balance fails by {defect:.1e} (relative)")
 
