@@ -163,5 +163,5 @@ def test_failed_write_leaves_no_partial_file(tmp_path):
         raise RuntimeError("disk full")
 
     with pytest.raises(RuntimeError, match="disk full"):
-        plots._write_atomically(tmp_path / "out.csv", broken)
+        plots._base._write_atomically(tmp_path / "out.csv", broken)
     assert list(tmp_path.iterdir()) == []
