@@ -28,7 +28,7 @@ def test_sphere_and_cylinder_meet_rtol_honestly(dim, h):
     assert error <= rtol * exact, f"relative error {error / exact:.2e} > rtol"
     # Honest estimate, stated factor 1: the true error never exceeds the estimate
     # (measured ratio 0.29-0.62 over this grid at rtol 1e-4, 1e-5, 1e-6).
-    assert error <= result.error_estimate, f"true {error:.2e} > estimate {result.error_estimate:.2e}"
+    assert error <= result.error_estimate, f"true {error:.2e} > {result.error_estimate:.2e}"
 
 
 @pytest.mark.parametrize("dim", [2, 3])

@@ -2,5 +2,7 @@
 
 from ._base import read_csv_table, write_csv_table
 from .exponents import plot_drag_exponents
+from .rebound import figure_rebound, plot_runs
 
-__all__ = ["plot_drag_exponents", "read_csv_table", "write_csv_table"]
+__all__ = ["figure_rebound", "plot_drag_exponents", "plot_runs", "read_csv_table",
+           "write_csv_table"]

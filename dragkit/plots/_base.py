@@ -70,5 +70,6 @@ def new_figure(width: float, height: float, rows: int = 1, columns: int = 1, **s
 
 
 def save_png(figure, path, dpi: int = 120) -> Path:
-    """Write the figure as PNG, atomically."""
+    """Write the figure as PNG, atomically (creating the directory)."""
+    Path(path).parent.mkdir(parents=True, exist_ok=True)
     return _write_atomically(path, lambda stream: figure.savefig(stream, format="png", dpi=dpi))

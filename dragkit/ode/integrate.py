@@ -1,0 +1,181 @@
+"""The driver: one solve_ivp call over a registry of strategies, events, failure as data.
+
+Strategies (``METHODS``) are scipy methods with a safety factor: the solver
+runs at ``safety * rtol``, chosen so that the errors of the paper's runs (in
+h_min, in the rebound instant, and the energy residual) come out at about
+1-50 x the requested ``rtol`` whatever the method. Measured on the §4.1 runs
+(mu = 0.1 and 1e-3, both shells, against an rtol 1e-12 reference):
+
+* LSODA's global error is 10-300 x its local tolerance over the ~30 spring
+  periods of a run (energy residual 2e-6 at solver rtol 1e-8): safety 0.1;
+* scipy's Radau estimate is conservative (residual 1.5e-9 at rtol 1e-8):
+  safety 10; it then matches LSODA's accuracy at 3-10 x its cost;
+* scipy's BDF needs 0.01 and is slower still.
+
+Events are callables ``event(t, y)`` with ``terminal`` and ``direction``
+attributes (solve_ivp's protocol). Terminal events go to solve_ivp. The
+others are located after the run, with the same sign-change rule, on the
+accepted steps and the dense output: solve_ivp's per-step event check costs
+~18 µs a step, more than half of a paper run with LSODA, while the vectorised
+search costs a fraction of a millisecond.
+"""
+
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass, field
+
+import numpy as np
+from scipy.integrate import solve_ivp
+from scipy.optimize import brentq
+
+from ..errors import check_choice
+from .assembly import RunError, System
+
+__all__ = ["METHODS", "Crossing", "Strategy", "Trajectory", "integrate", "locate"]
+
+_EPS = np.finfo(float).eps  # machine epsilon: brentq's tolerances on event times
+_RTOL_FLOOR = 100 * _EPS  # solve_ivp raises smaller tolerances to this, with a warning
+
+
+@dataclass(frozen=True)
+class Strategy:
+    """A scipy method and the safety factor: solver rtol = safety * requested rtol."""
+
+    method: str
+    safety: float
+    note: str
+
+
+METHODS = {
+    "LSODA": Strategy("LSODA", 0.1, "Adams/BDF switching (ODEPACK), analytic Jacobian; default: "
+                                    "3-10x faster than Radau at equal accuracy"),
+    "Radau": Strategy("Radau", 10.0, "implicit Runge-Kutta of order 5; its error estimate is "
+                                     "~100x conservative here"),
+    "BDF": Strategy("BDF", 0.01, "scipy's variable-order BDF; the slowest here, fails at "
+                                 "mu = 1e-6"),
+}
+
+
+class Crossing:
+    """Event: component ``index`` of the state crosses ``level`` (vectorised over states).
+
+    >>> e = Crossing("minimum gap", 1, 0.0, direction=1)
+    >>> e(0.0, np.array([0.0, -0.5])), e.terminal, e.direction
+    (np.float64(-0.5), False, 1)
+    """
+
+    def __init__(self, name: str, index: int, level: float, direction: int = 0,
+                 terminal: bool = False):
+        self.name, self.index, self.level = name, index, float(level)
+        self.direction, self.terminal = direction, terminal
+
+    def __call__(self, t, y):
+        return y[self.index] - self.level
+
+    def __repr__(self):
+        return f"Crossing({self.name!r}, y[{self.index}] = {self.level:g}, {self.direction:+d})"
+
+
+@dataclass
+class Trajectory:
+    """What one integration produced: accepted steps, dense output, status, work counters.
+
+    status: 0 reached t_end, 1 stopped by a terminal event, -1 failed (see ``message``).
+    """
+
+    t: np.ndarray
+    y: np.ndarray
+    sol: object | None
+    status: int
+    message: str
+    method: str
+    solver_rtol: float
+    seconds: float
+    nfev: int = 0
+    njev: int = 0
+    nlu: int = 0
+    terminal: dict[str, tuple[np.ndarray, np.ndarray]] = field(default_factory=dict)
+
+    @property
+    def success(self) -> bool:
+        return self.status >= 0
+
+
+def integrate(system: System, t_end: float, rtol: float, method: str = "LSODA",
+              events=()) -> Trajectory:
+    """Integrate ``system`` on (0, t_end) with the strategy ``method``; never raises on failure.
+
+    A drag law that goes negative, non-finite or overflows, or a solver that
+    gives up, returns a Trajectory with status -1 and a message saying where.
+    """
+    check_choice("method", method, METHODS)
+    strategy = METHODS[method]
+    solver_rtol = max(strategy.safety * rtol, _RTOL_FLOOR)
+    terminal = [event for event in events if getattr(event, "terminal", False)]
+    start = time.perf_counter()
+    try:
+        out = solve_ivp(system.fun, (0.0, t_end), system.y0, method=strategy.method,
+                        rtol=solver_rtol, atol=solver_rtol * system.scale, jac=system.jac,
+                        dense_output=True, events=terminal or None)
+    except (RunError, OverflowError, ZeroDivisionError) as problem:
+        seconds = time.perf_counter() - start
+        message = str(problem) if isinstance(problem, RunError) else (
+            f"{type(problem).__name__} in the right-hand side or the drag law: {problem}")
+        return Trajectory(t=np.array([0.0]), y=system.y0[:, None], sol=None, status=-1,
+                          message=f"integration stopped: {message}", method=method,
+                          solver_rtol=solver_rtol, seconds=seconds)
+    seconds = time.perf_counter() - start
+    status, message = out.status, out.message
+    if not np.all(np.isfinite(out.y)):
+        status, message = -1, "the solver produced a non-finite state"
+    if status < 0:
+        message = _failure_message(message, out)
+    n = system.y0.size  # solve_ivp gives events as rows; ``locate`` as columns, like ``y``
+    found = {event.name: (np.asarray(out.t_events[i]),
+                          np.asarray(out.y_events[i]).reshape(-1, n).T)
+             for i, event in enumerate(terminal)}
+    return Trajectory(t=out.t, y=out.y, sol=out.sol, status=status, message=message,
+                      method=method, solver_rtol=solver_rtol, seconds=seconds,
+                      nfev=int(out.nfev), njev=int(out.njev), nlu=int(out.nlu), terminal=found)
+
+
+def _failure_message(message: str, out) -> str:
+    t, s = out.t[-1], out.y[0, -1]
+    where = f"{message} (at t = {t:.6g}, h = {np.exp(s):.3g})"
+    if s < -300:
+        where += ("; h -> 0: the drag law does not prevent contact (Prop. 3.1 needs "
+                  "D >= c h^-alpha with alpha >= 1)")
+    return where
+
+
+def locate(trajectory: Trajectory, event) -> tuple[np.ndarray, np.ndarray]:
+    """Times and states where ``event`` changes sign between accepted steps.
+
+    The sign-change rule is solve_ivp's (``direction`` > 0: from negative to
+    non-negative, < 0: the reverse, 0: both), except that a zero at the first
+    step counts only once the sign becomes strict. Roots are polished with
+    brentq on the step's dense-output polynomial to 4 eps.
+    """
+    t, Y, sol = trajectory.t, trajectory.y, trajectory.sol
+    if sol is None or t.size < 2:
+        return np.empty(0), np.empty((Y.shape[0], 0))
+    g = np.asarray(event(t, Y), float)
+    before, after = g[:-1], g[1:]
+    up, down = (before < 0) & (after >= 0), (before > 0) & (after <= 0)
+    direction = getattr(event, "direction", 0)
+    mask = up if direction > 0 else down if direction < 0 else up | down
+    times = [_root(event, sol.interpolants[j], t[j], t[j + 1]) for j in np.flatnonzero(mask)]
+    if not times:
+        return np.empty(0), np.empty((Y.shape[0], 0))
+    return np.array(times), np.column_stack([sol(time_) for time_ in times])
+
+
+def _root(event, segment, a: float, b: float) -> float:
+    def f(time_):
+        return float(event(time_, segment(time_)))
+
+    fa, fb = f(a), f(b)
+    if fa == 0.0 or fb == 0.0 or fa * fb > 0.0:  # the polynomial's ends round differently
+        return a if abs(fa) <= abs(fb) else b
+    return brentq(f, a, b, xtol=4 * _EPS * max(1.0, abs(b)), rtol=4 * _EPS)

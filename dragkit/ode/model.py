@@ -1,0 +1,193 @@
+"""The reduced rebound model as plain data: the body, the fluid, the drag law, the effects.
+
+Physical form (paper §2.2.2, eqs. (red-model2)-(red-model1)), shell of mass M
+at height h, inner mass m on a spring of stiffness k and elongation xi:
+
+    M  hdd        = -k xi - mu 𝒟(h, xi) hd - M g,
+    m (hdd - xid) =  k xi                   - m g,
+
+which is the system (gf) of §3.1 with b(xi) = k xi / M, a = M / m,
+D = 𝒟 / M. The body force is optional: g = F / (M + m), where F is the net
+force towards the wall (gravity minus buoyancy, F > 0 for a heavy body) and
+acts on shell and inner mass alike; it does not load the spring.
+
+Without the spring the body is rigid: 2 states, total mass M + m (the model of
+Lemma 2.2 (pde-ode)): (M + m) hdd = -mu 𝒟(h, 0) hd - F.
+
+Nothing is integrated here; :mod:`dragkit.ode.assembly` turns a ``Problem``
+into a right-hand side and :func:`dragkit.ode.solve` runs it.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+from ..errors import (
+    InputError,
+    check_choice,
+    check_finite,
+    check_interval,
+    check_nonnegative,
+    check_positive,
+)
+from .laws import ConstantLaw, DragLaw, FrozenShape, PaperLaw
+
+__all__ = ["RTOL_RANGE", "Effects", "Problem", "paper_problem"]
+
+RTOL_RANGE = (1e-13, 1e-3)  # requested rtol: the solver runs at most 10x tighter (>= 100 eps)
+METHOD_NAMES = ("BDF", "LSODA", "Radau")  # the strategies of dragkit.ode.integrate.METHODS
+
+
+@dataclass(frozen=True)
+class Effects:
+    """Which physical terms are assembled into the right-hand side.
+
+    Attributes
+    ----------
+    spring : bool
+        The internal spring (4 states). Off: a rigid body of mass M + m (2 states).
+    shape_coupling : bool
+        Drag depends on xi (the paper's c2). Off: the drag is evaluated at xi = 0.
+    farfield : bool
+        Add the constant far-field Stokes drag c3 to the wall drag.
+    body_force : float
+        Net force F towards the wall (gravity minus buoyancy), in the units of
+        k xi; 0 switches the term off.
+    """
+
+    spring: bool = True
+    shape_coupling: bool = True
+    farfield: bool = True
+    body_force: float = 0.0
+
+    def __post_init__(self):
+        for name in ("spring", "shape_coupling", "farfield"):
+            if not isinstance(getattr(self, name), bool):
+                raise InputError(f"`{name}` must be true or false; got {getattr(self, name)!r}.")
+        object.__setattr__(self, "body_force", check_finite("body_force", self.body_force))
+
+
+@dataclass(frozen=True)
+class Problem:
+    """One run of the reduced model: parameters, drag law, effects, initial state, tolerance.
+
+    Parameters
+    ----------
+    law : DragLaw
+        The wall drag 𝒟(h, xi) per unit viscosity (see :mod:`dragkit.ode.laws`).
+    mu : float
+        Viscosity, mu > 0.
+    M, m, k : float
+        Shell mass, inner mass, spring stiffness (k unused without the spring).
+    c3 : float
+        Far-field drag coefficient (used when ``effects.farfield``).
+    h0, hdot0, xi0, xidot0 : float
+        Initial gap h0 > 0, shell velocity (< 0 towards the wall), spring state.
+    t_end : float
+        End of the time interval (0, t_end).
+    rtol : float
+        Requested relative accuracy, in ``RTOL_RANGE``.
+    method : str
+        Integration strategy: "LSODA" (default), "Radau" or "BDF".
+    h_ref : float, optional
+        Height at which incoming and outgoing shell speeds are compared for the
+        coefficient of restitution, 0 < h_ref <= h0; default h0.
+    stop_height : float, optional
+        Stop the run when the shell rises through this height after its first
+        minimum gap (a terminal event).
+    label : str
+        Free text carried into the results.
+    """
+
+    law: DragLaw
+    mu: float
+    M: float
+    m: float
+    k: float
+    h0: float
+    hdot0: float
+    t_end: float
+    c3: float = 0.0
+    xi0: float = 0.0
+    xidot0: float = 0.0
+    effects: Effects = field(default_factory=Effects)
+    rtol: float = 1e-8
+    method: str = "LSODA"
+    h_ref: float | None = None
+    stop_height: float | None = None
+    label: str = ""
+
+    def __post_init__(self):
+        if not isinstance(self.law, DragLaw):
+            raise InputError(f"`law` must be a dragkit.ode.laws.DragLaw; got {self.law!r}.")
+        if not isinstance(self.effects, Effects):
+            raise InputError(f"`effects` must be an Effects; got {self.effects!r}.")
+        fix = {
+            "mu": check_positive("mu", self.mu, "The viscosity must be > 0 (Prop. 3.1)."),
+            "M": check_positive("M", self.M, "The shell mass must be > 0."),
+            "m": check_positive("m", self.m, "The inner mass must be > 0."),
+            "h0": check_positive("h0", self.h0, "The initial gap must be > 0."),
+            "t_end": check_positive("t_end", self.t_end),
+            "hdot0": check_finite("hdot0", self.hdot0),
+            "xi0": check_finite("xi0", self.xi0),
+            "xidot0": check_finite("xidot0", self.xidot0),
+            "c3": check_nonnegative("c3", self.c3),
+            "rtol": check_interval("rtol", self.rtol, *RTOL_RANGE, closed_low=True,
+                                   closed_high=True),
+        }
+        fix["k"] = (check_positive("k", self.k, "The spring stiffness must be > 0.")
+                    if self.effects.spring else check_nonnegative("k", self.k))
+        for name, value in fix.items():
+            object.__setattr__(self, name, value)
+        check_choice("method", self.method, METHOD_NAMES)
+        self._check_heights()
+        if not self.effects.spring and (self.xi0 != 0.0 or self.xidot0 != 0.0):
+            raise InputError("`xi0` and `xidot0` must be 0 without the spring (a rigid body "
+                             f"has no xi); got {self.xi0!r}, {self.xidot0!r}.")
+
+    def _check_heights(self):
+        if self.h_ref is not None:
+            h_ref = check_positive("h_ref", self.h_ref)
+            if h_ref > self.h0:
+                raise InputError(f"`h_ref` must lie in (0, h0] = (0, {self.h0:g}]; got {h_ref!r}.")
+            object.__setattr__(self, "h_ref", h_ref)
+        if self.stop_height is not None:
+            object.__setattr__(self, "stop_height", check_positive("stop_height",
+                                                                    self.stop_height))
+
+    @property
+    def a(self) -> float:
+        """Mass ratio a = M / m of system (gf)."""
+        return self.M / self.m
+
+    @property
+    def reference_height(self) -> float:
+        """The height of the restitution measurement: ``h_ref``, or h0."""
+        return self.h0 if self.h_ref is None else self.h_ref
+
+    def drag_sources(self) -> list[DragLaw]:
+        """The drag terms that run: the wall law (frozen at xi = 0 without coupling), c3."""
+        law = self.law
+        if not (self.effects.shape_coupling and self.effects.spring) and law.depends_on_xi:
+            law = FrozenShape(law)
+        sources = [law]
+        if self.effects.farfield and self.c3 > 0.0:
+            sources.append(ConstantLaw(self.c3))
+        return sources
+
+
+def paper_problem(mu: float, c2: float = 20.0, **changes) -> Problem:
+    """The §4.1 run (Fig. fig:giovanni): k = 1e4, c1 = 0.1, c3 = 7.4, M = 1, m = 8.2.
+
+    h0 = 0.3 and hdot0 = -0.5 (towards the wall; the paper's text prints +0.5),
+    xi0 = xidot0 = 0, t in (0, 2). ``c2 = 0`` is the rigid shell. Any other
+    field of :class:`Problem` can be overridden by keyword.
+
+    >>> p = paper_problem(1e-3, c2=0.0)
+    >>> round(p.a, 6), p.law.describe()
+    (0.121951, 'paper: c1 h^(-c2 xi - 3/2), c1 = 0.1, c2 = 0')
+    """
+    values = dict(law=PaperLaw(c1=0.1, c2=c2), mu=mu, M=1.0, m=8.2, k=1e4, c3=7.4,
+                  h0=0.3, hdot0=-0.5, t_end=2.0)
+    values.update(changes)
+    return Problem(**values)
