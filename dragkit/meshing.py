@@ -207,25 +207,27 @@ def _add_piece(geo, piece, h: float, start: int):
 def _graph_samples(piece: Graph, h: float) -> np.ndarray:
     """Abscissae for the spline through a graph piece, clustered where the gap is small.
 
-    Spacing is about 1/8 of the local gap scale x_h (where the profile rises by h)
-    near the axis and grows geometrically (ratio 1.15) outwards; the spline only
-    guides gmsh, the nodes are put on the exact graph afterwards.
+    The spacing starts at 1/8 of the gap scale x_h (where the profile has risen
+    by h), grows by at most 15 % per point and is capped at 1/40 of the piece:
+    a smooth progression, because a Catmull-Rom spline through irregularly
+    spaced points can loop (gmsh then finds its 1D mesh self-intersecting and
+    never finishes). The spline only guides gmsh; the nodes are put on the exact
+    graph afterwards.
     """
     x0, x1 = piece.x0, piece.x1
     rise = lambda x: float(piece.psi(x)) - piece.z0  # noqa: E731 - the profile above its base
-    lo, hi = x0, x1  # bisection on the monotone profile
+    lo, hi = x0, x1  # bisection for x_h on the monotone profile
     for _ in range(80):
         mid = 0.5 * (lo + hi)
         lo, hi = (mid, hi) if rise(mid) < h else (lo, mid)
-    first = max(hi, 1e-12 * (x1 - x0)) / 8
-    n_geo = max(int(math.ceil(math.log((x1 - x0) / first) / math.log(1.15))), 1)
-    xs = np.concatenate([[x0], x0 + first * 1.15 ** np.arange(n_geo), np.linspace(x0, x1, 41)])
-    xs = np.unique(np.clip(xs, x0, x1))
-    # drop points closer than 1e-3 of the local spacing to a neighbour (spline stability)
-    keep = np.concatenate([[True], np.diff(xs) > 1e-3 * np.maximum(xs[1:], first)])
-    xs = xs[keep]
-    xs[-1] = x1
-    return xs
+    first = max(hi - x0, 1e-12 * (x1 - x0)) / 8
+    widest = (x1 - x0) / 40
+    xs, step = [x0], first
+    while xs[-1] + step < x1 - 0.5 * step:
+        xs.append(xs[-1] + step)
+        step = min(1.15 * step, widest)
+    xs.append(x1)
+    return np.array(xs)
 
 
 def _size_callback(body: Body, h: float, L: float, sizing: MeshSizing):

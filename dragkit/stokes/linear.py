@@ -6,8 +6,8 @@
               lumped pressure mass matrix (pyamg); for systems too large to factor.
     auto      pardiso when importable, else superlu.
 
-Every direct solve is checked: the relative residual must be below 1e-10 after
-at most two steps of iterative refinement, or SolverError is raised.
+Every direct solve is checked: its componentwise backward error must be below
+1e-12 after at most two steps of iterative refinement, or SolverError is raised.
 """
 
 from __future__ import annotations
@@ -22,7 +22,7 @@ import scipy.sparse.linalg as spla
 
 from ..errors import InputError, SolverError
 
-RESIDUAL_TOL = 1e-10  # relative residual a direct solve must reach
+RESIDUAL_TOL = 1e-12  # backward error a direct solve must reach (measured ~1e-16)
 KRYLOV_RTOL = 1e-13  # MINRES stopping tolerance (D is quadratic in the error: ~1e-12 in D)
 PARDISO_IPARM = {
     1: 1,  # use the values below instead of the defaults
@@ -46,7 +46,16 @@ class SaddleSystem:
 
 
 def _residual(system: SaddleSystem, x: np.ndarray) -> float:
-    return float(np.linalg.norm(system.K @ x - system.b) / max(np.linalg.norm(system.b), 1e-300))
+    """Componentwise backward error max_i |K x - b|_i / (|K| |x| + |b|)_i (Oettli-Prager).
+
+    Scale-invariant: the element sizes span up to eight decades here, so ||K x - b|| / ||b||
+    has a rounding floor far above machine precision (measured 2.5e-10 at h = 1e-5, for
+    PARDISO and SuperLU alike) while the backward error stays near 1e-16.
+    """
+    residual = np.abs(system.K @ x - system.b)
+    scale = abs(system.K) @ np.abs(x) + np.abs(system.b)
+    nonzero = scale > 0
+    return float(np.max(residual[nonzero] / scale[nonzero], initial=0.0))
 
 
 def _refine(system: SaddleSystem, x: np.ndarray, solve: Callable[[np.ndarray], np.ndarray]):
@@ -58,7 +67,7 @@ def _refine(system: SaddleSystem, x: np.ndarray, solve: Callable[[np.ndarray], n
     residual = _residual(system, x)
     if residual > RESIDUAL_TOL:
         raise SolverError(
-            f"the direct solve reached a relative residual of {residual:.1e} only "
+            f"the direct solve reached a backward error of {residual:.1e} only "
             f"(needed {RESIDUAL_TOL:.0e}); the mesh may be degenerate"
         )
     return x

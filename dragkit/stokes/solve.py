@@ -22,7 +22,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 import scipy.sparse as sp
-from skfem import Basis, ElementTriP1, ElementTriP2, FacetBasis, Functional, MeshTri2
+from skfem import Basis, CellBasis, ElementTriP1, ElementTriP2, MeshTri2
 from skfem.utils import condense
 
 from ..errors import SolverError
@@ -131,19 +131,40 @@ def _check_compatibility(b1, b2, ux: np.ndarray, uz: np.ndarray, pin: int) -> No
         raise SolverError(f"the discrete flux balance fails by {defect:.1e} (relative)")
 
 
+# The body facets' quadrature, placed directly on the reference edges of the adjacent cells:
+# scikit-fem's FacetBasis inverts the curved cell map by a Newton iteration with an absolute
+# tolerance of 1e-12, which rounding cannot reach for the 1e-6-sized cells of tiny gaps.
+_EDGE_GAUSS = 6  # Gauss-Legendre points per edge (exact to degree 11)
+_EDGE_START = np.array([[0.0, 1.0, 0.0], [0.0, 0.0, 0.0]])  # reference edges (0,1), (1,2), (0,2)
+_EDGE_DIRECTION = np.array([[1.0, -1.0, 0.0], [0.0, 1.0, 1.0]])
+_EDGE_NORMAL = np.array([[0.0, 1.0, -1.0], [-1.0, 1.0, 0.0]])  # outward, unnormalised
+
+
 def _traction(mesh: MeshTri2, dim: int, velocity: np.ndarray, pressure: np.ndarray) -> float:
-    fb = FacetBasis(mesh, ElementTriP2(), facets=mesh.boundaries["body"], intorder=INTORDER)
-    fp = fb.with_element(ElementTriP1())
-
-    @Functional
-    def vertical_traction(w):
-        nx, nz = w.n
-        shear = w["ux"].grad[1] + w["uz"].grad[0]  # 2 D_xz
-        normal = 2.0 * w["uz"].grad[1]  # 2 D_zz
-        weight = w.x[0] if dim == 3 else 1.0
-        return (shear * nx + normal * nz - w["p"] * nz) * weight
-
-    return float(vertical_traction.assemble(
-        fb, ux=fb.interpolate(velocity[0]), uz=fb.interpolate(velocity[1]),
-        p=fp.interpolate(pressure),
-    ))
+    """int over the body of ((2 D s - pi I) n)_z (n out of the fluid), meridian plane."""
+    facets = mesh.boundaries["body"]
+    cells = mesh.f2t[0, facets]
+    local_edge = np.argmax(mesh.t2f[:, cells] == facets, axis=0)
+    points, weights = np.polynomial.legendre.leggauss(_EDGE_GAUSS)
+    points, weights = 0.5 * (points + 1.0), 0.5 * weights
+    total = 0.0
+    for edge in range(3):
+        chosen = cells[local_edge == edge]
+        if chosen.size == 0:
+            continue
+        X = _EDGE_START[:, [edge]] + _EDGE_DIRECTION[:, [edge]] * points
+        basis = CellBasis(mesh, ElementTriP2(), quadrature=(X, weights), elements=chosen)
+        ux, uz = basis.interpolate(velocity[0]), basis.interpolate(velocity[1])
+        p = basis.with_element(ElementTriP1()).interpolate(pressure)
+        # n ~ J^-T n_ref (normalised); the arc length element is |J t_ref| ds
+        inverse = basis.mapping.invDF(X, tind=chosen)
+        normal = np.einsum("jikl,j->ikl", inverse, _EDGE_NORMAL[:, edge])
+        normal /= np.linalg.norm(normal, axis=0)
+        tangent = np.einsum("ijkl,j->ikl", basis.mapping.DF(X, tind=chosen),
+                            _EDGE_DIRECTION[:, edge])
+        length = np.linalg.norm(tangent, axis=0)
+        shear = ux.grad[1] + uz.grad[0]  # 2 D_xz
+        traction = shear * normal[0] + (2.0 * uz.grad[1] - p) * normal[1]
+        weight = basis.mapping.F(X, tind=chosen)[0] if dim == 3 else 1.0
+        total += float(np.sum(traction * weight * length * weights))
+    return total

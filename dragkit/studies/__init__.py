@@ -1,0 +1,1 @@
+"""Studies built on the solver: FEM against theory, accuracy against cost."""
