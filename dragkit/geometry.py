@@ -158,6 +158,28 @@ class Body:
         """The outline pieces of the body at height h (absolute coordinates)."""
         return tuple(piece.lifted(h) for piece in self.outline)
 
+    def placed_from(self, h: float, x: float) -> tuple[Arc | Graph, ...]:
+        """The outline pieces at height h from the lower-surface point at abscissa x to the top.
+
+        ``x`` must lie on the lower surface (0 <= x <= half_width, below the widest point).
+        """
+        z = h + float(self.profile(x))
+        pieces = []
+        for piece in self.placed(h):
+            if isinstance(piece, Graph):
+                if x < piece.x1:
+                    pieces.append(replace(piece, x0=max(piece.x0, x)))
+            else:
+                angle = math.atan2(z - piece.centre, x)  # below the joint while on the graph
+                pieces.append(replace(piece, start=max(piece.start, angle)))
+        return tuple(pieces)
+
+    def piece_index(self, x) -> np.ndarray:
+        """Index in ``outline`` of the piece carrying the lower surface at abscissa x."""
+        x = np.asarray(x, dtype=float)
+        bounds = [piece.x1 for piece in self.outline if isinstance(piece, Graph)]
+        return np.searchsorted(np.asarray(bounds), x, side="left")
+
     def label(self) -> str:
         return " ".join(f"{k}={v:g}" for k, v in self.params().items() if k != "kind")
 

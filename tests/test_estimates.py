@@ -33,9 +33,20 @@ def test_estimate_bounds_error_with_next_order_term(q, sign):
 
 
 def test_estimate_is_not_wildly_pessimistic():
-    # with an order-5 second term the Romberg-style estimate is SAFETY times the truth
+    # with an order-5 second term of the same sign the levels converge faster than order 4
+    # (p_obs = 4.2): the estimate covers the overshoot of the nominal extrapolation, and
+    # stays within a few times the truth (measured 3.8x)
     values = ladder(5.0, [(0.3, 4), (0.2, 5)], levels=4)
     e = extrapolate(values)
+    assert e.observed_order > 4
+    assert abs(e.value - 5.0) <= e.error <= 5 * abs(e.value - 5.0)
+
+
+def test_estimate_of_slower_levels_is_the_romberg_term():
+    # a second term of the opposite sign: p_obs < 4, no order-change term, SAFETY x the truth
+    values = ladder(5.0, [(0.3, 4), (-0.05, 5)], levels=4)
+    e = extrapolate(values)
+    assert e.observed_order < 4
     assert abs(e.value - 5.0) * SAFETY * 0.9 <= e.error <= abs(e.value - 5.0) * SAFETY * 1.1
 
 

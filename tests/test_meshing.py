@@ -5,11 +5,13 @@ import math
 import meshio
 import numpy as np
 import pytest
+from numpy.testing import assert_allclose
 from skfem import Basis, ElementTriP2
 
 from dragkit.errors import SolverError
 from dragkit.geometry import PowerBody, Sphere
 from dragkit.meshing import MeshSizing, build_meshes
+from dragkit.meshing.gap import COLUMNS, plan_gap_block
 from dragkit.stokes import to_skfem
 from dragkit.stokes.output import write_mesh
 
@@ -67,11 +69,12 @@ def test_levels_are_nested_and_quadruple(body):
 
 
 @pytest.mark.parametrize("h", [1e-3, 1e-5])
-def test_mesh_size_follows_the_gap(h):
+def test_isotropic_mesh_size_follows_the_gap(h):
     # Requested: about c * g(x) in the gap. The shortest edges touching the wall under
     # the contact point must be ~ c h (within the factor 2 that a Delaunay mesher leaves).
     c = 0.5
-    mesh = to_skfem(build_meshes(Sphere(1.0), h, 20.0, sizing=MeshSizing(c=c), levels=1)[0])
+    raws = build_meshes(Sphere(1.0), h, 20.0, sizing=MeshSizing(c=c), levels=1, gap_block=False)
+    mesh = to_skfem(raws[0])
     p = mesh.doflocs[:, : mesh.nvertices]
     edges = mesh.facets
     length = np.linalg.norm(p[:, edges[0]] - p[:, edges[1]], axis=0)
@@ -102,3 +105,36 @@ def test_mesh_file_keeps_named_boundaries(tmp_path, suffix):
     assert back.cells_dict["triangle6"].shape == (mesh.nelements, 6)
     if suffix == ".msh":
         assert {"wall", "body", "axis", "outer", "fluid"} <= set(back.field_data)
+
+
+def test_gap_block_follows_the_lubrication_scales():
+    h, c, body = 1e-5, 0.5, Sphere(1.0)
+    block = plan_gap_block(body, h, c)
+    assert block.layers == 2 and block.x_end == pytest.approx(math.sqrt(0.19), rel=1e-3)
+    # columns: steps of COLUMNS c max(x, x_h), x_h = psi^-1(h) ~ sqrt(2 h R)
+    steps = np.diff(block.columns)[:-1]
+    x_h = math.sqrt(2 * h)
+    expected = COLUMNS * c * np.maximum(block.columns[:-2], x_h)
+    assert_allclose(steps, expected, rtol=2e-3)
+    # the block's cells under the contact are h / layers tall: the first wall-to-body
+    # column of nodes on the axis is 0, h/4, h/2, 3h/4, h (vertices and midpoints)
+    raw = build_meshes(body, h, 20.0, sizing=MeshSizing(c=c), levels=1)[0]
+    axis = np.unique(raw.lines["axis"])
+    low = np.sort(raw.points[1, axis][raw.points[1, axis] <= h * (1 + 1e-12)])
+    assert_allclose(low, np.linspace(0, h, 5), atol=1e-18)
+
+
+def test_gap_block_cost_barely_grows_as_the_gap_closes():
+    # From h = 1e-3 to 1e-7 isotropic cells would need ~100x more (the sphere's h^(-1/2));
+    # the block's columns grow like log(1/h): measured 1141 -> 2377 cells.
+    sizes = [build_meshes(Sphere(), h, 20.0, levels=1)[0].triangles.shape[1]
+             for h in (1e-3, 1e-7)]
+    assert sizes[1] < 3 * sizes[0], sizes
+
+
+def test_gap_block_joins_conformingly():
+    raw = build_meshes(PowerBody(alpha=2.0), 1e-4, 20.0, levels=2)[1]
+    mesh = to_skfem(raw)  # every boundary facet named exactly once, no inverted cell
+    assert set(mesh.boundaries) == {"wall", "body", "axis", "outer"}
+    # interior facets have two cells: an unmatched interface would leave boundary facets
+    # that belong to no group, which to_skfem refuses

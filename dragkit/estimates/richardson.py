@@ -11,9 +11,12 @@ From the last three levels D0, D1, D2 (differences d1 = D1 - D0, d2 = D2 - D1):
   the asymptotic range (|p_obs - p| <= ORDER_TOLERANCE, d1 and d2 of one sign);
 * if they are, D is the extrapolated value R2 = D2 + d2 / (2^p - 1), and its
   error is estimated like Romberg integration does: from the difference of
-  the last two extrapolants, SAFETY |R2 - R1| / (2^q - 1), with q = p + 1, but
-  never below |d2| / ((2^p - 1) 2^q) (extrapolation is not trusted to gain
-  more than the factor 2^q over the finest level);
+  the last two extrapolants, SAFETY |R2 - R1| / (2^q - 1), with q = p + 1,
+  plus, when the levels converge faster than the nominal order (p_obs > p),
+  the change from extrapolating with the observed order instead,
+  |d2| (1/(2^p - 1) - 1/(2^p_obs - 1)), but never below |d2| / ((2^p - 1) 2^q)
+  (extrapolation is not trusted to gain more than the factor 2^q over the
+  finest level);
 * if they are not (a singular body, or levels too coarse), D is the finest
   value D2 and the error |d2| / (2^p' - 1) uses the more pessimistic of the
   observed and nominal orders, p' = clip(p_obs, P_FLOOR, p).
@@ -22,7 +25,13 @@ Measured on the sphere and the cylinder (1e-3 <= h/R <= 10, base sizes 0.5 to
 1, three and four levels; benchmarks/calibrate_levels.py): without the safety
 factor the ratio true error / estimate was 0.4-1.6 on the extrapolated branch
 (so |R2 - R1| / (2^q - 1) is nearly asymptotically exact) and 0.46-0.74 on the
-finest-level branch. SAFETY = 2 puts every measured ratio below 0.82.
+finest-level branch. SAFETY = 2 put every ratio of that grid below 0.82,
+but the gap block at h/R <= 1e-6 showed two more effects, both for the
+cylinder: levels converging faster than order 4 (p_obs = 4.11 at h/R = 1e-6,
+where the Romberg term gave 2.0e-8 for a true error of 3.2e-8; the
+order-change term covers it), and extrapolants improving only 8x per level
+(h/R = 1e-7: true 3.0e-9 against 2.6e-9). SAFETY = 3 covers extrapolants that
+improve by 2^3.5 per level or more.
 """
 
 from __future__ import annotations
@@ -36,7 +45,7 @@ NEXT_ORDER = 5.0  # q: the next term of the expansion assumed by the extrapolant
 ORDER_TOLERANCE = 0.75  # |p_obs - p| up to which the levels count as asymptotic
 P_FLOOR = 1.0  # the most pessimistic order used when the levels are not asymptotic
 ROUNDOFF = 1e-13  # relative error floor of the assembled and solved dissipation
-SAFETY = 2.0  # multiplies the extrapolant's error estimate (see the module docstring)
+SAFETY = 3.0  # multiplies the extrapolant's error estimate (see the module docstring)
 
 
 @dataclass(frozen=True)
@@ -71,7 +80,11 @@ def extrapolate(values: Sequence[float], ratio: float = 2.0, order: float = NOMI
     if math.isfinite(p_obs) and abs(p_obs - order) <= ORDER_TOLERANCE:
         r1, r2 = v1 + d1 / gain, v2 + d2 / gain
         next_gain = ratio**NEXT_ORDER
-        error = max(SAFETY * abs(r2 - r1) / (next_gain - 1.0), abs(d2) / (gain * next_gain))
+        romberg = SAFETY * abs(r2 - r1) / (next_gain - 1.0)
+        # Levels converging faster than the nominal order make the extrapolation overshoot
+        # (the Romberg term missed it, see the module docstring); slower ones are covered.
+        order_change = abs(d2) * (1.0 / gain - 1.0 / (ratio**p_obs - 1.0)) if p_obs > order else 0.0
+        error = max(romberg + order_change, abs(d2) / (gain * next_gain))
         return Extrapolation(r2, error + floor, p_obs, True, "richardson")
     p_used = order if not math.isfinite(p_obs) else min(max(p_obs, P_FLOOR), order)
     if not math.isfinite(p_obs):  # oscillating levels: the last change bounds nothing better

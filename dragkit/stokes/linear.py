@@ -7,7 +7,7 @@
     auto      pardiso when importable, else superlu.
 
 Every direct solve is checked: its componentwise backward error must be below
-1e-12 after at most two steps of iterative refinement, or SolverError is raised.
+1e-12 after at most three steps of iterative refinement, or SolverError is raised.
 """
 
 from __future__ import annotations
@@ -23,6 +23,7 @@ import scipy.sparse.linalg as spla
 from ..errors import InputError, SolverError
 
 RESIDUAL_TOL = 1e-12  # backward error a direct solve must reach (measured ~1e-16)
+REFINEMENT_STEPS = 3  # iterative refinement steps allowed to get there
 KRYLOV_RTOL = 1e-13  # MINRES stopping tolerance (D is quadratic in the error: ~1e-12 in D)
 PARDISO_IPARM = {
     1: 1,  # use the values below instead of the defaults
@@ -58,13 +59,19 @@ def _residual(system: SaddleSystem, x: np.ndarray) -> float:
     return float(np.max(residual[nonzero] / scale[nonzero], initial=0.0))
 
 
-def _refine(system: SaddleSystem, x: np.ndarray, solve: Callable[[np.ndarray], np.ndarray]):
-    """Up to two steps of iterative refinement with an existing factorisation."""
-    for _ in range(2):
-        if _residual(system, x) <= RESIDUAL_TOL:
+def _refine(system: SaddleSystem, x: np.ndarray, solve: Callable[[np.ndarray], np.ndarray],
+            steps: int = REFINEMENT_STEPS) -> tuple[np.ndarray, float]:
+    """Up to ``steps`` steps of iterative refinement; returns (x, backward error)."""
+    residual = _residual(system, x)
+    for _ in range(steps):
+        if residual <= RESIDUAL_TOL:
             break
         x = x + solve(system.b - system.K @ x)
-    residual = _residual(system, x)
+        residual = _residual(system, x)
+    return x, residual
+
+
+def _checked(x: np.ndarray, residual: float) -> np.ndarray:
     if residual > RESIDUAL_TOL:
         raise SolverError(
             f"the direct solve reached a backward error of {residual:.1e} only "
@@ -73,9 +80,25 @@ def _refine(system: SaddleSystem, x: np.ndarray, solve: Callable[[np.ndarray], n
     return x
 
 
+# SuperLU configurations, tried in turn until refinement reaches RESIDUAL_TOL:
+SUPERLU_ATTEMPTS = (
+    # symmetric mode, diagonal pivots preferred: 20 % less fill and time than the default on
+    # 2e4-2e5 unknowns, one or two refinement steps to 3e-16 where the default started at
+    # 1e-1 (h/R = 1e-7) and gained 1e-3 per step; but it can pick a tiny diagonal pivot
+    # (seen once, on a 1e3-unknown system: backward error 1), hence the fallback:
+    ({"diag_pivot_thresh": 0.0, "options": {"SymmetricMode": True}}, REFINEMENT_STEPS),
+    ({}, 8),  # SuperLU's default threshold pivoting, with more refinement
+)
+
+
 def solve_superlu(system: SaddleSystem) -> np.ndarray:
-    lu = spla.splu(system.K.tocsc(), permc_spec="COLAMD")
-    return _refine(system, lu.solve(system.b), lu.solve)
+    K = system.K.tocsc()
+    for options, steps in SUPERLU_ATTEMPTS:
+        lu = spla.splu(K, permc_spec="COLAMD", **options)
+        x, residual = _refine(system, lu.solve(system.b), lu.solve, steps)
+        if residual <= RESIDUAL_TOL:
+            return x
+    return _checked(x, residual)
 
 
 def pardiso_available() -> bool:
@@ -120,7 +143,7 @@ def solve_pardiso(system: SaddleSystem) -> np.ndarray:
     try:
         solver.factorize(U)
         solve = lambda r: solver.solve(U, np.asarray(r, dtype=float))  # noqa: E731
-        return _refine(system, solve(system.b), solve)
+        return _checked(*_refine(system, solve(system.b), solve))
     finally:
         solver.free_memory()  # the factors; MKL keeps its own buffers for the next solve
 
