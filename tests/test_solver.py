@@ -80,27 +80,34 @@ def test_quadratic_power_body_approaches_the_sphere_limit():
 
 
 @pytest.mark.parametrize("dim", [2, 3])
-def test_tiny_gap(dim):
-    # h/R = 1e-4: ~5e4 unknowns on the finest level, about a second.
-    result = drag("sphere", 1e-4, dim=dim, rtol=1e-4)
-    exact = reference_drag(dim, 1e-4)
-    assert result.converged and abs(result.D - exact) <= min(result.error_estimate, 1e-4 * exact)
-
-
-@pytest.mark.slow
-@pytest.mark.parametrize("dim", [2, 3])
-def test_tinier_gap(dim):
-    result = drag("sphere", 1e-5, dim=dim, rtol=1e-5)
-    exact = reference_drag(dim, 1e-5)
-    assert result.converged and abs(result.D - exact) <= min(result.error_estimate, 1e-5 * exact)
+@pytest.mark.parametrize("h", [1e-4, 1e-5, 1e-6, 1e-7])
+def test_tiny_gaps(dim, h):
+    # The gap block keeps the cost flat (~6e4-9e4 unknowns, about a second) down to h/R = 1e-7.
+    # Stated factor 1 again; the worst measured ratio true/estimate was 0.91 (N = 2, 1e-7).
+    result = drag("sphere", h, dim=dim, rtol=1e-5)
+    exact = reference_drag(dim, h)
+    assert result.converged, result.message
+    assert abs(result.D - exact) <= min(result.error_estimate, 1e-5 * exact)
+    assert result.dofs < 2e5
 
 
 @pytest.mark.parametrize("dim", [2, 3])
 @pytest.mark.parametrize("alpha", [0.25, 8.0])
-def test_sharp_and_flat_bodies(dim, alpha):
-    result = drag(PowerBody(alpha=alpha), 0.01, dim=dim, rtol=1e-3)
+@pytest.mark.parametrize("h", [1e-2, 1e-5])
+def test_sharp_and_flat_bodies(dim, alpha, h):
+    result = drag(PowerBody(alpha=alpha), h, dim=dim, rtol=1e-4)
     assert result.converged, result.message
     assert np.isfinite(result.D) and result.D > 0
+    assert result.relative_error_estimate <= 1e-4
+
+
+@pytest.mark.parametrize("dim", [2, 3])
+def test_far_from_the_wall(dim):
+    # h/R = 10: the planar far field needs L of several hundred radii (truncation model)
+    result = drag("sphere", 10.0, dim=dim, rtol=1e-6)
+    exact = reference_drag(dim, 10.0)
+    assert result.converged and abs(result.D - exact) <= min(result.error_estimate, 1e-6 * exact)
+    assert result.L > 100
 
 
 def test_resource_limit_is_reported_not_hidden():

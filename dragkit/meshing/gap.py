@@ -32,7 +32,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..errors import SolverError
-from ..geometry import Body
+from ..geometry import Body, Graph
 from .types import RawMesh
 
 RISE = 0.1  # the block ends where the lower surface has risen by RISE * body scale ...
@@ -70,13 +70,17 @@ def plan_gap_block(body: Body, h: float, c: float) -> GapBlock | None:
         return None
     x_h = _bisect(lambda x: float(body.profile(x)) <= h, 0.0, x_end)
     spacing = COLUMNS * c
+    # where the lower surface changes from one outline piece to the next: a column there, so
+    # that no edge straddles two pieces (its midpoint rule would put it off the surface)
+    joints = sorted(p.x1 for p in body.outline if isinstance(p, Graph) and 0 < p.x1 < x_end)
     columns = [0.0]
-    while True:
-        step = spacing * max(columns[-1], x_h)
-        if columns[-1] + 1.5 * step >= x_end:
-            break
-        columns.append(columns[-1] + step)
-    columns.append(x_end)
+    for stop in [*joints, x_end]:
+        while True:
+            step = spacing * max(columns[-1], x_h)
+            if columns[-1] + 1.5 * step >= stop:
+                break
+            columns.append(columns[-1] + step)
+        columns.append(stop)
     return GapBlock(x_end, np.array(columns), max(MIN_LAYERS, math.ceil(1.0 / c)))
 
 
