@@ -83,7 +83,9 @@ def extrapolate(values: Sequence[float], ratio: float = 2.0, order: float = NOMI
         romberg = SAFETY * abs(r2 - r1) / (next_gain - 1.0)
         # Levels converging faster than the nominal order make the extrapolation overshoot
         # (the Romberg term missed it, see the module docstring); slower ones are covered.
-        order_change = abs(d2) * (1.0 / gain - 1.0 / (ratio**p_obs - 1.0)) if p_obs > order else 0.0
+        order_change = 0.0
+        if p_obs > order:
+            order_change = abs(d2) * (1.0 / gain - 1.0 / (ratio**p_obs - 1.0))
         error = max(romberg + order_change, abs(d2) / (gain * next_gain))
         return Extrapolation(r2, error + floor, p_obs, True, "richardson")
     p_used = order if not math.isfinite(p_obs) else min(max(p_obs, P_FLOOR), order)
