@@ -43,20 +43,20 @@ def base_size(rtol: float, h: float, scale: float) -> float:
     Calibrated on the sphere and the cylinder (benchmarks/calibrate_levels.py):
     the relative error estimate of a three-level ladder is about
 
-        E(h, c) = 5e-6 (c / 0.5)^5 (h / (h + 0.1 R))^0.8,
+        E(h, c) = 7e-6 (c / 0.5)^5 (h / (h + 0.1 R))^0.8,
 
     flat for h/R >= 0.1 and smaller for thinner gaps, where the lubrication
     profile is parabolic across the gap and P2 represents it exactly (measured
     at c = 0.5 with the estimator's safety factor 2: 1.8e-6 to 3.5e-6 for
     h/R >= 0.1, 5e-7 at 1e-2, 4.6e-8 at 1e-3, 6e-9 at 1e-4 for N = 3; N = 2 is
-    at or below these; the constant includes the present factor 3). c is chosen
+    at or below these; the constant covers them with the present factor 3). c is chosen
     so that E lands near 0.7 rtol; a fourth level (4x the unknowns) is added
     when the estimate misses. Above c = 0.65 the three levels were not yet
     asymptotic for 0.03 <= h/R <= 1; below h/R = 1e-3 they are even at c = 1.
     """
     ratio = h / scale
     spread = (ratio / (ratio + 0.1)) ** 0.8
-    c = 0.5 * (0.7 * rtol / (5e-6 * spread)) ** 0.2
+    c = 0.5 * (0.7 * rtol / (7e-6 * spread)) ** 0.2
     cap = min(max(0.65 * (0.03 / ratio) ** 0.125, 0.65), 1.0)
     return min(max(c, 0.2), cap)
 

@@ -125,10 +125,10 @@ def test_gap_block_follows_the_lubrication_scales():
 
 
 def test_gap_block_cost_barely_grows_as_the_gap_closes():
-    # From h = 1e-3 to 1e-7 isotropic cells would need ~100x more (the sphere's h^(-1/2));
-    # the block's columns grow like log(1/h): measured 1141 -> 2377 cells.
+    # From h = 1e-5 to 1e-7 isotropic cells would need ~10x more (the sphere's h^(-1/2));
+    # the block's columns grow like log(1/h).
     sizes = [build_meshes(Sphere(), h, 20.0, levels=1)[0].triangles.shape[1]
-             for h in (1e-3, 1e-7)]
+             for h in (1e-5, 1e-7)]
     assert sizes[1] < 3 * sizes[0], sizes
 
 

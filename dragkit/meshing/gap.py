@@ -19,9 +19,10 @@ the exact drags; c_x = 0.3 c was pre-asymptotic (errors of 1e-4 changing
 sign), and so was 0.06 c at h/R <= 1e-5 when c = 1 (the first level overshot);
 0.05 and below converged at order 4 from level 0.
 
-The block is used for thin gaps only (h <= psi(X) / THIN), X being where the
-lower surface has risen by RISE times the body scale or its slope reaches
-SLOPE; wider gaps are meshed isotropically.
+The block ends at X, where the lower surface has risen by RISE times the
+body scale or its slope reaches SLOPE. It is used where it is cheaper than
+isotropic cells (estimated from int dx/g; for the sphere below h/R ~ 5e-5,
+earlier for flatter bodies, whose isotropic cost grows like h^(-alpha/(1+alpha))).
 """
 
 from __future__ import annotations
@@ -37,8 +38,11 @@ from .types import RawMesh
 
 RISE = 0.1  # the block ends where the lower surface has risen by RISE * body scale ...
 SLOPE = 0.5  # ... or where its slope reaches SLOPE, whichever comes first
-THIN = 5.0  # a gap block is used when psi(X) >= THIN * h
-COLUMNS = 0.03  # column spacing c_x = COLUMNS * c, relative to max(x, x_h)
+THIN = 5.0  # a gap block is only considered when psi(X) >= THIN * h ...
+ISO_CELLS = 2.3  # ... and when the isotropic mesh would have ISO_CELLS int dx/g / c^2 triangles
+CROSSOVER = 2.0  # in the gap, more than CROSSOVER times the block's (measured break-even:
+#                  the sphere between h/R = 1e-4 and 1e-5, where the two meshes' unknowns cross)
+COLUMNS = 0.06  # column spacing c_x = COLUMNS * min(c, 0.5), relative to max(x, x_h)
 MIN_LAYERS = 2  # layers across the gap at level 0
 
 
@@ -69,7 +73,23 @@ def plan_gap_block(body: Body, h: float, c: float) -> GapBlock | None:
     if float(body.profile(x_end)) < THIN * h:
         return None
     x_h = _bisect(lambda x: float(body.profile(x)) <= h, 0.0, x_end)
-    spacing = COLUMNS * c
+    block = _columns(body, x_end, x_h, c)
+    # The block pays off where isotropic cells would be many: about ISO_CELLS int dx/g / c^2
+    # triangles in the gap against 2 layers (columns - 1) for the block (both at level 0).
+    if ISO_CELLS * _inverse_gap_integral(body, h, x_end, x_h) / c**2 < CROSSOVER * (
+            2 * block.layers * (len(block.columns) - 1)):
+        return None
+    return block
+
+
+def _inverse_gap_integral(body: Body, h: float, x_end: float, x_h: float) -> float:
+    """int_0^X dx / g(x) by the trapezoid rule on a grid graded like the block's columns."""
+    x = np.concatenate([np.linspace(0.0, x_h, 50), np.geomspace(x_h, x_end, 200)[1:]])
+    return float(np.trapezoid(1.0 / (h + body.profile(x)), x))
+
+
+def _columns(body: Body, x_end: float, x_h: float, c: float) -> GapBlock:
+    spacing = COLUMNS * min(c, 0.5)
     # where the lower surface changes from one outline piece to the next: a column there, so
     # that no edge straddles two pieces (its midpoint rule would put it off the surface)
     joints = sorted(p.x1 for p in body.outline if isinstance(p, Graph) and 0 < p.x1 < x_end)

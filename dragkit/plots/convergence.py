@@ -1,0 +1,74 @@
+"""Accuracy against cost: the figures of ``dragkit convergence``, from their CSV files."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+
+from ._base import new_figure, read_csv_table, save_png
+
+
+def plot_ladder(csv_path, png_path) -> Path:
+    """Error against seconds (left) and against unknowns (right), with the slope N^-2."""
+    columns, meta = read_csv_table(csv_path)
+    figure, ((left, right),) = new_figure(10.0, 4.2, 1, 2)
+    error, seconds, unknowns = columns["error"], columns["seconds"], columns["unknowns"]
+    left.loglog(seconds, error, "o-", label="per level: mesh + assembly + solve")
+    left.set_xlabel("seconds")
+    left.set_ylabel(f"relative error of D (against {meta.get('reference', '?')})")
+    right.loglog(unknowns, error, "o-", label="levels")
+    guide = error[0] * (unknowns / unknowns[0]) ** -2.0
+    right.loglog(unknowns, guide, "k:", label="slope -2 (order 4 in the mesh size)")
+    right.set_xlabel("unknowns")
+    for ax in (left, right):
+        ax.grid(alpha=0.3, which="both")
+        ax.legend(fontsize=8)
+    figure.suptitle(meta.get("title", ""))
+    return save_png(figure, png_path)
+
+
+def plot_rtol_study(csv_path, png_path) -> Path:
+    """True error and estimate against the requested rtol (left); seconds (right)."""
+    columns, meta = read_csv_table(csv_path)
+    figure, ((left, right),) = new_figure(10.0, 4.2, 1, 2)
+    rtol = columns["rtol"]
+    left.loglog(rtol, columns["true_error"], "o-", label="true error")
+    left.loglog(rtol, columns["error_estimate"], "s--", label="error estimate")
+    left.loglog(rtol, rtol, "k:", label="requested rtol")
+    left.set_xlabel("requested rtol")
+    left.set_ylabel("relative error of D")
+    right.loglog(rtol, columns["seconds"], "o-")
+    right.set_xlabel("requested rtol")
+    right.set_ylabel("seconds (warm process)")
+    for ax in (left, right):
+        ax.grid(alpha=0.3, which="both")
+        ax.invert_xaxis()
+    left.legend(fontsize=8)
+    figure.suptitle(meta.get("title", ""))
+    return save_png(figure, png_path)
+
+
+def plot_ode_ladder(csv_path, png_path) -> Path:
+    """Errors of the reduced model against the requested rtol, and the seconds."""
+    columns, meta = read_csv_table(csv_path)
+    figure, ((left, right),) = new_figure(10.0, 4.2, 1, 2)
+    for mu in np.unique(columns["mu"]):
+        rows = columns["mu"] == mu
+        rtol = columns["rtol"][rows]
+        line, = left.loglog(rtol, columns["h_min_error"][rows], "o-", label=f"mu={mu:g}: h_min")
+        left.loglog(rtol, columns["energy_residual"][rows], "x:", color=line.get_color(),
+                    label=f"mu={mu:g}: energy identity")
+        right.loglog(rtol, columns["seconds"][rows], "o-", color=line.get_color(),
+                     label=f"mu={mu:g}")
+    left.loglog(columns["rtol"], columns["rtol"], "k:", lw=0.8)
+    left.set_xlabel("requested rtol")
+    left.set_ylabel("relative error (against the tightest run)")
+    right.set_xlabel("requested rtol")
+    right.set_ylabel("seconds")
+    for ax in (left, right):
+        ax.grid(alpha=0.3, which="both")
+        ax.invert_xaxis()
+        ax.legend(fontsize=7)
+    figure.suptitle(meta.get("title", ""))
+    return save_png(figure, png_path)
