@@ -79,7 +79,8 @@ def _stem(shape, dim: int, h: float) -> str:
 
 
 def _drag_ladder(shape, dim, h, levels, base_size, rtol_study, out_dir, as_json) -> int:
-    from ..studies.convergence import refinement_ladder, rtol_study as run_rtol_study
+    from ..studies.convergence import refinement_ladder
+    from ..studies.convergence import rtol_study as run_rtol_study
 
     ladder = refinement_ladder(shape, dim, h, levels, c=base_size)
     ladder_rows = [row.__dict__ for row in ladder.rows]
