@@ -126,8 +126,8 @@ def rtol_study(body: Body, dim: int, h: float,
     exact = _exact(body, dim, h)
     if exact is None:
         tight = drag(body, h, dim=dim, rtol=min(rtols) / 100, **drag_options)
-        exact = (f"drag at rtol {min(rtols) / 100:g} (estimate {tight.relative_error_estimate:.1e})",
-                 tight.D)
+        name = f"drag at rtol {min(rtols) / 100:g} (estimate {tight.relative_error_estimate:.1e})"
+        exact = (name, tight.D)
     name, value = exact
     drag(body, h, dim=dim, rtol=max(rtols), **drag_options)  # warm-up: imports, MKL threads
     rows = []
