@@ -1,0 +1,63 @@
+"""Benchmark of the drag solver: the sphere at h/R = 0.01, and the cost against the gap.
+
+For the sphere (N = 3) at h/R = 1e-2 and rtol 1e-4, 1e-5, 1e-6 it prints the
+unknowns of the finest level, the wall seconds of a warm call (best of
+--repeat; imports and MKL start-up excluded, they cost ~1 s once per process)
+and the relative error against Brenner's exact drag. With --gaps it also times
+rtol 1e-6 at h/R = 1, 1e-2, 1e-4, 1e-6 (gap independence).
+
+Target (issue 2): relative error 1e-6 in <= 0.5 s on the 2-core machine.
+Usage: python benchmarks/bench_drag.py [--repeat 3] [--gaps]
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+import time
+from pathlib import Path
+
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+from _common import emit, machine  # noqa: E402
+
+from dragkit import drag  # noqa: E402
+from dragkit.reference import reference_drag  # noqa: E402
+
+
+def best_of(repeat: int, **kwargs):
+    best = None
+    for _ in range(repeat):
+        t0 = time.perf_counter()
+        result = drag("sphere", **kwargs)
+        seconds = time.perf_counter() - t0
+        if best is None or seconds < best[1]:
+            best = (result, seconds)
+    return best
+
+
+def main(argv=None) -> int:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--repeat", type=int, default=3)
+    parser.add_argument("--gaps", action="store_true", help="also time rtol 1e-6 against h")
+    args = parser.parse_args(argv)
+    print(f"# {machine()}")
+    drag("sphere", 0.01, dim=3, rtol=1e-3)  # warm-up: imports, MKL threads
+    rows = {}
+    print(f"{'case':28s} {'unknowns':>9s} {'seconds':>8s} {'rel. error':>10s} {'estimate':>9s}")
+    cases = [(f"sphere h=1e-2 rtol={rtol:g}", 0.01, rtol) for rtol in (1e-4, 1e-5, 1e-6)]
+    if args.gaps:
+        cases += [(f"sphere h={h:g} rtol=1e-6", h, 1e-6) for h in (1.0, 1e-4, 1e-6)]
+    for label, h, rtol in cases:
+        result, seconds = best_of(args.repeat, h=h, dim=3, rtol=rtol)
+        exact = reference_drag(3, h)
+        error = abs(result.D - exact) / exact
+        rows[label] = dict(unknowns=result.dofs, seconds=round(seconds, 3), rel_error=error,
+                           estimate=result.relative_error_estimate)
+        print(f"{label:28s} {result.dofs:9d} {seconds:8.3f} {error:10.1e} "
+              f"{result.relative_error_estimate:9.1e}", flush=True)
+    emit({"drag": rows})
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
