@@ -34,13 +34,30 @@ __version__ = "0.1.0"
 # public name -> module that defines it; imported on first use so that `import dragkit`
 # (and `dragkit --help`) does not load the FEM stack.
 _EXPORTS = {
+    # the FEM drag
     "drag": "dragkit.solver",
     "DragResult": "dragkit.solver",
+    # bodies
     "Sphere": "dragkit.geometry",
     "PowerBody": "dragkit.geometry",
     "make_body": "dragkit.geometry",
+    # exact references and lubrication theory (no FEM)
     "brenner_drag": "dragkit.reference",
     "jeffrey_onishi_drag": "dragkit.reference",
+    "lubrication_drag": "dragkit.lubrication",
+    "body_lubrication_drag": "dragkit.lubrication",
+    "power_law_drag": "dragkit.lubrication",
+    "theory_exponent": "dragkit.lubrication",
+    # studies
+    "compare_drag": "dragkit.studies.compare",
+    "refinement_ladder": "dragkit.studies.convergence",
+    "rtol_study": "dragkit.studies.convergence",
+    # tables
+    "load_table": "dragkit.tables",
+    # the reduced rebound model (no FEM)
+    "load_scene": "dragkit.scenes",
+    "simulate": "dragkit.ode",
+    "simulate_rebound": "dragkit.ode",
 }
 
 __all__ = sorted(_EXPORTS)

@@ -12,6 +12,10 @@ with ell the body scale (largest extent), d = h + height/2 the height of
 the body's centre, and the constants below. The planar far field decays
 more slowly (P_2 < P_3) and needs L of several hundred body sizes at
 h/R = 10 for rtol = 1e-6; the graded mesh makes that cheap (cost ~ log L).
+Checked on two power bodies (alpha = 0.5; alpha = 3, gamma = 2, w = 0.8) for
+1e-2 <= h <= 10, both N, against D at L = 2000 body sizes: the model with its
+safety factor was 1.4 to 3.9 times the measured truncation wherever that
+stood above the discretisation noise.
 """
 
 from __future__ import annotations

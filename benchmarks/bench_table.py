@@ -1,0 +1,104 @@
+"""Benchmark a drag-table sweep from scratch: 60 points (20 h x 3 xi), N = 3, rtol 1e-5.
+
+The family is the spec example of issue 4 (linear: alpha = 1 + xi, gamma = 0.5,
+w = 0.5) at xi = 0, 0.5, 1 and 20 log-spaced gaps 1e-3 <= h <= 1. The table is
+built in a temporary directory with an empty cache, so every point is solved.
+Prints the wall time, the mean per point, the jobs, the machine and its load
+average before the run (a busy machine makes the numbers meaningless).
+
+Run (on an otherwise idle machine):
+
+    python benchmarks/bench_table.py               # --jobs 2
+    python benchmarks/bench_table.py --jobs 1 --jobs 2   # both, and the speed-up
+    python benchmarks/bench_table.py --default-threads   # workers keep MKL/OpenMP's threads
+"""
+
+import argparse
+import json
+import os
+import platform
+import tempfile
+import time
+import tomllib
+from datetime import datetime
+
+SPEC = """\
+name = "bench"
+dim = 3
+rtol = 1e-5
+[family]
+kind = "linear"
+alpha0 = 1.0
+alpha1 = 1.0
+gamma0 = 0.5
+gamma1 = 0.0
+width = 0.5
+[grid]
+xi = [0.0, 0.5, 1.0]
+h_min = 1e-3
+h_max = 1.0
+n = 20
+"""
+
+
+def cpu_model() -> str:
+    try:
+        with open("/proc/cpuinfo") as handle:
+            for line in handle:
+                if line.startswith("model name"):
+                    return line.split(":", 1)[1].strip()
+    except OSError:
+        pass
+    return platform.processor() or platform.machine()
+
+
+def run(jobs: int, default_threads: bool) -> dict:
+    from dragkit.tables import build_table, parse_spec
+    from dragkit.tables.worker import WORKER_ENVIRONMENT
+
+    if default_threads:  # the pool passes this dict to its workers' initializer
+        WORKER_ENVIRONMENT.clear()
+
+    spec = parse_spec(tomllib.loads(SPEC))
+    load = os.getloadavg()[0]
+    with tempfile.TemporaryDirectory() as directory:
+        start = time.perf_counter()
+        built = build_table(spec, directory, jobs=jobs)
+        wall = time.perf_counter() - start
+        with open(built.json_path) as handle:
+            meta = json.load(handle)
+        with open(built.csv_path) as handle:
+            seconds = [float(line.split(",")[6]) for line in list(handle)[1:]]
+    points = len(seconds)
+    assert built.report.computed == points == 60 and not built.problems, built.problems
+    return {"jobs": jobs, "threads": "default" if default_threads else 1, "points": points,
+            "wall_seconds": round(wall, 2),
+            "wall_per_point": round(wall / points, 3),
+            "solve_seconds_mean": round(sum(seconds) / points, 3),
+            "load_average_before": round(load, 2),
+            "fit_p": [round(f["p"], 4) for f in meta["fit"]["columns"]]}
+
+
+def main():
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--jobs", type=int, action="append",
+                        help="worker processes (repeatable; default 2)")
+    parser.add_argument("--default-threads", action="store_true",
+                        help="do not limit the workers to one MKL/OpenMP thread")
+    args = parser.parse_args()
+    machine = {"date": datetime.now().isoformat(timespec="seconds"), "cpu": cpu_model(),
+               "cpus": os.cpu_count(), "platform": platform.platform(),
+               "python": platform.python_version()}
+    print(json.dumps({"machine": machine}), flush=True)
+    results = []
+    for jobs in args.jobs or [2]:
+        results.append(run(jobs, args.default_threads))
+        print(json.dumps(results[-1]), flush=True)
+    if len(results) > 1:
+        base = results[0]["wall_seconds"]
+        print(json.dumps({"speed_up": {r["jobs"]: round(base / r["wall_seconds"], 2)
+                                       for r in results}}))
+
+
+if __name__ == "__main__":
+    main()
