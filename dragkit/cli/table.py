@@ -1,0 +1,117 @@
+"""dragkit table: compute a drag table D(h, xi) from a TOML spec (resumable)."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import click
+
+from .common import JSON, echo_json, echo_table
+
+FIT_COLUMNS = [
+    ("xi", "xi", ".6g"), ("p", "p", ".6f"), ("p_theory", "p_theory", ".6f"),
+    ("p_minus_theory", "p-theory", "+.2e"), ("C", "C", ".6g"), ("c3", "c3", ".4g"),
+    ("h_min", "h_min", ".3g"), ("h_max", "h_max", ".3g"), ("n", "n", "d"),
+    ("rel_residual_max", "max.res", ".1e"), ("rel_residual_rms", "rms.res", ".1e"),
+]
+
+
+@click.command("table")
+@click.argument("spec", type=click.Path(dir_okay=False, path_type=Path))
+@click.option("--jobs", "-j", type=click.IntRange(min=1), default=1, show_default=True,
+              help="Local worker processes (one MKL/OpenMP thread each).")
+@click.option("--scheduler", default=None, metavar="ADDRESS",
+              help="Run the points on an existing Dask cluster, e.g. tcp://host:8786.")
+@click.option("--out", "out_dir", type=click.Path(file_okay=False, path_type=Path),
+              default=Path("tables"), show_default=True,
+              help="Directory of NAME.csv, NAME.json, registry.txt and the result cache.")
+@click.option("--quiet", "-q", is_flag=True, help="No progress bar.")
+@JSON
+def command(spec, jobs, scheduler, out_dir, quiet, as_json):
+    """Compute the drag table of SPEC (TOML): DIR/NAME.csv and DIR/NAME.json.
+
+    One FEM solve per (h, xi) point of the grid, each stored as it finishes
+    under DIR/.dragkit-cache, so an interrupted run (Ctrl-C, kill) resumes
+    where it stopped. The JSON records the spec, versions, git commit, the
+    sha256 of the CSV and the near-contact fits D ~ C h^-p (+ c3) per xi.
+    Exit code 1 if a point failed or did not reach rtol (it is still recorded).
+
+    \b
+    Example spec:
+      name = "powerlaw-demo"
+      dim = 3
+      rtol = 1e-5
+      [family]
+      kind = "linear"          # or "exponent" (p0, p1 or breakpoints), "list"
+      alpha0 = 1.0
+      alpha1 = 1.0
+      [grid]
+      xi = [0.0, 1.0]
+      h = [0.01, 0.02]         # or h_min, h_max, n (log-spaced)
+    """
+    from ..tables.spec import load_spec
+    from ..tables.sweep import build_table
+
+    table_spec = load_spec(spec)
+    with _Bar(quiet, table_spec.name) as progress:
+        try:
+            built = build_table(table_spec, out_dir, jobs=jobs, scheduler=scheduler,
+                                progress=progress)
+        except KeyboardInterrupt:
+            progress.close()
+            click.echo(f"dragkit: interrupted; the finished points are kept in "
+                       f"{out_dir / '.dragkit-cache'}: rerun the same command to continue.",
+                       err=True)
+            raise
+    _report(built, as_json)
+    return 1 if built.problems else 0
+
+
+class _Bar:
+    """Adapter from build_table's progress(done, total) to a tqdm bar on stderr."""
+
+    def __init__(self, quiet: bool, name: str):
+        self._quiet, self._name, self._bar = quiet, name, None
+
+    def __call__(self, done: int, total: int) -> None:
+        if self._quiet:
+            return
+        if self._bar is None:
+            from tqdm import tqdm
+
+            self._bar = tqdm(total=total, initial=done, desc=self._name, unit="point",
+                             file=click.get_text_stream("stderr"), dynamic_ncols=True)
+        self._bar.update(done - self._bar.n)
+
+    def close(self) -> None:
+        if self._bar is not None:
+            self._bar.close()
+            self._bar = None
+
+    def __enter__(self):
+        return self
+
+    def __exit__(self, *exc):
+        self.close()
+
+
+def _report(built, as_json: bool) -> None:
+    report = built.report
+    fits = [fit.as_dict() for fit in built.fits if fit is not None]
+    for problem in built.problems[:5]:
+        what = "failed" if problem["failed"] else "not converged"
+        click.echo(f"dragkit: xi={problem['xi']:g} h={problem['h']:g}: {what}: "
+                   f"{problem['message']}", err=True)
+    if len(built.problems) > 5:
+        click.echo(f"dragkit: ... and {len(built.problems) - 5} more (see "
+                   f"{built.json_path} `sweep.problems`)", err=True)
+    if as_json:
+        echo_json([{"csv": str(built.csv_path), "json": str(built.json_path),
+                    "sweep": report.as_dict(), "problems": built.problems, "fit": fits}])
+        return
+    click.echo(f"wrote {built.csv_path} and {built.json_path}: {report.total} points "
+               f"({report.computed} computed, {report.reused} reused from the cache) "
+               f"in {report.wall_seconds:.1f} s")
+    if fits:
+        click.echo("near-contact fits D ~ C h^-p (+ c3):")
+        echo_table(fits, FIT_COLUMNS)

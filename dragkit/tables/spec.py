@@ -1,0 +1,385 @@
+"""Table specs: a TOML file naming a family of bodies and a grid of (h, xi), validated.
+
+A spec (see ``EXAMPLE``) is validated with pydantic: unknown keys are refused,
+numbers must be numbers (``dim = "3"`` is an error, not a 3), and every
+problem is reported as a :class:`~dragkit.errors.SpecError` naming the file
+and the dotted key, e.g. ``grid.h[2]``. After the types, the family is built
+at every xi of the grid, so a xi that gives no valid body is reported before
+any solve.
+"""
+
+from __future__ import annotations
+
+import math
+import tomllib
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Annotated, Any, Literal
+
+import numpy as np
+from pydantic import (
+    BaseModel,
+    ConfigDict,
+    Field,
+    ValidationError,
+    field_validator,
+    model_validator,
+)
+
+from ..errors import InputError, SpecError
+from ..families import Family, make_family
+
+__all__ = ["EXAMPLE", "TableSpec", "load_spec", "parse_spec"]
+
+EXAMPLE = """\
+name = "powerlaw-demo"
+dim = 3
+rtol = 1e-5
+[family]
+kind = "linear"
+alpha0 = 1.0
+alpha1 = 1.0
+gamma0 = 0.5
+gamma1 = 0.0
+width = 0.5
+[grid]
+xi = [0.0, 1.0]
+h = [0.01, 0.02]
+"""
+
+DEFAULT_TIMEOUT = 600.0  # seconds per point; the slowest converging points take ~10 s (rtol 1e-6)
+NAME_PATTERN = r"^[A-Za-z0-9][A-Za-z0-9._-]*$"  # the name becomes NAME.csv and NAME.json
+
+Finite = Annotated[float, Field(allow_inf_nan=False)]
+Positive = Annotated[float, Field(gt=0, allow_inf_nan=False)]
+
+
+class _Section(BaseModel):
+    model_config = ConfigDict(extra="forbid", strict=True, frozen=True)
+
+
+class LinearFamilySpec(_Section):
+    kind: Literal["linear"]
+    alpha0: Finite
+    alpha1: Finite = 0.0
+    gamma0: Finite = 0.5
+    gamma1: Finite = 0.0
+    width: Positive = 0.5
+
+
+class ExponentFamilySpec(_Section):
+    kind: Literal["exponent"]
+    p0: Finite | None = None
+    p1: Finite = 0.0
+    breakpoints: list[Annotated[list[Finite], Field(min_length=2, max_length=2)]] | None = None
+    gamma: Positive = 0.5
+    width: Positive = 0.5
+
+    @model_validator(mode="after")
+    def _one_law(self):
+        if (self.p0 is None) == (self.breakpoints is None):
+            which = "both were given" if self.p0 is not None else "neither was given"
+            raise ValueError(f"give either `p0` (with `p1`): p = p0 + p1 xi, or `breakpoints` "
+                             f"= [[xi, p], ...] for a piecewise-linear p(xi); {which}")
+        return self
+
+
+class BodySpec(_Section):
+    xi: Finite
+    kind: Literal["sphere", "power"]
+    radius: Positive | None = None
+    alpha: Positive | None = None
+    gamma: Positive | None = None
+    width: Positive | None = None
+
+    @model_validator(mode="after")
+    def _shape_keys(self):
+        allowed = {"sphere": {"radius"}, "power": {"alpha", "gamma", "width"}}[self.kind]
+        stray = sorted(k for k in ("radius", "alpha", "gamma", "width")
+                       if getattr(self, k) is not None and k not in allowed)
+        if stray:
+            raise ValueError(f"a {self.kind} body takes {', '.join(sorted(allowed))}; "
+                             f"got also {', '.join(stray)}")
+        if self.kind == "power" and self.alpha is None:
+            raise ValueError("a power body needs `alpha` (psi = gamma x^(1+alpha))")
+        return self
+
+    def body_params(self) -> dict:
+        shape = {k: getattr(self, k) for k in ("radius", "alpha", "gamma", "width")
+                 if getattr(self, k) is not None}
+        return {"xi": self.xi, "kind": self.kind, **shape}
+
+
+class ListFamilySpec(_Section):
+    kind: Literal["list"]
+    bodies: Annotated[list[BodySpec], Field(min_length=1)]
+
+
+FAMILY_SPECS = {"linear": LinearFamilySpec, "exponent": ExponentFamilySpec,
+                "list": ListFamilySpec}
+
+
+class GridSpec(_Section):
+    xi: list[Finite] | None = None
+    xi_min: Finite | None = None
+    xi_max: Finite | None = None
+    n_xi: Annotated[int, Field(ge=1)] | None = None
+    h: list[Positive] | None = None
+    h_min: Positive | None = None
+    h_max: Positive | None = None
+    n: Annotated[int, Field(ge=1)] | None = None
+
+    @field_validator("h", "xi")
+    @classmethod
+    def _nonempty_unique(cls, values):
+        if values is not None:
+            if not values:
+                raise ValueError("is empty; give at least one value")
+            _sorted_unique(values)
+        return values
+
+    @model_validator(mode="after")
+    def _one_form_each(self):
+        _one_form(self.h, (self.h_min, self.h_max, self.n), "h", ("h_min", "h_max", "n"),
+                  required=True)
+        _one_form(self.xi, (self.xi_min, self.xi_max, self.n_xi), "xi",
+                  ("xi_min", "xi_max", "n_xi"), required=False)
+        if self.h is None:
+            _spaced(self.h_min, self.h_max, self.n, "h", log=True)
+        if self.xi is None and self.n_xi is not None:
+            _spaced(self.xi_min, self.xi_max, self.n_xi, "xi", log=False)
+        return self
+
+    def h_values(self) -> list[float]:
+        if self.h is not None:
+            return _sorted_unique(self.h)
+        return _spaced(self.h_min, self.h_max, self.n, "h", log=True)
+
+    def xi_values(self) -> list[float] | None:
+        if self.xi is not None:
+            return _sorted_unique(self.xi)
+        if self.n_xi is None:
+            return None
+        return _spaced(self.xi_min, self.xi_max, self.n_xi, "xi", log=False)
+
+
+def _one_form(values, parts, name, part_names, *, required):
+    given = [p is not None for p in parts]
+    if values is not None and any(given):
+        raise ValueError(f"give either `{name}` (a list) or {', '.join(part_names)}, not both")
+    if values is None and any(given) and not all(given):
+        missing = [n for n, g in zip(part_names, given) if not g]
+        raise ValueError(f"{', '.join(part_names)} go together; missing {', '.join(missing)}")
+    if required and values is None and not any(given):
+        raise ValueError(f"give `{name}` = [...] or {', '.join(part_names)} (log-spaced)")
+
+
+def _sorted_unique(values) -> list[float]:
+    ordered = sorted(values)
+    twins = sorted({a for a, b in zip(ordered, ordered[1:]) if a == b})
+    if twins:
+        raise ValueError(f"repeats {', '.join(f'{v:g}' for v in twins)}; give each value once")
+    return ordered
+
+
+def _spaced(low, high, n, name, *, log) -> list[float]:
+    """n values from low to high (log- or linearly spaced), 12 significant digits.
+
+    Rounding makes the grid readable and exact where it should be (1e-3, not
+    0.0010000000000000002; 0, not 1.7e-18) and is the same on every machine.
+    """
+    if high < low or (n == 1 and high != low) or (n > 1 and high == low):
+        raise ValueError(f"need {name}_min < {name}_max (or equal with n = 1); got "
+                         f"{name}_min = {low!r}, {name}_max = {high!r}, n = {n}")
+    if log:
+        return [float(f"{v:.12g}") for v in np.geomspace(low, high, n)]
+    decimals = 12 - math.floor(math.log10(max(abs(low), abs(high))))
+    return [round(float(v), decimals) + 0.0 for v in np.linspace(low, high, n)]
+
+
+class FitSpec(_Section):
+    h_max: Positive | None = None
+    far_field: Literal["auto", "yes", "no"] = "auto"
+
+
+class _TopSpec(_Section):
+    name: Annotated[str, Field(pattern=NAME_PATTERN, max_length=80)]
+    description: str = ""
+    dim: Literal[2, 3]
+    rtol: Annotated[float, Field(gt=0, le=0.1, allow_inf_nan=False)] = 1e-5
+    solver: Literal["auto", "superlu", "pardiso", "minres"] = "auto"
+    max_unknowns: Annotated[int, Field(ge=1000)] = 2_000_000
+    timeout: Positive = DEFAULT_TIMEOUT
+    family: dict[str, Any]
+    grid: GridSpec
+    fit: FitSpec = FitSpec()
+
+
+@dataclass(frozen=True)
+class TableSpec:
+    """A validated spec: what to compute (family, grid, rtol) and how to fit it.
+
+    ``xi`` and ``h`` are the sorted grid values; ``points()`` lists the (xi, h)
+    pairs in table order (xi major, h minor).
+    """
+
+    name: str
+    dim: int
+    rtol: float
+    solver: str
+    max_unknowns: int
+    timeout: float
+    family: Family
+    xi: tuple[float, ...]
+    h: tuple[float, ...]
+    fit: FitSpec
+    description: str = ""
+    path: Path | None = None
+    text: str = ""
+
+    def points(self) -> list[tuple[float, float]]:
+        return [(xi, h) for xi in self.xi for h in self.h]
+
+    def as_dict(self) -> dict:
+        """The normalized spec (defaults filled in, grid expanded), for the provenance."""
+        return {"name": self.name, "description": self.description, "dim": self.dim,
+                "rtol": self.rtol, "solver": self.solver, "max_unknowns": self.max_unknowns,
+                "timeout": self.timeout, "family": self.family.params(),
+                "grid": {"xi": list(self.xi), "h": list(self.h)},
+                "fit": self.fit.model_dump()}
+
+
+def load_spec(path: str | Path) -> TableSpec:
+    """Read and validate a TOML spec file; raises SpecError naming the file and key."""
+    path = Path(path)
+    try:
+        text = path.read_bytes().decode("utf-8")  # no newline translation: text = the file
+    except OSError as problem:
+        raise SpecError(path, None, f"cannot read the spec ({problem.strerror}); "
+                        "give the path of a TOML spec file.") from None
+    except UnicodeDecodeError as problem:
+        raise SpecError(path, None, f"not UTF-8 text ({problem.reason} at byte "
+                        f"{problem.start}); save the spec as UTF-8.") from None
+    try:
+        data = tomllib.loads(text)
+    except tomllib.TOMLDecodeError as problem:
+        raise SpecError(path, None, f"not valid TOML: {problem}. Fix the syntax "
+                        "(see `dragkit table --help` for an example).") from None
+    return parse_spec(data, path=path, text=text)
+
+
+def parse_spec(data: dict, *, path: str | Path | None = None, text: str = "") -> TableSpec:
+    """Validate a spec given as a dict (a parsed TOML file)."""
+    problems: list[tuple[str, str]] = []
+    top = _validate(_TopSpec, data, (), problems)
+    family_spec = _validate_family(data.get("family"), problems)
+    if problems:
+        _raise(path, problems)
+    return _assemble(top, family_spec, path, text)
+
+
+def _validate(model, data, prefix: tuple, problems: list) -> Any:
+    try:
+        return model.model_validate(data)
+    except ValidationError as error:
+        for item in error.errors():
+            problems.append((_dotted(prefix + tuple(item["loc"])), _problem(model, item)))
+        return None
+
+
+def _validate_family(family, problems) -> BaseModel | None:
+    if not isinstance(family, dict):  # missing or not a table: _TopSpec reported it
+        return None
+    kind = family.get("kind")
+    if kind not in FAMILY_SPECS:
+        problems.append(("family.kind", f"must be one of {', '.join(sorted(FAMILY_SPECS))}; "
+                                        f"got {kind!r}"))
+        return None
+    return _validate(FAMILY_SPECS[kind], family, ("family",), problems)
+
+
+def _dotted(loc: tuple) -> str:
+    """('grid', 'h', 2) -> 'grid.h[2]'."""
+    key = ""
+    for part in loc:
+        key += f"[{part}]" if isinstance(part, int) else (f".{part}" if key else str(part))
+    return key
+
+
+def _problem(model, item: dict) -> str:
+    kind, message = item["type"], item["msg"]
+    if kind == "extra_forbidden":
+        section = _section_model(model, item["loc"][:-1])
+        allowed = ", ".join(section.model_fields) if section is not None else "see the docs"
+        return f"unknown key; the keys allowed here are {allowed}"
+    if kind == "missing":
+        return "required key is missing"
+    if kind == "string_pattern_mismatch":
+        return (f"must be a file name: letters, digits, '.', '_' or '-', starting with a letter "
+                f"or digit; got {item.get('input')!r}")
+    message = message.removeprefix("Value error, ").replace("Input should be", "must be")
+    if kind in ("value_error", "assertion_error"):
+        return message
+    return f"{message}; got {item.get('input')!r}"
+
+
+def _section_model(model, loc: tuple):
+    """The model class of the section at ``loc`` (for listing its keys), or None."""
+    for part in loc:
+        if isinstance(part, int):
+            continue
+        field = model.model_fields.get(part)
+        annotation = getattr(field, "annotation", None)
+        args = getattr(annotation, "__args__", ()) or (annotation,)
+        models = [a for a in args if isinstance(a, type) and issubclass(a, BaseModel)]
+        inner = [a for arg in args for a in getattr(arg, "__args__", ())
+                 if isinstance(a, type) and issubclass(a, BaseModel)]
+        if not models and not inner:
+            return None
+        model = (models or inner)[0]
+    return model
+
+
+def _raise(path, problems):
+    key, first = problems[0]
+    rest = "; ".join(f"key `{k}`: {p}" for k, p in problems[1:])
+    more = f" (and {len(problems) - 1} more: {rest})" if rest else ""
+    raise SpecError(path, key, f"{first}.{more}")
+
+
+def _assemble(top: _TopSpec, family_spec, path, text) -> TableSpec:
+    params = family_spec.model_dump(exclude={"kind"})
+    if family_spec.kind == "list":
+        params = {"bodies": [body.body_params() for body in family_spec.bodies]}
+    elif family_spec.kind == "exponent":
+        params["dim"] = top.dim
+    try:
+        family = make_family(family_spec.kind, **params)
+    except InputError as problem:
+        raise SpecError(path, "family", str(problem)) from None
+    xi, h = _grid_xi(top.grid, family, path), top.grid.h_values()
+    for value in xi:
+        _body_at(family, value, path)
+    return TableSpec(
+        name=top.name, description=top.description, dim=top.dim, rtol=top.rtol,
+        solver=top.solver, max_unknowns=top.max_unknowns, timeout=top.timeout, family=family,
+        xi=tuple(xi), h=tuple(h), fit=top.fit, path=Path(path) if path else None, text=text,
+    )
+
+
+def _grid_xi(grid: GridSpec, family: Family, path) -> list[float]:
+    xi = grid.xi_values()
+    if xi is not None:
+        return xi
+    if family.kind == "list":
+        return family.xi_values
+    raise SpecError(path, "grid.xi", "required for a linear or exponent family: give "
+                    "xi = [...] (e.g. [0.0] for the undeformed body) or xi_min, xi_max, n_xi.")
+
+
+def _body_at(family: Family, xi: float, path) -> None:
+    try:
+        family(xi)
+    except InputError as problem:
+        key = "grid.xi" if family.kind == "list" else "family"
+        raise SpecError(path, key, f"{problem} Change the family or the xi grid.") from None

@@ -1,0 +1,91 @@
+"""The result store: one small JSON file per computed point, named by a content hash.
+
+The key of a point is the sha256 of its request, canonical JSON of
+
+    body params, dim, h, rtol, solver, max_unknowns, code version,
+
+so the same request always finds the same file and a changed request (or
+changed numerical code) never does. Files are written atomically
+(:func:`dragkit.fileio.write_json`: a temporary file, then a rename), so a
+sweep killed at any moment leaves complete files or none; a rerun computes
+only what is missing. Temporary files of a killed writer start with "." and
+are ignored.
+
+The code version is dragkit's version plus a digest of the source files that
+determine D (solver, stokes, meshing, estimates, geometry, reference): an
+edit there invalidates the cache instead of silently reusing old numbers.
+"""
+
+from __future__ import annotations
+
+import functools
+import hashlib
+import json
+from pathlib import Path
+
+from ..fileio import write_json
+
+__all__ = ["CACHE_DIR", "ResultStore", "code_version", "point_key", "point_request"]
+
+CACHE_DIR = ".dragkit-cache"  # under the table directory; git-ignored by the project
+STORE_FORMAT = 1  # bump when the layout of a stored record changes
+# the modules (name.py) or packages (name/) under dragkit/ whose edits change D
+_NUMERICAL_SOURCES = ("solver", "geometry", "meshing", "reference", "stokes", "estimates")
+
+
+@functools.cache
+def code_version() -> str:
+    """``"<dragkit version>+<12 hex digits of the numerical sources>"``."""
+    from .. import __version__
+
+    root = Path(__file__).resolve().parent.parent
+    digest = hashlib.sha256()
+    for name in _NUMERICAL_SOURCES:
+        package, module = root / name, root / f"{name}.py"
+        files = sorted(package.rglob("*.py")) if package.is_dir() else [module]
+        for file in (f for f in files if f.is_file()):
+            digest.update(file.relative_to(root).as_posix().encode())
+            digest.update(file.read_bytes())
+    return f"{__version__}+{digest.hexdigest()[:12]}"
+
+
+def point_request(body: dict, *, dim: int, h: float, rtol: float, solver: str,
+                  max_unknowns: int) -> dict:
+    """Everything that determines the result of one solve (the input of the key)."""
+    return {"body": dict(body), "dim": int(dim), "h": float(h), "rtol": float(rtol),
+            "solver": solver, "max_unknowns": int(max_unknowns), "code": code_version(),
+            "format": STORE_FORMAT}
+
+
+def point_key(request: dict) -> str:
+    """sha256 of the canonical JSON of a request (floats in their round-trip repr)."""
+    text = json.dumps(request, sort_keys=True, separators=(",", ":"), allow_nan=False)
+    return hashlib.sha256(text.encode()).hexdigest()
+
+
+class ResultStore:
+    """A directory of ``<key>.json`` records: {"key", "request", "result", "worker"}."""
+
+    def __init__(self, directory: str | Path):
+        self.directory = Path(directory)
+
+    def path(self, key: str) -> Path:
+        return self.directory / f"{key}.json"
+
+    def get(self, key: str) -> dict | None:
+        """The stored record, or None if absent or unreadable (it is then recomputed)."""
+        try:
+            record = json.loads(self.path(key).read_text(encoding="utf-8"))
+        except (OSError, ValueError):
+            return None
+        if not isinstance(record, dict) or record.get("key") != key or "result" not in record:
+            return None
+        return record
+
+    def put(self, record: dict) -> None:
+        write_json(self.path(record["key"]), record)
+
+    def keys(self) -> set[str]:
+        if not self.directory.is_dir():
+            return set()
+        return {p.stem for p in self.directory.glob("*.json") if not p.name.startswith(".")}

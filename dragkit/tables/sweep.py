@@ -1,0 +1,219 @@
+"""Compute the points of a table that the store lacks: local processes or Dask.
+
+``build_table(spec, out_dir)`` is the whole pipeline: tasks -> missing points
+-> solves -> store -> CSV + JSON. Results are stored (atomically) by the
+parent as they arrive, so an interrupted sweep (Ctrl-C, kill -9) keeps
+every finished point and a rerun computes only the rest.
+
+Local: a ``concurrent.futures.ProcessPoolExecutor`` of ``jobs`` spawned
+workers, one MKL/OpenMP thread each (worker.py has the measurements), at
+most ``jobs`` points in flight. A point that runs longer than the spec's
+``timeout`` is recorded as failed (not stored, so a rerun retries it); its
+pool is torn down and a new one continues with the rest (the points in
+flight with it are resubmitted). On Ctrl-C the pending points are
+cancelled, the workers are terminated and KeyboardInterrupt propagates.
+
+Dask: with ``scheduler`` (an address such as "tcp://host:8786"), the tasks
+go to that cluster; ``dragkit.tables.worker.compute_point`` must be
+importable on its workers (install dragkit there). Configure the workers'
+threads there (Dask's nanny sets OMP/MKL/OPENBLAS_NUM_THREADS=1 by default);
+the per-point timeout is not enforced on Dask.
+"""
+
+from __future__ import annotations
+
+import math
+import multiprocessing
+import time
+from collections import deque
+from collections.abc import Callable
+from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
+from concurrent.futures.process import BrokenProcessPool
+from dataclasses import dataclass, field
+from pathlib import Path
+
+from ..errors import InputError, SolverError
+from .spec import TableSpec
+from .store import CACHE_DIR, ResultStore, point_key, point_request
+from .worker import WORKER_ENVIRONMENT, compute_point, failure_result, initialize_worker
+
+__all__ = ["SweepReport", "build_table", "make_task", "make_tasks", "run_tasks"]
+
+Progress = Callable[[int, int], None]  # progress(done, total)
+_TERMINATE_WAIT = 5.0  # seconds to wait for a terminated worker to exit
+
+
+@dataclass
+class SweepReport:
+    """What a sweep did: how many points were reused from the store, computed, failed."""
+
+    total: int
+    reused: int
+    computed: int = 0
+    timed_out: list[dict] = field(default_factory=list)
+    executor: dict = field(default_factory=dict)
+    wall_seconds: float = 0.0
+
+    def as_dict(self) -> dict:
+        return {"total": self.total, "reused": self.reused, "computed": self.computed,
+                "timed_out": len(self.timed_out), "executor": self.executor,
+                "wall_seconds": round(self.wall_seconds, 3)}
+
+
+def make_task(spec: TableSpec, xi: float, h: float) -> dict:
+    """The task of one point (on the grid or not): {"xi", "h", "key", "request"}."""
+    request = point_request(spec.family(xi).params(), dim=spec.dim, h=h, rtol=spec.rtol,
+                            solver=spec.solver, max_unknowns=spec.max_unknowns)
+    return {"xi": xi, "h": h, "key": point_key(request), "request": request}
+
+
+def make_tasks(spec: TableSpec) -> list[dict]:
+    """One task per (xi, h) point of the grid, in table order."""
+    return [make_task(spec, xi, h) for xi, h in spec.points()]
+
+
+def run_tasks(tasks: list[dict], store: ResultStore, *, jobs: int = 1,
+              scheduler: str | None = None, timeout: float | None = None,
+              progress: Progress | None = None) -> SweepReport:
+    """Compute the tasks missing from ``store``; store each record as it arrives."""
+    missing = [task for task in tasks if store.get(task["key"]) is None]
+    report = SweepReport(total=len(tasks), reused=len(tasks) - len(missing))
+    start = time.perf_counter()
+    notify = progress or (lambda done, total: None)
+    notify(report.reused, report.total)
+
+    def on_record(record: dict) -> None:
+        if record["result"].get("timed_out"):
+            report.timed_out.append(record)
+        else:
+            store.put(record)
+        report.computed += 1
+        notify(report.reused + report.computed, report.total)
+
+    if scheduler is not None:
+        report.executor = {"kind": "dask", "scheduler": scheduler}
+        if missing:
+            _run_dask(missing, scheduler, on_record)
+    else:
+        jobs = max(1, int(jobs))
+        report.executor = {"kind": "processes", "jobs": jobs, "environment": WORKER_ENVIRONMENT}
+        if missing:
+            _run_local(missing, jobs, timeout, on_record)
+    report.wall_seconds = time.perf_counter() - start
+    return report
+
+
+def build_table(spec: TableSpec, out_dir: str | Path = "tables", *, jobs: int = 1,
+                scheduler: str | None = None, progress: Progress | None = None):
+    """Compute (or reuse) every point of ``spec``; write OUT/NAME.csv and OUT/NAME.json.
+
+    Returns the :class:`~dragkit.tables.output.BuiltTable`: paths, report, fits, problems.
+    """
+    from .output import write_outputs
+
+    if jobs < 1:
+        raise InputError(f"`jobs` must be >= 1; got {jobs}.")
+    out_dir = Path(out_dir)
+    store = ResultStore(out_dir / CACHE_DIR)
+    tasks = make_tasks(spec)
+    report = run_tasks(tasks, store, jobs=jobs, scheduler=scheduler, timeout=spec.timeout,
+                       progress=progress)
+    timed_out = {record["key"]: record for record in report.timed_out}
+    records = [store.get(task["key"]) or timed_out[task["key"]] for task in tasks]
+    return write_outputs(spec, out_dir, tasks, records, report)
+
+
+# --- local processes ------------------------------------------------------------------
+def _run_local(tasks: list[dict], jobs: int, timeout: float | None, on_record) -> None:
+    queue = deque(tasks)
+    while queue:
+        for task in _pool_pass(queue, jobs, timeout, on_record):
+            message = (f"timed out after {timeout:g} s (the meshing or the solve did not "
+                       "finish); not stored, so a rerun retries it; raise `timeout` in the "
+                       "spec if the point is merely slow")
+            result = failure_result(task["request"], message, timeout)
+            on_record({"key": task["key"], "request": task["request"],
+                       "result": {**result, "timed_out": True}, "worker": None})
+
+
+def _pool_pass(queue: deque, jobs: int, timeout: float | None, on_record) -> list[dict]:
+    """Run tasks from ``queue`` in one pool until it is empty or a point times out.
+
+    Returns the tasks that timed out (their pool is then torn down and the other
+    points in flight are put back at the front of the queue).
+    """
+    before = set(multiprocessing.active_children())
+    executor = ProcessPoolExecutor(
+        max_workers=jobs, mp_context=multiprocessing.get_context("spawn"),
+        initializer=initialize_worker, initargs=(WORKER_ENVIRONMENT,))
+    running: dict = {}  # future -> (task, deadline)
+    try:
+        while queue or running:
+            while queue and len(running) < jobs:
+                task = queue.popleft()
+                deadline = time.monotonic() + timeout if timeout else float("inf")
+                running[executor.submit(compute_point, task)] = (task, deadline)
+            expired = _collect(running, on_record)
+            if expired:
+                queue.extendleft(reversed([task for task, _ in running.values()]))
+                _terminate(executor, before)
+                return expired
+    except BrokenProcessPool as problem:
+        _terminate(executor, before)
+        lost = ", ".join(f"(xi={t['xi']:g}, h={t['h']:g})" for t, _ in running.values())
+        raise SolverError(f"a worker process died while computing {lost} ({problem}); the "
+                          "finished points are stored, rerun to retry the rest") from None
+    except BaseException:  # KeyboardInterrupt included: stop the workers, keep the store
+        _terminate(executor, before)
+        raise
+    executor.shutdown(wait=True)
+    return []
+
+
+def _collect(running: dict, on_record) -> list[dict]:
+    """Wait for the first finished point (or deadline); return the tasks past their deadline."""
+    next_deadline = min(deadline for _, deadline in running.values())
+    wait_for = None if math.isinf(next_deadline) else max(0.0, next_deadline - time.monotonic())
+    done, _ = wait(running, timeout=wait_for, return_when=FIRST_COMPLETED)
+    for future in done:
+        running.pop(future)
+        on_record(future.result())
+    now = time.monotonic()
+    expired = [future for future, (_, deadline) in running.items() if deadline <= now]
+    return [running.pop(future)[0] for future in expired]
+
+
+def _terminate(executor: ProcessPoolExecutor, before: set) -> None:
+    """Cancel what is queued and terminate the pool's worker processes (public APIs only)."""
+    workers = set(multiprocessing.active_children()) - before
+    executor.shutdown(wait=False, cancel_futures=True)
+    for process in workers:
+        process.terminate()
+    for process in workers:
+        process.join(_TERMINATE_WAIT)
+
+
+# --- Dask -------------------------------------------------------------------------------
+def _run_dask(tasks: list[dict], scheduler: str, on_record) -> None:
+    try:
+        from distributed import Client, as_completed
+    except ImportError:
+        raise InputError("`--scheduler` needs dask.distributed; install it with "
+                         "pip install 'dragkit[dask]'.") from None
+    try:
+        client = Client(scheduler, set_as_default=False, timeout="20s")
+    except (OSError, TimeoutError, ValueError) as problem:
+        raise InputError(f"cannot reach the Dask scheduler at {scheduler!r} ({problem}); "
+                         "start one (`dask scheduler`) or check the address.") from None
+    futures = []
+    try:
+        futures = client.map(compute_point, tasks, key=[f"dragkit-point-{t['key']}"
+                                                        for t in tasks], pure=False)
+        with client.as_current():  # as_completed needs a current client
+            for future in as_completed(futures):
+                on_record(future.result())
+    except BaseException:
+        client.cancel(futures)
+        raise
+    finally:
+        client.close()
