@@ -12,35 +12,18 @@ from __future__ import annotations
 
 import argparse
 import dataclasses
-import datetime
-import os
-import platform
 import sys
 import time
 from pathlib import Path
 
-import numpy as np
-import scipy
-
 from dragkit.ode import solve
 from dragkit.scenes import load_scene
 
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+from _common import emit, machine  # noqa: E402
+
 SCENES = Path(__file__).resolve().parents[1] / "scenes"
 REFERENCE_RTOL = 1e-12
-
-
-def machine() -> str:
-    cpu = platform.processor() or "unknown CPU"
-    try:
-        for line in Path("/proc/cpuinfo").read_text().splitlines():
-            if line.startswith("model name"):
-                cpu = line.split(":", 1)[1].strip()
-                break
-    except OSError:
-        pass
-    versions = f"numpy {np.__version__}, scipy {scipy.__version__}"
-    return (f"{datetime.date.today().isoformat()}, {cpu}, {os.cpu_count()} cores, "
-            f"Python {platform.python_version()}, {versions}")
 
 
 def best_time(problem, repeat: int):
@@ -84,6 +67,12 @@ def main(argv=None) -> int:
               f"{error_t:>11.1e}{run.energy_residual:>12.1e}")
     print(f"total seconds (10 runs): {total:.3f} (best of {args.repeat}); first pass "
           f"{first_pass:.3f}   [whole benchmark with references and repeats: {wall:.1f} s]")
+    emit({"ode": {
+        "total_seconds": round(total, 3), "first_pass_seconds": round(first_pass, 3),
+        "max_err_h_min": max(abs(run.h_min / ref.h_min - 1.0) for _, _, run, ref, _ in rows),
+        "max_err_t_rebound": max(abs(run.t_rebound - ref.t_rebound) for _, _, run, ref, _ in rows),
+        "max_energy_residual": max(run.energy_residual for _, _, run, _, _ in rows),
+    }})
     return 0
 
 

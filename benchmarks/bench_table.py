@@ -16,11 +16,15 @@ Run (on an otherwise idle machine):
 import argparse
 import json
 import os
-import platform
+import resource
+import sys
 import tempfile
 import time
 import tomllib
-from datetime import datetime
+from pathlib import Path
+
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+from _common import emit, machine  # noqa: E402
 
 SPEC = """\
 name = "bench"
@@ -39,17 +43,6 @@ h_min = 1e-3
 h_max = 1.0
 n = 20
 """
-
-
-def cpu_model() -> str:
-    try:
-        with open("/proc/cpuinfo") as handle:
-            for line in handle:
-                if line.startswith("model name"):
-                    return line.split(":", 1)[1].strip()
-    except OSError:
-        pass
-    return platform.processor() or platform.machine()
 
 
 def run(jobs: int, default_threads: bool) -> dict:
@@ -86,10 +79,7 @@ def main():
     parser.add_argument("--default-threads", action="store_true",
                         help="do not limit the workers to one MKL/OpenMP thread")
     args = parser.parse_args()
-    machine = {"date": datetime.now().isoformat(timespec="seconds"), "cpu": cpu_model(),
-               "cpus": os.cpu_count(), "platform": platform.platform(),
-               "python": platform.python_version()}
-    print(json.dumps({"machine": machine}), flush=True)
+    print(f"# {machine()}", flush=True)
     results = []
     for jobs in args.jobs or [2]:
         results.append(run(jobs, args.default_threads))
@@ -98,7 +88,10 @@ def main():
         base = results[0]["wall_seconds"]
         print(json.dumps({"speed_up": {r["jobs"]: round(base / r["wall_seconds"], 2)
                                        for r in results}}))
+    # the workers are child processes: their peak counts too
+    children = resource.getrusage(resource.RUSAGE_CHILDREN).ru_maxrss / 1024
+    emit({"table": results[-1] | {"peak_rss_children_mb": round(children, 1)}})
 
 
 if __name__ == "__main__":
-    main()
+    sys.exit(main())

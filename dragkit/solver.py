@@ -37,28 +37,29 @@ MIN_LEVELS = 3  # the estimator needs three nested levels
 MAX_BASE_SIZE = 2.0  # coarsest level-0 size factor allowed when max_unknowns forces it
 
 
+# The three-level relative error estimate at level-0 size c = 0.5 against h/R, measured on
+# the sphere and the cylinder (benchmarks/calibrate_levels.py; the larger of N = 2 and 3,
+# scaled to the estimator's safety factor 3). Interpolated in log-log, constant outside.
+CALIBRATION_H = (1e-4, 1e-3, 1e-2, 3e-2, 0.1, 0.3, 1.0, 3.0, 10.0)
+CALIBRATION_E = (9e-9, 6.9e-8, 7.5e-7, 1.8e-6, 3.2e-6, 5.3e-6, 3.9e-6, 3.6e-6, 3.9e-6)
+
+
 def base_size(rtol: float, h: float, scale: float) -> float:
     """Level-0 size factor c (about 1/c cells across the gap) for a requested rtol.
 
-    Calibrated on the sphere and the cylinder (benchmarks/calibrate_levels.py):
-    the relative error estimate of a three-level ladder is about
-
-        E(h, c) = 7e-6 (c / 0.5)^5 (h / (h + 0.1 R))^0.8,
-
-    flat for h/R >= 0.1 and smaller for thinner gaps, where the lubrication
-    profile is parabolic across the gap and P2 represents it exactly (measured
-    at c = 0.5 with the estimator's safety factor 2: 1.8e-6 to 3.5e-6 for
-    h/R >= 0.1, 5e-7 at 1e-2, 4.6e-8 at 1e-3, 6e-9 at 1e-4 for N = 3; N = 2 is
-    at or below these; the constant covers them with the present factor 3). c is chosen
-    so that E lands near 0.7 rtol; a fourth level (4x the unknowns) is added
-    when the estimate misses. Above c = 0.65 the three levels were not yet
-    asymptotic for 0.03 <= h/R <= 1; below h/R = 1e-3 they are even at c = 1.
+    The three-level error estimate scales like c^5 (the order-4 levels' Richardson value
+    gains one more order); c is chosen so that the calibrated estimate E(h) (c / 0.5)^5
+    lands near 0.7 rtol, and a fourth level (4x the unknowns) is added when the estimate
+    still misses. E(h) is flat for h/R >= 0.1 and falls for thinner gaps, where the
+    lubrication profile is parabolic across the gap and P2 represents it exactly.
+    Above c = 0.65 the three levels were not yet asymptotic for 0.03 <= h/R <= 1; below
+    h/R = 1e-3 they are even at c = 1.
     """
     ratio = h / scale
-    spread = (ratio / (ratio + 0.1)) ** 0.8
-    c = 0.5 * (0.7 * rtol / (7e-6 * spread)) ** 0.2
+    log_e = np.interp(math.log10(ratio), np.log10(CALIBRATION_H), np.log10(CALIBRATION_E))
+    c = 0.5 * (0.7 * rtol / 10.0**log_e) ** 0.2
     cap = min(max(0.65 * (0.03 / ratio) ** 0.125, 0.65), 1.0)
-    return min(max(c, 0.2), cap)
+    return float(min(max(c, 0.2), cap))
 
 
 @dataclass(frozen=True)

@@ -43,18 +43,19 @@ class SaddleSystem:
     K: sp.csr_matrix
     b: np.ndarray
     n_velocity: int  # the first n_velocity unknowns are velocities, the rest pressures
-    pressure_mass: sp.csr_matrix  # weighted P1 mass matrix on the free pressures
+    pressure_mass: Callable[[], sp.csr_matrix]  # weighted P1 mass matrix, free pressures
 
 
-def _residual(system: SaddleSystem, x: np.ndarray) -> float:
+def _residual(system: SaddleSystem, x: np.ndarray, abs_K: sp.csr_matrix | None = None) -> float:
     """Componentwise backward error max_i |K x - b|_i / (|K| |x| + |b|)_i (Oettli-Prager).
 
     Scale-invariant: the element sizes span up to eight decades here, so ||K x - b|| / ||b||
     has a rounding floor far above machine precision (measured 2.5e-10 at h = 1e-5, for
     PARDISO and SuperLU alike) while the backward error stays near 1e-16.
     """
+    abs_K = abs(system.K) if abs_K is None else abs_K
     residual = np.abs(system.K @ x - system.b)
-    scale = abs(system.K) @ np.abs(x) + np.abs(system.b)
+    scale = abs_K @ np.abs(x) + np.abs(system.b)
     nonzero = scale > 0
     return float(np.max(residual[nonzero] / scale[nonzero], initial=0.0))
 
@@ -62,12 +63,13 @@ def _residual(system: SaddleSystem, x: np.ndarray) -> float:
 def _refine(system: SaddleSystem, x: np.ndarray, solve: Callable[[np.ndarray], np.ndarray],
             steps: int = REFINEMENT_STEPS) -> tuple[np.ndarray, float]:
     """Up to ``steps`` steps of iterative refinement; returns (x, backward error)."""
-    residual = _residual(system, x)
+    abs_K = abs(system.K)
+    residual = _residual(system, x, abs_K)
     for _ in range(steps):
         if residual <= RESIDUAL_TOL:
             break
         x = x + solve(system.b - system.K @ x)
-        residual = _residual(system, x)
+        residual = _residual(system, x, abs_K)
     return x, residual
 
 
@@ -155,7 +157,7 @@ def solve_minres(system: SaddleSystem) -> np.ndarray:
     A = system.K[:n, :n].tocsr()
     amg = pyamg.smoothed_aggregation_solver(A, symmetry="symmetric", max_coarse=500)
     velocity = amg.aspreconditioner(cycle="V")
-    lumped = np.asarray(system.pressure_mass.sum(axis=1)).ravel()
+    lumped = np.asarray(system.pressure_mass().sum(axis=1)).ravel()
 
     def apply(r):
         return np.concatenate([velocity @ r[:n], r[n:] / lumped])

@@ -66,12 +66,13 @@ def solve_stokes(mesh: MeshTri2, dim: int, solver: str = "auto") -> StokesSoluti
     n, m = basis.N, pbasis.N
     x, fixed, pin = _dirichlet_data(mesh, basis, n)
     Kc, bc, _, free = condense(K, np.zeros(K.shape[0]), x=x, D=fixed)
-    mass = pressure_mass(dim).assemble(pbasis)
     free_p = free[free >= 2 * n] - 2 * n
-    system = SaddleSystem(
-        K=Kc.tocsr(), b=bc, n_velocity=int(np.count_nonzero(free < 2 * n)),
-        pressure_mass=mass[free_p][:, free_p].tocsr(),
-    )
+
+    def mass():  # only the iterative solver needs it
+        return pressure_mass(dim).assemble(pbasis)[free_p][:, free_p].tocsr()
+
+    system = SaddleSystem(K=Kc.tocsr(), b=bc, n_velocity=int(np.count_nonzero(free < 2 * n)),
+                          pressure_mass=mass)
     t1 = time.perf_counter()
     x[free] = solve_saddle(system, solver)
     t2 = time.perf_counter()
