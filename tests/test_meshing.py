@@ -138,3 +138,17 @@ def test_gap_block_joins_conformingly():
     assert set(mesh.boundaries) == {"wall", "body", "axis", "outer"}
     # interior facets have two cells: an unmatched interface would leave boundary facets
     # that belong to no group, which to_skfem refuses
+
+
+def test_meshing_keeps_sigpipe_ignored():
+    # gmsh.initialize() resets SIGPIPE to its default, which turns a write to a closed pipe
+    # into a silent kill of the process; dragkit restores Python's "ignore" right after.
+    import subprocess
+    import sys
+
+    code = ("import os; from dragkit.geometry import Sphere; from dragkit.meshing import "
+            "build_meshes; build_meshes(Sphere(), 0.1, 20.0, levels=1); r, w = os.pipe(); "
+            "os.close(r)\ntry:\n    os.write(w, b'x')\nexcept BrokenPipeError:\n    "
+            "print('ok')")
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True)
+    assert out.returncode == 0 and out.stdout.strip() == "ok", (out.returncode, out.stderr)

@@ -12,7 +12,10 @@ inverted curved cells.
 
 from __future__ import annotations
 
+import ctypes
 import math
+import signal
+import threading
 from collections.abc import Iterator
 from contextlib import contextmanager
 
@@ -26,6 +29,21 @@ _TRIANGLE6 = 9  # gmsh element type: 6-node second-order triangle
 _LINE3 = 8  # gmsh element type: 3-node second-order line
 
 
+def _restore_sigpipe() -> None:
+    """Ignore SIGPIPE again, as Python does: gmsh.initialize() resets it to the default.
+
+    With the default disposition a write to a closed pipe kills the whole process instead
+    of raising BrokenPipeError (seen: pytest killed when a table sweep tore down its
+    worker pool after a solve had run in the same process).
+    """
+    if not hasattr(signal, "SIGPIPE"):  # Windows
+        return
+    if threading.current_thread() is threading.main_thread():
+        signal.signal(signal.SIGPIPE, signal.SIG_IGN)
+    else:  # signal.signal works in the main thread only; the disposition is process-wide
+        ctypes.CDLL(None).signal(int(signal.SIGPIPE), ctypes.c_void_p(1))  # 1 = SIG_IGN
+
+
 @contextmanager
 def _gmsh_session() -> Iterator[object]:
     import gmsh
@@ -34,6 +52,7 @@ def _gmsh_session() -> Iterator[object]:
     if started:
         # interruptible=False: leave SIGINT to Python, so Ctrl-C stops sweeps cleanly.
         gmsh.initialize(readConfigFiles=False, interruptible=False)
+        _restore_sigpipe()
     gmsh.option.setNumber("General.Terminal", 0)
     # Sizes are integrated along curves to place 1D nodes; 1e-4 gives the same meshes as the
     # default 1e-9 here at a tenth of the cost (measured: 0.27 s -> 0.09 s for a sphere).
