@@ -53,15 +53,20 @@ def plot_ode_ladder(csv_path, png_path) -> Path:
     """Errors of the reduced model against the requested rtol, and the seconds."""
     columns, meta = read_csv_table(csv_path)
     figure, ((left, right),) = new_figure(10.0, 4.2, 1, 2)
+    def positive(values):  # the reference rung has error 0: no point on a log axis
+        return np.where(values > 0, values, np.nan)
+
     for mu in np.unique(columns["mu"]):
         rows = columns["mu"] == mu
         rtol = columns["rtol"][rows]
-        line, = left.loglog(rtol, columns["h_min_error"][rows], "o-", label=f"mu={mu:g}: h_min")
-        left.loglog(rtol, columns["energy_residual"][rows], "x:", color=line.get_color(),
-                    label=f"mu={mu:g}: energy identity")
+        line, = left.loglog(rtol, positive(columns["h_min_error"][rows]), "o-",
+                            label=f"mu={mu:g}: h_min")
+        left.loglog(rtol, positive(columns["energy_residual"][rows]), "x:",
+                    color=line.get_color(), label=f"mu={mu:g}: energy identity")
         right.loglog(rtol, columns["seconds"][rows], "o-", color=line.get_color(),
                      label=f"mu={mu:g}")
-    left.loglog(columns["rtol"], columns["rtol"], "k:", lw=0.8)
+    ladder = np.unique(columns["rtol"])
+    left.loglog(ladder, ladder, "k:", lw=0.8, label="requested rtol")
     left.set_xlabel("requested rtol")
     left.set_ylabel("relative error (against the tightest run)")
     right.set_xlabel("requested rtol")

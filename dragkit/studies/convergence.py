@@ -89,6 +89,7 @@ def refinement_ladder(body: Body, dim: int, h: float, levels: int = 5, *, c: flo
         t0 = time.perf_counter()
         meshes.append(refine(meshes[-1]))
         mesh_seconds.append(time.perf_counter() - t0)
+    solve_stokes(to_skfem(meshes[0]), dim, solver)  # warm-up: MKL start-up is not a level's cost
     solutions = [solve_stokes(to_skfem(raw), dim, solver) for raw in meshes]
     exact = _exact(body, dim, h)
     if exact is None:
