@@ -3,11 +3,14 @@
 from __future__ import annotations
 
 import json
+import math
 import os
 import tempfile
 from collections.abc import Iterator
 from contextlib import contextmanager
 from pathlib import Path
+
+import numpy as np
 
 
 @contextmanager
@@ -46,5 +49,19 @@ def write_text(path: str | os.PathLike, text: str) -> None:
             os.fsync(handle.fileno())
 
 
+def jsonable(value):
+    """``value`` with non-finite floats as None (JSON has no NaN) and numpy scalars as Python."""
+    if isinstance(value, dict):
+        return {k: jsonable(v) for k, v in value.items()}
+    if isinstance(value, list | tuple):
+        return [jsonable(v) for v in value]
+    if isinstance(value, np.floating | np.integer | np.bool_):
+        value = value.item()
+    if isinstance(value, float) and not math.isfinite(value):
+        return None
+    return value
+
+
 def write_json(path: str | os.PathLike, data) -> None:
-    write_text(path, json.dumps(data, indent=2, sort_keys=True) + "\n")
+    """Write ``data`` as indented JSON, atomically (see :func:`jsonable`)."""
+    write_text(path, json.dumps(jsonable(data), indent=2, sort_keys=True) + "\n")

@@ -3,11 +3,11 @@
 from __future__ import annotations
 
 import json
-import math
 from collections.abc import Callable, Sequence
 
 import click
 
+from ..fileio import jsonable
 from ..geometry import Body, make_body
 
 DIM = click.option(
@@ -52,17 +52,7 @@ def body_from_options(body: str, radius, alpha, gamma, width) -> Body:
 
 def echo_json(rows: Sequence[dict]) -> None:
     """Print rows as one JSON array; non-finite floats become null (JSON has no NaN)."""
-    click.echo(json.dumps([_jsonable(row) for row in rows], indent=2))
-
-
-def _jsonable(value):
-    if isinstance(value, dict):
-        return {k: _jsonable(v) for k, v in value.items()}
-    if isinstance(value, list | tuple):
-        return [_jsonable(v) for v in value]
-    if isinstance(value, float) and not math.isfinite(value):
-        return None
-    return value
+    click.echo(json.dumps([jsonable(row) for row in rows], indent=2))
 
 
 def echo_table(rows: Sequence[dict], columns: Sequence[tuple[str, str, str]]) -> None:

@@ -101,19 +101,8 @@ def machine() -> dict:
 def write_provenance(path: str | Path, data: dict) -> None:
     """Write the provenance JSON (non-finite floats become null), with the date."""
     stamped = {"created": datetime.now(UTC).isoformat(timespec="seconds"), **data}
-    write_json(path, _jsonable(stamped))
+    write_json(path, stamped)
 
-
-def _jsonable(value):
-    if isinstance(value, dict):
-        return {k: _jsonable(v) for k, v in value.items()}
-    if isinstance(value, list | tuple):
-        return [_jsonable(v) for v in value]
-    if isinstance(value, float) and not math.isfinite(value):
-        return None
-    if isinstance(value, np.floating | np.integer | np.bool_):
-        return value.item()
-    return value
 
 
 class TableData:
