@@ -11,7 +11,8 @@ def test_import_contracts_hold():
     # Layers point downwards; theory, references, plots and the reduced model never import
     # the FEM stack; only dragkit.meshing imports gmsh.
     lint_imports = Path(sys.executable).with_name("lint-imports")  # installed with the extra
-    out = subprocess.run([str(lint_imports)], cwd=ROOT, capture_output=True, text=True)
+    out = subprocess.run([str(lint_imports), "--no-cache"], cwd=ROOT, capture_output=True,
+                         text=True)  # a stale cache once hid a broken layer
     assert out.returncode == 0, out.stdout + out.stderr
     assert "0 broken" in out.stdout
 
