@@ -79,14 +79,17 @@ def versions() -> dict:
 def git_commit() -> dict | None:
     """{"commit", "dirty"} of the checkout dragkit runs from, or None outside git.
 
-    Read-only: ``--no-optional-locks`` keeps ``git status`` from touching the index.
+    ``dirty`` says whether the code (the package and pyproject.toml) differs from the
+    commit; table files are left out, since a sweep rewrites them itself. Read-only:
+    ``--no-optional-locks`` keeps ``git status`` from touching the index.
     """
     root = Path(__file__).resolve().parent.parent.parent
     try:
         commit = subprocess.run(["git", "-C", str(root), "rev-parse", "HEAD"], check=True,
                                 capture_output=True, text=True, timeout=10).stdout.strip()
         status = subprocess.run(["git", "--no-optional-locks", "-C", str(root), "status",
-                                 "--porcelain", "--untracked-files=no"], check=True,
+                                 "--porcelain", "--untracked-files=no", "--", "dragkit",
+                                 "pyproject.toml"], check=True,
                                 capture_output=True, text=True, timeout=10).stdout
     except (OSError, subprocess.SubprocessError):
         return None
