@@ -26,33 +26,19 @@ from pathlib import Path
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 from _common import emit, machine  # noqa: E402
 
-SPEC = """\
-name = "bench"
-dim = 3
-rtol = 1e-5
-[family]
-kind = "linear"
-alpha0 = 1.0
-alpha1 = 1.0
-gamma0 = 0.5
-gamma1 = 0.0
-width = 0.5
-[grid]
-xi = [0.0, 0.5, 1.0]
-h_min = 1e-3
-h_max = 1.0
-n = 20
-"""
-
 
 def run(jobs: int, default_threads: bool) -> dict:
     from dragkit.tables import build_table, parse_spec
+    from dragkit.tables.spec import EXAMPLE
     from dragkit.tables.worker import WORKER_ENVIRONMENT
 
     if default_threads:  # the pool passes this dict to its workers' initializer
         WORKER_ENVIRONMENT.clear()
 
-    spec = parse_spec(tomllib.loads(SPEC))
+    data = tomllib.loads(EXAMPLE)  # the spec example of issue 4, on a 20 x 3 grid
+    data["name"] = "bench"
+    data["grid"] = {"xi": [0.0, 0.5, 1.0], "h_min": 1e-3, "h_max": 1.0, "n": 20}
+    spec = parse_spec(data)
     load = os.getloadavg()[0]
     with tempfile.TemporaryDirectory() as directory:
         start = time.perf_counter()

@@ -25,7 +25,7 @@ from ..estimates import extrapolate, truncation_radius
 from ..geometry import Body, Sphere
 from ..meshing import MeshSizing, build_meshes, refine
 from ..reference import reference_drag
-from ..solver import base_size, drag, drag_guess
+from ..solver import drag, drag_guess
 from ..stokes import solve_stokes, to_skfem
 
 MAX_LEVELS = 7  # a 7-level ladder reaches ~1e7 unknowns at the finest level
@@ -138,8 +138,3 @@ def rtol_study(body: Body, dim: int, h: float,
                             result.relative_error_estimate, abs(result.D - value) / abs(value),
                             result.converged))
     return name, rows
-
-
-def default_base_size(rtol: float, h: float, body: Body) -> float:
-    """The level-0 size the solver would use for ``rtol`` (for ladders that mimic it)."""
-    return base_size(rtol, h, body.scale)
