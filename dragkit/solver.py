@@ -6,11 +6,11 @@ For a request (body, h, N, rtol):
    most TRUNCATION_SHARE * rtol * D (D from a cheap a-priori guess, checked
    after the solve; L is enlarged and the ladder restarted if the guess was
    too high).
-2. The level-0 mesh size follows from rtol (BASE_SIZE), then nested levels
-   are solved until the Richardson estimate plus the truncation estimate is
-   below rtol * |D| (at least three levels), or the next level would exceed
-   ``max_unknowns``: then the result is returned with ``converged = False``
-   and a message saying why; never a silent wrong number.
+2. The level-0 mesh size follows from rtol (:func:`base_size`), then nested
+   levels are solved until the Richardson estimate plus the truncation
+   estimate is below rtol * |D| (at least three levels), or the next level
+   would exceed ``max_unknowns``: then the result is returned with
+   ``converged = False`` and a message saying why; never a silent wrong number.
 """
 
 from __future__ import annotations
@@ -24,7 +24,7 @@ import numpy as np
 from .errors import InputError, SolverError, check_choice, check_interval, check_positive
 from .estimates import extrapolate, truncation_error, truncation_radius
 from .geometry import Body
-from .meshing import MeshSizing, build_meshes
+from .meshing import MeshSizing, build_meshes, refine
 from .reference import brenner_drag, jeffrey_onishi_drag
 from .stokes import StokesSolution, solve_stokes, to_skfem
 from .stokes.linear import resolve
@@ -164,7 +164,7 @@ def _first_levels(body, h, L, c, symmetry, max_unknowns):
                             symmetry_name=symmetry)
         finest = _unknowns(raws[-1])
         if finest <= max_unknowns:
-            return raws, c
+            return raws
         if c >= MAX_BASE_SIZE:
             break
         c = min(c * 1.05 * math.sqrt(finest / max_unknowns), MAX_BASE_SIZE)
@@ -178,7 +178,7 @@ def _ladder(body, h, dim, rtol, L, solver, max_unknowns, keep_solution) -> dict:
     symmetry = "axis" if dim == 3 else "symmetry"
     levels: list[Level] = []
     t0 = time.perf_counter()
-    raws, c = _first_levels(body, h, L, base_size(rtol, h, body.scale), symmetry, max_unknowns)
+    raws = _first_levels(body, h, L, base_size(rtol, h, body.scale), symmetry, max_unknowns)
     seconds_mesh = time.perf_counter() - t0
     while True:
         for raw in raws[len(levels):]:
@@ -198,8 +198,7 @@ def _ladder(body, h, dim, rtol, L, solver, max_unknowns, keep_solution) -> dict:
         if converged or domain_too_small or next_unknowns > max_unknowns:
             break
         t0 = time.perf_counter()
-        raws = build_meshes(body, h, L, sizing=MeshSizing(c=c), levels=len(levels) + 1,
-                            symmetry_name=symmetry)
+        raws.append(refine(raws[-1]))
         seconds_mesh += time.perf_counter() - t0
     if not math.isfinite(estimate.value):
         raise SolverError(f"the drag is not finite on the finest level ({levels[-1].D!r})")
