@@ -7,24 +7,26 @@ theory, tabulated over families of deformed bodies, and used to drive the
 paper's reduced rebound model.
 
 Notation (Gravina, Schwarzacher, Soucek, Tuma, "Contactless rebound of
-elastic bodies in a viscous incompressible fluid")
+elastic bodies in a viscous incompressible fluid"; paper references are the
+labels of its .tex source)
 
-    =========  ====================================================  ==========
+    =========  ====================================================  ================
     symbol     meaning                                               paper
-    =========  ====================================================  ==========
+    =========  ====================================================  ================
     N, dim     space dimension: 2 planar, 3 axisymmetric             §2.2.1
-    h          gap between the body's lowest point and the wall      (2.1)
-    s_h        Stokes velocity for unit approach speed               Lemma 2.1
-    D(h)       drag coefficient 2 int |D s_h|^2 (force for mu = 1)   Lemma 2.2
-    D_check    traction integral int (2 D s_h - pi I) n . e_N        (2.5)
-    alpha      near-contact exponent: psi(x) = gamma |x|^(1+alpha)   (2.9)
-    gamma      near-contact prefactor                                (2.9)
-    g(x)       gap function h + psi(x)                               (2.13)
-    D_lub      lubrication (Reynolds) drag                           (2.14)
+    h          gap between the body's lowest point and the wall      fluid-dom
+    s_h        Stokes velocity for unit approach speed               Lemma 2.1, sh
+    D(h)       drag coefficient 2 int |D s_h|^2 (force for mu = 1)   Lemma 2.2, J-def
+    D_check    traction integral int (2 D s_h - pi I) n . e_N        weak-sh
+    alpha      near-contact exponent: psi(x) = gamma |x|^(1+alpha)   eq:drag1
+    gamma      near-contact prefactor                                eq:drag1
+    g(x)       gap function h + psi(x)                               gh+
+    D_lub      lubrication (Reynolds) drag                           eq-reynolds-drag
+    p          drag exponent, D ~ h^p                                Thms 2.3-2.4
     xi         internal deformation of the shell                     §2.2.2
-    M, m, k    shell mass, inner mass, spring stiffness              §2.2.2
-    mu         viscosity                                             §2.2
-    =========  ====================================================  ==========
+    M, m, k    shell mass, inner mass, spring stiffness              red-model2
+    mu         viscosity                                             QSS
+    =========  ====================================================  ================
 """
 
 from importlib import import_module
