@@ -5,7 +5,7 @@ of symmetry; N = 3: the axis of rotation) and its lowest point lies on that
 axis. Coordinates are (x, z) in the meridian half-plane x >= 0, with the
 wall at z = 0. A body is described at height h = 0; ``gap(x, h)`` shifts it.
 
-Profile and gap (paper §2.3, eqs. (2.9) and (2.13)):
+Profile and gap (paper §2.3, eqs. eq:drag1 and gh+):
 
     psi(x)    = height of the lower surface above the lowest point,
     g(x; h)   = h + psi(x)   for 0 <= x <= half_width.

@@ -5,7 +5,7 @@ against. In every case cosh(beta) = (R + h) / R, computed as
 beta = log1p(d + sqrt(d (2 + d))) with d = h / R so that small gaps keep
 full precision.
 
-Sphere-wall, Brenner (1961), J. Chem. Phys. Sci. 16, 242, eq. (2.19):
+Sphere-wall, Brenner (1961), Chem. Eng. Sci. 16, 242:
 
     D = 6 pi R lambda,
     lambda = 4/3 sinh(beta) sum_{n>=1} n(n+1)/((2n-1)(2n+3)) [N_n / E_n - 1],
@@ -18,7 +18,7 @@ Math. 34, 129:
     D = 4 pi / (beta - tanh(beta)).
 
 Near contact these tend to the lubrication limits 6 pi R^2 / h (sphere) and
-3 sqrt(2) pi (R/h)^(3/2) (cylinder), paper eq. (2.14).
+3 sqrt(2) pi (R/h)^(3/2) (cylinder), paper eq. eq:drag2.
 """
 
 from __future__ import annotations
@@ -122,12 +122,12 @@ def jeffrey_onishi_drag(h: float, R: float = 1.0) -> float:
 
 
 def sphere_lubrication_limit(h: float, R: float = 1.0) -> float:
-    """The near-contact limit 6 pi R^2 / h of the sphere drag (paper eq. (2.14), N = 3)."""
+    """The near-contact limit 6 pi R^2 / h of the sphere drag (paper eq:drag2, N = 3)."""
     return 6.0 * math.pi * R * R / check_positive("h", h)
 
 
 def cylinder_lubrication_limit(h: float, R: float = 1.0) -> float:
-    """The near-contact limit 3 sqrt(2) pi (R/h)^(3/2) of the cylinder drag (eq. (2.14), N = 2)."""
+    """The near-contact limit 3 sqrt(2) pi (R/h)^(3/2) of the cylinder drag (eq:drag2, N = 2)."""
     return 3.0 * math.sqrt(2.0) * math.pi * (R / check_positive("h", h)) ** 1.5
 
 

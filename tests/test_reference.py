@@ -57,7 +57,7 @@ def test_brenner_near_contact_matches_cox_brenner(h):
 
 
 def test_brenner_far_field_matches_reflections():
-    # Method of reflections for motion normal to a wall (Lorentz 1907; Brenner 1961 eq. 2.23):
+    # Method of reflections for motion normal to a wall (Lorentz 1907):
     # lambda = 1 + (9/8)(R/d) + (9/8)^2 (R/d)^2 + O((R/d)^3), d = R + h.
     d = 1001.0
     lam = brenner_drag(d - 1.0) / (6 * math.pi)
@@ -78,7 +78,7 @@ def test_beta_minus_tanh_series_joins_direct_formula():
 
 @pytest.mark.parametrize("h", [1e-8, 1e-6, 1e-4])
 def test_cylinder_tends_to_lubrication_limit(h):
-    # Jeffrey & Onishi -> 3 sqrt(2) pi (R/h)^(3/2) (paper eq. 2.14) with relative correction
+    # Jeffrey & Onishi -> 3 sqrt(2) pi (R/h)^(3/2) (paper eq:drag2) with relative correction
     # 1.05 h/R (expanding beta - tanh beta = beta^3/3 - 2 beta^5/15, cosh beta = 1 + h).
     ratio = jeffrey_onishi_drag(h) / cylinder_lubrication_limit(h)
     assert_allclose(ratio, 1 + 1.05 * h, rtol=2 * h * h + 1e-12)

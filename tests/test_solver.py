@@ -69,7 +69,7 @@ def test_power_body_converges(alpha):
 
 def test_quadratic_power_body_approaches_the_sphere_limit():
     # alpha = 1, gamma = 0.5: locally the sphere of radius R = 1/(2 gamma) = 1, so
-    # D h -> 6 pi R^2 (paper eq. 2.14, N = 3). Measured D h / (6 pi) - 1: 0.089 (h = 1e-2),
+    # D h -> 6 pi R^2 (paper eq:drag2, N = 3). Measured D h / (6 pi) - 1: 0.089 (h = 1e-2),
     # 0.016 (h = 1e-3); the deviation shrinks roughly like h |log h|.
     deviations = []
     for h in [1e-2, 1e-3]:

@@ -1,7 +1,7 @@
 """Near-contact fits (dragkit.tables.fit) on exact data: known laws are recovered.
 
 Sources: exact power laws (constructed), Brenner's sphere series (dragkit.reference,
-eq. (2.19) of Brenner 1961), whose near-contact expansion is
+Brenner 1961), whose near-contact expansion is
 D/(6 pi R) = R/h + (1/5) ln(R/h) + 0.971... (Cox & Brenner 1967).
 """
 

@@ -2,7 +2,7 @@
 
 For a body and a log-spaced set of gaps this computes, per h: the FEM drag D
 with its error estimate, the lubrication drag D_lub of the body's own gap
-(paper eq. 2.12, quadrature), the closed form of its local power law, and
+(paper eq-reynolds-drag, quadrature), the closed form of its local power law, and
 the local slope d log D / d log h of the FEM drag, which Theorems 2.3-2.4
 say tends to the theory exponent as h -> 0.
 
