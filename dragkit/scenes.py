@@ -18,12 +18,11 @@ negative or non-finite is refused before anything runs.
 
 from __future__ import annotations
 
-import tomllib
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Annotated, Literal
 
-from pydantic import BaseModel, ConfigDict, Field, StrictBool, ValidationError, field_validator
+from pydantic import BaseModel, ConfigDict, Field, StrictBool, field_validator
 
 from .errors import InputError, SpecError
 from .ode.assembly import assemble
@@ -31,6 +30,7 @@ from .ode.integrate import METHODS
 from .ode.laws import D1Law, D2Law, DragLaw, PaperLaw, PowerLaw, TableLaw, lubrication_law
 from .ode.model import RTOL_RANGE, Effects, Problem
 from .ode.run import check_drag
+from .specfile import read_toml, validate
 
 __all__ = ["Scene", "SceneSpec", "load_scene", "parse_scene"]
 
@@ -120,10 +120,6 @@ class TableDrag(_Drag):
     file: str
 
 
-DRAG_SPECS = {spec.model_fields["law"].annotation.__args__[0]: spec
-              for spec in (PaperDrag, D1Drag, D2Drag, PowerDrag, LubricationDrag, TableDrag)}
-
-
 class InitialSpec(_Section):
     """[initial]: h0 > 0, hdot0 (< 0 towards the wall), xi0, xidot0."""
 
@@ -165,10 +161,6 @@ class SceneSpec(_Section):
     effects: EffectsSpec = EffectsSpec()
 
 
-SECTIONS = {"body": BodySpec, "fluid": FluidSpec, "initial": InitialSpec, "run": RunSpec,
-            "effects": EffectsSpec}
-
-
 @dataclass(frozen=True)
 class Scene:
     """A validated scene: its spec and one Problem per viscosity."""
@@ -185,27 +177,14 @@ class Scene:
 
 def load_scene(path: str | Path) -> Scene:
     """Read, validate and compose a scene file; SpecError names the file and key on failure."""
-    path = Path(path)
-    try:
-        text = path.read_text(encoding="utf-8")
-    except FileNotFoundError:
-        raise SpecError(path, None, "scene file not found.") from None
-    except (IsADirectoryError, PermissionError, UnicodeDecodeError) as problem:
-        raise SpecError(path, None, f"cannot read the scene file: {problem}.") from None
-    try:
-        data = tomllib.loads(text)
-    except tomllib.TOMLDecodeError as problem:
-        raise SpecError(path, None, f"not valid TOML: {problem}.") from None
+    data, _ = read_toml(path, "scene file", "see scenes/paper-deformable.toml")
     return parse_scene(data, path)
 
 
 def parse_scene(data: dict, path: str | Path | None = None) -> Scene:
     """Validate a scene given as a dict (the parsed TOML) and build its Problems."""
     path = Path(path) if path is not None else None
-    try:
-        spec = SceneSpec.model_validate(data)
-    except ValidationError as problem:
-        raise _spec_error(path, problem) from None
+    spec = validate(SceneSpec, data, path)
     _cross_check(spec, path)
     law = _build_law(spec.drag, path)
     problems = tuple(_problem(spec, law, mu, path) for mu in spec.fluid.mu)
@@ -323,60 +302,3 @@ def explain_terms(spec: SceneSpec, problem: Problem) -> list[dict]:
         events += f"; stop when h rises through {problem.stop_height:g}"
     rows.append({"term": "events", "state": "on", "detail": events})
     return rows
-
-
-# --- turning pydantic's errors into SpecError ------------------------------------------------
-
-_MESSAGES = {
-    "missing": lambda e: "is required.",
-    "greater_than": lambda e: f"must be > {e['ctx']['gt']:g}; got {e['input']!r}.",
-    "greater_than_equal": lambda e: f"must be >= {e['ctx']['ge']:g}; got {e['input']!r}.",
-    "less_than_equal": lambda e: f"must be <= {e['ctx']['le']:g}; got {e['input']!r}.",
-    "float_type": lambda e: f"must be a number; got {e['input']!r}.",
-    "finite_number": lambda e: f"must be a finite number; got {e['input']!r}.",
-    "bool_type": lambda e: f"must be true or false; got {e['input']!r}.",
-    "string_type": lambda e: f"must be a string; got {e['input']!r}.",
-    "literal_error": lambda e: f"must be one of {e['ctx']['expected']}; got {e['input']!r}.",
-    "model_type": lambda e: f"must be a table ([section]); got {e['input']!r}.",
-    "model_attributes_type": lambda e: f"must be a table ([section]); got {e['input']!r}.",
-    "union_tag_invalid": lambda e: (f"`law` must be one of {', '.join(sorted(DRAG_SPECS))}; "
-                                    f"got {e['ctx']['tag']!r}."),
-    "union_tag_not_found": lambda e: f"`law` is required: one of {', '.join(sorted(DRAG_SPECS))}.",
-    "value_error": lambda e: str(e["ctx"]["error"]) + ".",
-}
-
-
-def _spec_error(path: Path | None, error: ValidationError) -> SpecError:
-    """One SpecError: the first problem's key, with every other problem appended."""
-    items = [(_dotted(e["loc"], e["type"]), _message(e)) for e in error.errors()]
-    key, first = items[0]
-    rest = "".join(f" Also `{k}`: {m}" for k, m in items[1:])
-    return SpecError(path, key, first + rest)
-
-
-def _dotted(loc: tuple, kind: str) -> str:
-    parts = list(loc)
-    if parts and parts[0] == "drag" and len(parts) > 1 and parts[1] in DRAG_SPECS:
-        del parts[1]  # pydantic puts the union tag into the location
-    if kind.startswith("union_tag"):
-        parts.append("law")
-    key = ""
-    for part in parts:
-        key += f"[{part}]" if isinstance(part, int) else (f".{part}" if key else str(part))
-    return key or "(top level)"
-
-
-def _message(e: dict) -> str:
-    if e["type"] == "extra_forbidden":
-        return f"unknown key; allowed here: {', '.join(_allowed(e['loc']))}."
-    build = _MESSAGES.get(e["type"])
-    return build(e) if build else f"{e['msg']}; got {e.get('input')!r}."
-
-
-def _allowed(loc: tuple) -> list[str]:
-    if len(loc) == 1:
-        return list(SceneSpec.model_fields)
-    if loc[0] == "drag":
-        spec = DRAG_SPECS.get(loc[1]) if len(loc) > 2 else None
-        return list(spec.model_fields) if spec else ["law", "..."]
-    return list(SECTIONS[loc[0]].model_fields) if loc[0] in SECTIONS else []

@@ -33,8 +33,8 @@ def spec_file(tmp_path, text):
     (("dim = 3", "dim = 3\ndim = 2"), None, "not valid TOML"),  # a malformed file
     (('kind = "linear"', 'kind = "ellipse"'), "family.kind", "must be one of"),
     (("h = [0.01, 0.02]", "h = []"), "grid.h", "is empty"),
-    (("h = [0.01, 0.02]", "h = [0.0, 0.02]"), "grid.h[0]", "greater than 0; got 0.0"),
-    (("h = [0.01, 0.02]", "h = [-0.01]"), "grid.h[0]", "greater than 0"),
+    (("h = [0.01, 0.02]", "h = [0.0, 0.02]"), "grid.h[0]", "must be > 0; got 0.0"),
+    (("h = [0.01, 0.02]", "h = [-0.01]"), "grid.h[0]", "must be > 0"),
     (("xi = [0.0, 1.0]", "xi = [0.0, 1.0]\nxi_max = 2.0"), "grid", "not both"),
     (("rtol = 1e-5", "rtol = 1e-5\nsolver = 'fast'"), "solver", "must be 'auto'"),
 ])
@@ -51,7 +51,7 @@ def test_bad_specs_exit_2_naming_file_and_key(capsys, tmp_path, change, key, wor
 
 def test_missing_spec_file(capsys, tmp_path):
     code, _, err = run(capsys, "table", tmp_path / "nope.toml")
-    assert code == 2 and "nope.toml: cannot read the spec" in err
+    assert code == 2 and "nope.toml: spec file not found" in err
 
 
 def test_bad_options(capsys, tmp_path):

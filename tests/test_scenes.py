@@ -146,7 +146,8 @@ def test_bad_input_names_file_and_key(tmp_path, old, new, key, words):
 
 def test_several_errors_are_all_reported(tmp_path):
     text = edit(edit(BASE, "M = 1.0", "M = -1.0"), "t_end = 2.0", "t_end = 0")
-    with pytest.raises(SpecError, match=r"body\.M.*Also `run\.t_end`"):
+    first, second = r"body\.M`: must be > 0; got -1\.0\. ", r"\(and 1 more: key `run\.t_end`"
+    with pytest.raises(SpecError, match=first + second):
         load_scene(write(tmp_path, text))
 
 

@@ -48,15 +48,16 @@ def test_exponent_family_gets_the_dimension_of_the_spec():
 
 @pytest.mark.parametrize("change, key, message", [
     (("dim = 3", 'dim = "3"'), "dim", "must be 2 or 3; got '3'"),
-    (("alpha0 = 1.0", "alpha0 = true"), "family.alpha0", "must be a valid number"),
+    (("alpha0 = 1.0", "alpha0 = true"), "family.alpha0", "must be a number; got True"),
     (('kind = "linear"', 'kind = "spline"'), "family.kind", "must be one of exponent, linear"),
-    (("width = 0.5", "width = 0.5\nwidht = 1"), "family.widht", "unknown key; the keys allowed"),
+    (("width = 0.5", "width = 0.5\nwidht = 1"), "family.widht",
+     "unknown key; allowed here: kind, alpha0, alpha1"),
     (("[grid]", "[grid]\nstep = 2"), "grid.step", "unknown key"),
     (("h = [0.01, 0.02]", "h = []"), "grid.h", "is empty"),
-    (("h = [0.01, 0.02]", "h = [0.01, -0.02]"), "grid.h[1]", "greater than 0; got -0.02"),
+    (("h = [0.01, 0.02]", "h = [0.01, -0.02]"), "grid.h[1]", "must be > 0; got -0.02"),
     (("h = [0.01, 0.02]", "h = [0.01, 0.01]"), "grid.h", "repeats 0.01"),
     (("h = [0.01, 0.02]", "h_min = 0.01"), "grid", "go together; missing h_max, n"),
-    (("rtol = 1e-5", "rtol = 0.5"), "rtol", "less than or equal to 0.1"),
+    (("rtol = 1e-5", "rtol = 0.5"), "rtol", "must be <= 0.1; got 0.5"),
     (('name = "powerlaw-demo"', 'name = "../x"'), "name", "must be a file name"),
     (("alpha1 = 1.0", "alpha1 = -2.0"), "family", "no valid body at xi = 1"),
     (("xi = [0.0, 1.0]", ""), "grid.xi", "required for a linear or exponent family"),
@@ -90,7 +91,9 @@ def test_list_family_errors():
 
 
 def test_unreadable_and_malformed_files(tmp_path):
-    with pytest.raises(SpecError, match="cannot read the spec"):
+    with pytest.raises(SpecError, match=r"missing\.toml: spec file not found"):
         load_spec(tmp_path / "missing.toml")
+    with pytest.raises(SpecError, match="cannot read the spec file"):
+        load_spec(tmp_path)  # a directory
     with pytest.raises(SpecError, match=r"s\.toml: not valid TOML: .*line 1"):
         load_spec(spec_file(tmp_path, "name = \n"))

@@ -11,23 +11,16 @@ any solve.
 from __future__ import annotations
 
 import math
-import tomllib
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Annotated, Any, Literal
+from typing import Annotated, Literal
 
 import numpy as np
-from pydantic import (
-    BaseModel,
-    ConfigDict,
-    Field,
-    ValidationError,
-    field_validator,
-    model_validator,
-)
+from pydantic import BaseModel, ConfigDict, Field, field_validator, model_validator
 
 from ..errors import InputError, SpecError
 from ..families import Family, make_family
+from ..specfile import read_toml, validate
 
 __all__ = ["EXAMPLE", "TableSpec", "load_spec", "parse_spec"]
 
@@ -113,10 +106,6 @@ class BodySpec(_Section):
 class ListFamilySpec(_Section):
     kind: Literal["list"]
     bodies: Annotated[list[BodySpec], Field(min_length=1)]
-
-
-FAMILY_SPECS = {"linear": LinearFamilySpec, "exponent": ExponentFamilySpec,
-                "list": ListFamilySpec}
 
 
 class GridSpec(_Section):
@@ -210,7 +199,8 @@ class _TopSpec(_Section):
     solver: Literal["auto", "superlu", "pardiso", "minres"] = "auto"
     max_unknowns: Annotated[int, Field(ge=1000)] = 2_000_000
     timeout: Positive = DEFAULT_TIMEOUT
-    family: dict[str, Any]
+    family: Annotated[LinearFamilySpec | ExponentFamilySpec | ListFamilySpec,
+                      Field(discriminator="kind")]
     grid: GridSpec
     fit: FitSpec = FitSpec()
 
@@ -251,103 +241,20 @@ class TableSpec:
 
 def load_spec(path: str | Path) -> TableSpec:
     """Read and validate a TOML spec file; raises SpecError naming the file and key."""
-    path = Path(path)
-    try:
-        text = path.read_bytes().decode("utf-8")  # no newline translation: text = the file
-    except OSError as problem:
-        raise SpecError(path, None, f"cannot read the spec ({problem.strerror}); "
-                        "give the path of a TOML spec file.") from None
-    except UnicodeDecodeError as problem:
-        raise SpecError(path, None, f"not UTF-8 text ({problem.reason} at byte "
-                        f"{problem.start}); save the spec as UTF-8.") from None
-    try:
-        data = tomllib.loads(text)
-    except tomllib.TOMLDecodeError as problem:
-        raise SpecError(path, None, f"not valid TOML: {problem}. Fix the syntax "
-                        "(see `dragkit table --help` for an example).") from None
-    return parse_spec(data, path=path, text=text)
+    data, text = read_toml(path, "spec file", "see `dragkit table --help` for an example")
+    return parse_spec(data, path=Path(path), text=text)
 
 
 def parse_spec(data: dict, *, path: str | Path | None = None, text: str = "") -> TableSpec:
     """Validate a spec given as a dict (a parsed TOML file)."""
-    problems: list[tuple[str, str]] = []
-    top = _validate(_TopSpec, data, (), problems)
-    family_spec = _validate_family(data.get("family"), problems)
-    if problems:
-        _raise(path, problems)
-    return _assemble(top, family_spec, path, text)
+    top = validate(_TopSpec, data, path, {"string_pattern_mismatch": lambda item: (
+        "must be a file name: letters, digits, '.', '_' or '-', starting with a letter "
+        f"or digit; got {item.get('input')!r}")})
+    return _assemble(top, path, text)
 
 
-def _validate(model, data, prefix: tuple, problems: list) -> Any:
-    try:
-        return model.model_validate(data)
-    except ValidationError as error:
-        for item in error.errors():
-            problems.append((_dotted(prefix + tuple(item["loc"])), _problem(model, item)))
-        return None
-
-
-def _validate_family(family, problems) -> BaseModel | None:
-    if not isinstance(family, dict):  # missing or not a table: _TopSpec reported it
-        return None
-    kind = family.get("kind")
-    if kind not in FAMILY_SPECS:
-        problems.append(("family.kind", f"must be one of {', '.join(sorted(FAMILY_SPECS))}; "
-                                        f"got {kind!r}"))
-        return None
-    return _validate(FAMILY_SPECS[kind], family, ("family",), problems)
-
-
-def _dotted(loc: tuple) -> str:
-    """('grid', 'h', 2) -> 'grid.h[2]'."""
-    key = ""
-    for part in loc:
-        key += f"[{part}]" if isinstance(part, int) else (f".{part}" if key else str(part))
-    return key
-
-
-def _problem(model, item: dict) -> str:
-    kind, message = item["type"], item["msg"]
-    if kind == "extra_forbidden":
-        section = _section_model(model, item["loc"][:-1])
-        allowed = ", ".join(section.model_fields) if section is not None else "see the docs"
-        return f"unknown key; the keys allowed here are {allowed}"
-    if kind == "missing":
-        return "required key is missing"
-    if kind == "string_pattern_mismatch":
-        return (f"must be a file name: letters, digits, '.', '_' or '-', starting with a letter "
-                f"or digit; got {item.get('input')!r}")
-    message = message.removeprefix("Value error, ").replace("Input should be", "must be")
-    if kind in ("value_error", "assertion_error"):
-        return message
-    return f"{message}; got {item.get('input')!r}"
-
-
-def _section_model(model, loc: tuple):
-    """The model class of the section at ``loc`` (for listing its keys), or None."""
-    for part in loc:
-        if isinstance(part, int):
-            continue
-        field = model.model_fields.get(part)
-        annotation = getattr(field, "annotation", None)
-        args = getattr(annotation, "__args__", ()) or (annotation,)
-        models = [a for a in args if isinstance(a, type) and issubclass(a, BaseModel)]
-        inner = [a for arg in args for a in getattr(arg, "__args__", ())
-                 if isinstance(a, type) and issubclass(a, BaseModel)]
-        if not models and not inner:
-            return None
-        model = (models or inner)[0]
-    return model
-
-
-def _raise(path, problems):
-    key, first = problems[0]
-    rest = "; ".join(f"key `{k}`: {p}" for k, p in problems[1:])
-    more = f" (and {len(problems) - 1} more: {rest})" if rest else ""
-    raise SpecError(path, key, f"{first}.{more}")
-
-
-def _assemble(top: _TopSpec, family_spec, path, text) -> TableSpec:
+def _assemble(top: _TopSpec, path, text) -> TableSpec:
+    family_spec = top.family
     params = family_spec.model_dump(exclude={"kind"})
     if family_spec.kind == "list":
         params = {"bodies": [body.body_params() for body in family_spec.bodies]}
