@@ -26,9 +26,8 @@ from pydantic import BaseModel, ConfigDict, Field, StrictBool, field_validator
 
 from .errors import InputError, SpecError
 from .ode.assembly import assemble
-from .ode.integrate import METHODS
 from .ode.laws import D1Law, D2Law, DragLaw, PaperLaw, PowerLaw, TableLaw, lubrication_law
-from .ode.model import RTOL_RANGE, Effects, Problem
+from .ode.model import METHODS, RTOL_RANGE, Effects, Problem
 from .ode.run import check_drag
 from .specfile import read_toml, validate
 
@@ -134,7 +133,7 @@ class RunSpec(_Section):
 
     t_end: Positive
     rtol: Annotated[float, Field(strict=True, ge=RTOL_RANGE[0], le=RTOL_RANGE[1])] = 1e-8
-    method: Literal["LSODA", "Radau", "BDF"] = "LSODA"
+    method: Literal[tuple(METHODS)] = "LSODA"
     h_ref: Positive | None = None
     stop_height: Positive | None = None
 
@@ -295,7 +294,7 @@ def explain_terms(spec: SceneSpec, problem: Problem) -> list[dict]:
     mus = ", ".join(f"{p:g}" for p in spec.fluid.mu)
     rows.append({"term": "integration", "state": "on", "detail": (
         f"{problem.method} ({strategy.note}); rtol {problem.rtol:g}, solver rtol "
-        f"{max(strategy.safety * problem.rtol, 2.2e-14):g}; t in (0, {problem.t_end:g}); "
+        f"{strategy.solver_rtol(problem.rtol):g}; t in (0, {problem.t_end:g}); "
         f"state {', '.join(system.layout)} in s = log h; mu = {mus}")})
     events = f"minimum gap (hdot = 0 upwards); crossings of h_ref = {problem.reference_height:g}"
     if problem.stop_height is not None:

@@ -1,16 +1,7 @@
 """The driver: one solve_ivp call over a registry of strategies, events, failure as data.
 
-Strategies (``METHODS``) are scipy methods with a safety factor: the solver
-runs at ``safety * rtol``, chosen so that the errors of the paper's runs (in
-h_min, in the rebound instant, and the energy residual) come out at about
-1-50 x the requested ``rtol`` whatever the method. Measured on the §4.1 runs
-(mu = 0.1 and 1e-3, both shells, against an rtol 1e-12 reference):
-
-* LSODA's global error is 10-300 x its local tolerance over the ~30 spring
-  periods of a run (energy residual 2e-6 at solver rtol 1e-8): safety 0.1;
-* scipy's Radau estimate is conservative (residual 1.5e-9 at rtol 1e-8):
-  safety 10; it then matches LSODA's accuracy at 3-10 x its cost;
-* scipy's BDF needs 0.01 and is slower still.
+The strategies (:data:`dragkit.ode.model.METHODS`) are scipy methods with a
+safety factor on the tolerance; see there for the measurements.
 
 Events are callables ``event(t, y)`` with ``terminal`` and ``direction``
 attributes (solve_ivp's protocol). Terminal events go to solve_ivp. The
@@ -31,30 +22,11 @@ from scipy.optimize import brentq
 
 from ..errors import check_choice
 from .assembly import RunError, System
+from .model import METHODS
 
-__all__ = ["METHODS", "Crossing", "Strategy", "Trajectory", "integrate", "locate"]
+__all__ = ["METHODS", "Crossing", "Trajectory", "integrate", "locate"]
 
 _EPS = np.finfo(float).eps  # machine epsilon: brentq's tolerances on event times
-_RTOL_FLOOR = 100 * _EPS  # solve_ivp raises smaller tolerances to this, with a warning
-
-
-@dataclass(frozen=True)
-class Strategy:
-    """A scipy method and the safety factor: solver rtol = safety * requested rtol."""
-
-    method: str
-    safety: float
-    note: str
-
-
-METHODS = {
-    "LSODA": Strategy("LSODA", 0.1, "Adams/BDF switching (ODEPACK), analytic Jacobian; default: "
-                                    "3-10x faster than Radau at equal accuracy"),
-    "Radau": Strategy("Radau", 10.0, "implicit Runge-Kutta of order 5; its error estimate is "
-                                     "~100x conservative here"),
-    "BDF": Strategy("BDF", 0.01, "scipy's variable-order BDF; the slowest here, fails at "
-                                 "mu = 1e-6"),
-}
 
 
 class Crossing:
@@ -111,7 +83,7 @@ def integrate(system: System, t_end: float, rtol: float, method: str = "LSODA",
     """
     check_choice("method", method, METHODS)
     strategy = METHODS[method]
-    solver_rtol = max(strategy.safety * rtol, _RTOL_FLOOR)
+    solver_rtol = strategy.solver_rtol(rtol)
     terminal = [event for event in events if getattr(event, "terminal", False)]
     start = time.perf_counter()
     try:

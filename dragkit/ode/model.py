@@ -20,6 +20,7 @@ into a right-hand side and :func:`dragkit.ode.solve` runs it.
 
 from __future__ import annotations
 
+import sys
 from dataclasses import dataclass, field
 
 from ..errors import (
@@ -32,10 +33,40 @@ from ..errors import (
 )
 from .laws import ConstantLaw, DragLaw, FrozenShape, PaperLaw
 
-__all__ = ["RTOL_RANGE", "Effects", "Problem", "paper_problem"]
+__all__ = ["METHODS", "RTOL_RANGE", "Effects", "Problem", "Strategy", "paper_problem"]
 
 RTOL_RANGE = (1e-13, 1e-3)  # requested rtol: the solver runs at most 10x tighter (>= 100 eps)
-METHOD_NAMES = ("BDF", "LSODA", "Radau")  # the strategies of dragkit.ode.integrate.METHODS
+_RTOL_FLOOR = 100 * sys.float_info.epsilon  # solve_ivp raises smaller tolerances to this
+
+
+@dataclass(frozen=True)
+class Strategy:
+    """A scipy method and the safety factor: solver rtol = safety * requested rtol."""
+
+    method: str
+    safety: float
+    note: str
+
+    def solver_rtol(self, rtol: float) -> float:
+        """The tolerance handed to solve_ivp for a requested ``rtol``."""
+        return max(self.safety * rtol, _RTOL_FLOOR)
+
+
+# The safety factors make the errors of the paper's runs (in h_min, in the rebound instant,
+# and the energy residual) come out at about 1-50 x the requested rtol whatever the method.
+# Measured on the §4.1 runs (mu = 0.1 and 1e-3, both shells, against an rtol 1e-12 reference):
+# LSODA's global error is 10-300 x its local tolerance over the ~30 spring periods of a run
+# (energy residual 2e-6 at solver rtol 1e-8): safety 0.1. scipy's Radau estimate is
+# conservative (residual 1.5e-9 at rtol 1e-8): safety 10; it then matches LSODA's accuracy
+# at 3-10 x its cost. scipy's BDF needs 0.01 and is slower still.
+METHODS = {
+    "LSODA": Strategy("LSODA", 0.1, "Adams/BDF switching (ODEPACK), analytic Jacobian; default: "
+                                    "3-10x faster than Radau at equal accuracy"),
+    "Radau": Strategy("Radau", 10.0, "implicit Runge-Kutta of order 5; its error estimate is "
+                                     "~100x conservative here"),
+    "BDF": Strategy("BDF", 0.01, "scipy's variable-order BDF; the slowest here, fails at "
+                                 "mu = 1e-6"),
+}
 
 
 @dataclass(frozen=True)
@@ -139,7 +170,7 @@ class Problem:
                     if self.effects.spring else check_nonnegative("k", self.k))
         for name, value in fix.items():
             object.__setattr__(self, name, value)
-        check_choice("method", self.method, METHOD_NAMES)
+        check_choice("method", self.method, METHODS)
         self._check_heights()
         if not self.effects.spring and (self.xi0 != 0.0 or self.xidot0 != 0.0):
             raise InputError("`xi0` and `xidot0` must be 0 without the spring (a rigid body "

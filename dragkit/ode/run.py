@@ -15,7 +15,7 @@ from collections.abc import Callable, Iterable, Sequence
 import numpy as np
 
 from ..errors import InputError
-from .assembly import assemble
+from .assembly import System, assemble
 from .diagnostics import RunResult, diagnose, run_events
 from .integrate import integrate
 from .laws import CallableLaw, DragLaw, make_law, probe_law
@@ -28,14 +28,15 @@ _PROBE_PER_DECADE = 4  # probe points per decade of h
 _PROBE_XI = 9  # probe points in xi across the energy bound |xi| <= sqrt(F m / k)
 
 
-def check_drag(problem: Problem) -> None:
+def check_drag(problem: Problem, system: System | None = None) -> None:
     """Probe the drag that will run on a grid of (h, xi); raise InputError if it is bad.
 
     h covers [1e-16, 10 max(h0, stop_height)] log-uniformly; xi covers the
     bound |xi| <= sqrt(F_avail m / k) given by the energy identity (EE) when
-    the drag depends on xi, else xi = 0.
+    the drag depends on xi, else xi = 0. ``system``: ``assemble(problem)``, if
+    already at hand.
     """
-    system = assemble(problem)
+    system = assemble(problem) if system is None else system
     top = 10.0 * max(problem.h0, problem.stop_height or 0.0)
     decades = math.log10(top / _PROBE_H_MIN)
     h = np.logspace(math.log10(_PROBE_H_MIN), math.log10(top),
@@ -61,9 +62,9 @@ def solve(problem: Problem, *, check_law: bool = True) -> RunResult:
     if not isinstance(problem, Problem):
         raise InputError(f"`problem` must be a dragkit.ode.Problem; got {problem!r}.")
     start = time.perf_counter()
-    if check_law:
-        check_drag(problem)
     system = assemble(problem)
+    if check_law:
+        check_drag(problem, system)
     events = run_events(system)
     trajectory = integrate(system, problem.t_end, problem.rtol, problem.method,
                            events=list(events.values()))
