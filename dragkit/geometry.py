@@ -119,6 +119,10 @@ class Body:
         """psi(x): height of the lower surface above the lowest point, 0 <= x <= half_width."""
         raise NotImplementedError
 
+    def slope(self, x):  # pragma: no cover - abstract
+        """psi'(x), 0 <= x < half_width."""
+        raise NotImplementedError
+
     @property
     def outline(self) -> tuple[Arc | Graph, ...]:  # pragma: no cover - abstract
         """Boundary pieces from the lowest point (0, 0) to the top point on the axis."""

@@ -22,6 +22,7 @@ from contextlib import contextmanager
 import numpy as np
 
 from ..geometry import Arc, Body, Graph
+from .gap import last_true
 from .refine import _place_on_curve
 from .types import MeshSizing, RawMesh
 
@@ -163,20 +164,17 @@ def _graph_samples(piece: Graph, h: float) -> np.ndarray:
     """Abscissae for the spline through a graph piece, clustered where the gap is small.
 
     The spacing starts at 1/8 of the gap scale x_h (where the profile has risen
-    by h), grows by at most 15 % per point and is capped at 1/40 of the piece:
+    by h; a piece that starts past x_h, next to the gap block, is spaced evenly),
+    grows by at most 15 % per point and is capped at 1/40 of the piece:
     a smooth progression, because a Catmull-Rom spline through irregularly
     spaced points can loop (gmsh then finds its 1D mesh self-intersecting and
     never finishes). The spline only guides gmsh; the nodes are put on the exact
     graph afterwards.
     """
     x0, x1 = piece.x0, piece.x1
-    rise = lambda x: float(piece.psi(x)) - piece.z0  # noqa: E731 - the profile above its base
-    lo, hi = x0, x1  # bisection for x_h on the monotone profile
-    for _ in range(80):
-        mid = 0.5 * (lo + hi)
-        lo, hi = (mid, hi) if rise(mid) < h else (lo, mid)
-    first = max(hi - x0, 1e-12 * (x1 - x0)) / 8
+    x_h = last_true(lambda x: float(piece.psi(x)) - piece.z0 < h, x0, x1)  # psi - z0 = profile
     widest = (x1 - x0) / 40
+    first = max(x_h - x0, 1e-12 * (x1 - x0)) / 8 if x_h > x0 else widest
     xs, step = [x0], first
     while xs[-1] + step < x1 - 0.5 * step:
         xs.append(xs[-1] + step)

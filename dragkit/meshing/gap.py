@@ -55,7 +55,7 @@ class GapBlock:
     layers: int
 
 
-def _bisect(predicate, lo: float, hi: float) -> float:
+def last_true(predicate, lo: float, hi: float) -> float:
     """The largest x in [lo, hi] with predicate(x) true, for a predicate true then false."""
     for _ in range(100):
         mid = 0.5 * (lo + hi)
@@ -69,10 +69,10 @@ def plan_gap_block(body: Body, h: float, c: float) -> GapBlock | None:
         return (float(body.profile(x)) <= RISE * body.scale
                 and float(body.slope(x)) <= SLOPE)
 
-    x_end = _bisect(inside, 0.0, 0.9 * body.half_width)
+    x_end = last_true(inside, 0.0, 0.9 * body.half_width)
     if float(body.profile(x_end)) < THIN * h:
         return None
-    x_h = _bisect(lambda x: float(body.profile(x)) <= h, 0.0, x_end)
+    x_h = last_true(lambda x: float(body.profile(x)) <= h, 0.0, x_end)
     block = _columns(body, x_end, x_h, c)
     # The block pays off where isotropic cells would be many: about ISO_CELLS int dx/g / c^2
     # triangles in the gap against 2 layers (columns - 1) for the block (both at level 0).
