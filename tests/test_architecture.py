@@ -22,3 +22,18 @@ def test_reduced_model_runs_without_the_fem_stack():
             "heavy = [m for m in ('skfem', 'gmsh', 'dragkit.stokes') if m in sys.modules]; "
             "assert not heavy, heavy")
     subprocess.run([sys.executable, "-c", code], check=True, capture_output=True)
+
+
+def test_the_light_layers_offer_exactly_the_linear_solvers():
+    # The CLI (fast --help) and the table specs (no FEM imports) list the solver names
+    # themselves; they must be the registry's, plus "auto".
+    from typing import get_args
+
+    from dragkit.cli.drag import command
+    from dragkit.stokes.linear import SOLVERS
+    from dragkit.tables.spec import _TopSpec
+
+    names = {"auto", *SOLVERS}
+    option = next(p for p in command.params if p.name == "solver")
+    assert set(option.type.choices) == names
+    assert set(get_args(_TopSpec.model_fields["solver"].annotation)) == names

@@ -59,12 +59,12 @@ def test_table_output(capsys, tmp_path):
 
 
 def test_explain_lists_terms_and_does_not_integrate(capsys, monkeypatch):
-    import dragkit.cli.simulate as simulate_module
+    import dragkit.ode
 
     def refuse(*args, **kwargs):
         raise AssertionError("--explain must not integrate")
 
-    monkeypatch.setattr(simulate_module, "simulate", refuse)
+    monkeypatch.setattr(dragkit.ode, "simulate", refuse)  # the command imports it when run
     code = main(["simulate", str(SCENES / "paper-rigid.toml"), "--explain"])
     out, _ = capsys.readouterr()
     assert code == 0

@@ -3,14 +3,11 @@
 from __future__ import annotations
 
 import csv
-import os
-import tempfile
+import io
 from pathlib import Path
 
 import click
 
-from ..ode import simulate
-from ..scenes import load_scene
 from .common import JSON, echo_json, echo_table
 
 COLUMNS = [  # the text table: (row key, header, format)
@@ -40,6 +37,9 @@ def command(scene: Path, as_json: bool, out_dir: Path | None, explain: bool) -> 
     Exit code 0 if every run reached its end, 1 if a run failed (its status
     and message say why), 2 for a bad scene file.
     """
+    from ..ode import simulate
+    from ..scenes import load_scene
+
     loaded = load_scene(scene)
     if explain:
         _explain(loaded, as_json)
@@ -88,25 +88,14 @@ def _write_outputs(scene, results, out_dir: Path, quiet: bool) -> None:
             click.echo(f"wrote {path}")
 
 
-def _publish(temporary: str, path: Path) -> None:
-    """Give the temp file the permissions of a normal new file (mkstemp makes 0600), move it."""
-    umask = os.umask(0)
-    os.umask(umask)
-    os.chmod(temporary, 0o666 & ~umask)
-    os.replace(temporary, path)
-
-
 def _write_csv(path: Path, columns: dict) -> None:
-    """Write columns t, h, hdot, xi, xidot atomically (temp file + os.replace)."""
+    """Write columns t, h, hdot, xi, xidot (round-trip floats), atomically."""
+    from ..fileio import write_text
+
     names = ["t", "h", "hdot", "xi", "xidot"]
-    handle, temporary = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
-    try:
-        with os.fdopen(handle, "w", newline="") as stream:
-            writer = csv.writer(stream)
-            writer.writerow(names)
-            for values in zip(*(columns[name] for name in names)):
-                writer.writerow([repr(float(value)) for value in values])
-        _publish(temporary, path)
-    except BaseException:
-        Path(temporary).unlink(missing_ok=True)
-        raise
+    text = io.StringIO(newline="")
+    writer = csv.writer(text)
+    writer.writerow(names)
+    writer.writerows([repr(float(value)) for value in values]
+                     for values in zip(*(columns[name] for name in names)))
+    write_text(path, text.getvalue())
