@@ -50,6 +50,12 @@ def body_from_options(body: str, radius, alpha, gamma, width) -> Body:
     return make_body("power", alpha=alpha, gamma=gamma, width=width)
 
 
+def body_stem(body: Body) -> str:
+    """The body in a file name: ``sphere-radius1``, ``power-alpha2-gamma0.5-width0.5``."""
+    params = "-".join(f"{k}{v:g}" for k, v in body.params().items() if k != "kind")
+    return f"{body.kind}-{params}"
+
+
 def echo_json(rows: Sequence[dict]) -> None:
     """Print rows as one JSON array; non-finite floats become null (JSON has no NaN)."""
     click.echo(json.dumps([jsonable(row) for row in rows], indent=2))

@@ -6,18 +6,13 @@ from pathlib import Path
 
 import click
 
-from .common import DIM, JSON, body_from_options, body_options, echo_json, echo_table
+from .common import DIM, JSON, body_from_options, body_options, body_stem, echo_json, echo_table
 
 COLUMNS = [
     ("h", "h", ".4e"), ("D", "D (FEM)", ".8g"), ("error_estimate", "+-", ".1e"),
     ("D_lub", "D_lub", ".8g"), ("slope", "slope", ".5f"), ("slope_error", "+-", ".1e"),
     ("theory_exponent", "theory", ".5f"),
 ]
-
-
-def _stem(body, dim: int) -> str:
-    params = "-".join(f"{k}{v:g}" for k, v in body.params().items() if k != "kind")
-    return f"compare-{body.kind}-{params}-N{dim}"
 
 
 @click.command("compare")
@@ -57,7 +52,7 @@ def command(dim, body, radius, alpha, gamma, width, h_min, h_max, n, rtol, out_d
         result = compare_drag(shape, dim, h_min, h_max, n,
                               DEFAULT_RTOL if rtol is None else rtol,
                               progress=lambda _h: bar.update())
-    stem = _stem(shape, dim)
+    stem = f"compare-{body_stem(shape)}-N{dim}"
     summary = result.summary()
     meta = {"title": f"{shape.kind} {shape.label()}, N = {dim}", "source": "dragkit compare"}
     meta |= {k: v for k, v in summary.items() if k != "body"}

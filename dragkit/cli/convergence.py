@@ -7,7 +7,7 @@ from pathlib import Path
 
 import click
 
-from .common import JSON, body_from_options, body_options, echo_json, echo_table
+from .common import JSON, body_from_options, body_options, body_stem, echo_json, echo_table
 
 LADDER_COLUMNS = [
     ("level", "level", "d"), ("unknowns", "unknowns", "d"), ("seconds_mesh", "mesh s", ".3f"),
@@ -73,11 +73,6 @@ def command(dim, body, radius, alpha, gamma, width, h, levels, base_size, rtol_s
     return _drag_ladder(shape, int(dim), h, levels, base_size, rtol_study, out_dir, as_json)
 
 
-def _stem(shape, dim: int, h: float) -> str:
-    params = "-".join(f"{k}{v:g}" for k, v in shape.params().items() if k != "kind")
-    return f"convergence-{shape.kind}-{params}-N{dim}-h{h:g}"
-
-
 def _drag_ladder(shape, dim, h, levels, base_size, rtol_study, out_dir, as_json) -> int:
     from ..studies.convergence import refinement_ladder
     from ..studies.convergence import rtol_study as run_rtol_study
@@ -91,8 +86,8 @@ def _drag_ladder(shape, dim, h, levels, base_size, rtol_study, out_dir, as_json)
     title = f"{shape.kind} {shape.label()}, N = {dim}, h = {h:g}"
     files = []
     if out_dir is not None:
-        files = _write_drag_outputs(out_dir, _stem(shape, dim, h), title, ladder, reference,
-                                    rtol_rows)
+        stem = f"convergence-{body_stem(shape)}-N{dim}-h{h:g}"
+        files = _write_drag_outputs(out_dir, stem, title, ladder, reference, rtol_rows)
     if as_json:
         echo_json([ladder.summary() | {"rows": ladder_rows, "rtol_study": rtol_rows,
                                        "rtol_reference": reference, "files": files}])

@@ -5,10 +5,7 @@ from __future__ import annotations
 from pathlib import Path
 
 import click
-import numpy as np
 
-from .. import lubrication as lub
-from .. import plots
 from .common import JSON, echo_json
 
 # The ranges of `figure drag-exponents` (the paper does not state its own).
@@ -45,6 +42,11 @@ def drag_exponents(out_dir: Path, n_alpha: int, n_h: int, as_json: bool):
     h^p, |log h| at alpha = 1/3 (N = 3), 1 below it. Top row N = 2,
     bottom row N = 3; N = 3, alpha <= 1/3 is blank on the left (D_lub diverges).
     """
+    import numpy as np
+
+    from .. import lubrication as lub
+    from .. import plots
+
     alphas = np.linspace(*_ALPHA_RANGE, n_alpha)
     hs = np.logspace(*_LOG10_H_RANGE, n_h)
     grid = lub.drag_exponent_grid(alphas, hs, gamma=_GAMMA)
@@ -72,6 +74,8 @@ def drag_exponents(out_dir: Path, n_alpha: int, n_h: int, as_json: bool):
 
 def _level_offsets(grid: dict) -> dict:
     """Range of log10 D_lub - log10 theory per dimension, over the cells where both exist."""
+    import numpy as np
+
     offsets = {}
     for dim in (2, 3):
         rows = grid["dim"] == dim

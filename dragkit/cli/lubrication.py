@@ -2,12 +2,16 @@
 
 from __future__ import annotations
 
+from typing import TYPE_CHECKING
+
 import click
 
-from .. import lubrication as lub
 from ..errors import check_positive
-from ..geometry import Body
 from .common import DIM, JSON, body_from_options, echo_json, echo_table
+
+if TYPE_CHECKING:
+    from .. import lubrication as lub
+    from ..geometry import Body
 
 HELP = """Lubrication (Reynolds) drag D_lub(h), paper §2.3.2, for mu = hdot = 1.
 
@@ -76,6 +80,8 @@ def command(dim, hs, body, radius, alpha, gamma, width, quadrature, as_json):
 
 def _law_fields(dim: int, alpha: float, gamma: float) -> dict:
     """Fields shared by every h: the closed form's exponent and prefactor, and the theory."""
+    from .. import lubrication as lub  # scipy: only when the command runs
+
     fields = {
         "dim": dim, "alpha": alpha, "gamma": gamma,
         "exponent": lub.lubrication_exponent(alpha, dim),  # raises if the integral diverges
@@ -89,6 +95,8 @@ def _law_fields(dim: int, alpha: float, gamma: float) -> dict:
 
 
 def _power_law_rows(dim, hs, alpha, gamma, radius, width, quadrature) -> list[dict]:
+    from .. import lubrication as lub  # scipy: only when the command runs
+
     if radius is not None:
         raise click.UsageError("--radius applies to --body sphere; without --body the gap is "
                                "the pure power law h + gamma r^(1+alpha).")
@@ -112,6 +120,8 @@ def _power_law_rows(dim, hs, alpha, gamma, radius, width, quadrature) -> list[di
 
 
 def _body_rows(dim: int, hs: list[float], body: Body) -> list[dict]:
+    from .. import lubrication as lub  # scipy: only when the command runs
+
     alpha, gamma = body.local_law
     shared = {"gap": f"{body.kind} ({body.label()}), to r = {body.half_width:.6g}"}
     shared |= _law_fields(dim, alpha, gamma) | {"body": body.params()}
