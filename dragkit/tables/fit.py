@@ -41,6 +41,7 @@ from scipy.optimize import least_squares, minimize_scalar
 
 from ..errors import InputError
 from ..families import body_theory, gap_scale
+from ..fileio import jsonable
 from ..geometry import Body
 
 __all__ = [
@@ -91,8 +92,7 @@ class PowerLawFit:
         return self.C * np.power(h, -self.p) + self.c3
 
     def as_dict(self) -> dict:
-        return {k: (None if isinstance(v, float) and not math.isfinite(v) else v)
-                for k, v in asdict(self).items()}
+        return jsonable(asdict(self))
 
 
 @dataclass(frozen=True)

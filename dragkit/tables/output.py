@@ -62,9 +62,13 @@ def _problems(tasks, records) -> list[dict]:
             for t, r in zip(tasks, records) if not r["result"].get("converged")]
 
 
+def _column(rows: list[dict], key: str) -> np.ndarray:
+    """One column of the rows as floats, NaN where a failed point has no value."""
+    return np.array([np.nan if row[key] is None else row[key] for row in rows], float)
+
+
 def _fits(spec: TableSpec, rows: list[dict]) -> list[PowerLawFit | None]:
-    h, xi, D, err = (np.array([np.nan if r[k] is None else r[k] for r in rows], float)
-                     for k in ("h", "xi", "D", "error_estimate"))
+    h, xi, D, err = (_column(rows, k) for k in ("h", "xi", "D", "error_estimate"))
     return fit_table(h, xi, D, err, family=spec.family, dim=spec.dim, h_max=spec.fit.h_max,
                      far_field=spec.fit.far_field)
 
@@ -72,9 +76,7 @@ def _fits(spec: TableSpec, rows: list[dict]) -> list[PowerLawFit | None]:
 def _accuracy(spec: TableSpec, rows: list[dict]) -> dict:
     from .interpolant import DragTable
 
-    D = np.array([r["D"] if r["D"] is not None else np.nan for r in rows], float)
-    err = np.array([r["error_estimate"] if r["error_estimate"] is not None else np.nan
-                    for r in rows], float)
+    D, err = _column(rows, "D"), _column(rows, "error_estimate")
     shape = (len(spec.xi), len(spec.h))
     if not np.all(np.isfinite(D) & (D > 0)):
         return {"available": False, "reason": "some points have no value"}
