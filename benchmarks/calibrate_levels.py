@@ -11,7 +11,7 @@ import json
 
 from dragkit.estimates import extrapolate, truncation_radius
 from dragkit.geometry import Sphere
-from dragkit.meshing import MeshSizing, build_meshes
+from dragkit.meshing import MeshSizing, build_meshes, symmetry_name
 from dragkit.reference import reference_drag
 from dragkit.stokes import solve_stokes, to_skfem
 
@@ -19,8 +19,8 @@ from dragkit.stokes import solve_stokes, to_skfem
 def ladder(dim, h, c):
     body = Sphere()
     L = truncation_radius(body, h, dim, 1e-9 * reference_drag(dim, h))  # negligible truncation
-    names = "axis" if dim == 3 else "symmetry"
-    raws = build_meshes(body, h, L, sizing=MeshSizing(c=c), levels=3, symmetry_name=names)
+    raws = build_meshes(body, h, L, sizing=MeshSizing(c=c), levels=3,
+                        symmetry_name=symmetry_name(dim))
     values = [solve_stokes(to_skfem(raw), dim).D for raw in raws]
     estimate = extrapolate(values)
     exact = reference_drag(dim, h)

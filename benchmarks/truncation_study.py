@@ -19,14 +19,14 @@ import sys
 
 from dragkit.estimates import extrapolate, truncation_error
 from dragkit.geometry import PowerBody, Sphere
-from dragkit.meshing import MeshSizing, build_meshes
+from dragkit.meshing import MeshSizing, build_meshes, symmetry_name
 from dragkit.reference import reference_drag
 from dragkit.stokes import solve_stokes, to_skfem
 
 
 def extrapolated_drag(body, h, dim, L):
-    names = "axis" if dim == 3 else "symmetry"
-    raws = build_meshes(body, h, L, sizing=MeshSizing(c=0.5), levels=3, symmetry_name=names)
+    raws = build_meshes(body, h, L, sizing=MeshSizing(c=0.5), levels=3,
+                        symmetry_name=symmetry_name(dim))
     estimate = extrapolate([solve_stokes(to_skfem(raw), dim).D for raw in raws])
     return estimate.value, estimate.error
 

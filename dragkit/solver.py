@@ -24,7 +24,7 @@ import numpy as np
 from .errors import InputError, SolverError, check_choice, check_interval, check_positive
 from .estimates import extrapolate, truncation_error, truncation_radius
 from .geometry import Body
-from .meshing import MeshSizing, build_meshes, refine
+from .meshing import MeshSizing, build_meshes, refine, symmetry_name
 from .reference import brenner_drag, jeffrey_onishi_drag
 from .stokes import StokesSolution, solve_stokes, to_skfem
 from .stokes.linear import resolve
@@ -175,7 +175,7 @@ def _first_levels(body, h, L, c, symmetry, max_unknowns):
 
 
 def _ladder(body, h, dim, rtol, L, solver, max_unknowns, keep_solution) -> dict:
-    symmetry = "axis" if dim == 3 else "symmetry"
+    symmetry = symmetry_name(dim)
     levels: list[Level] = []
     t0 = time.perf_counter()
     raws = _first_levels(body, h, L, base_size(rtol, h, body.scale), symmetry, max_unknowns)

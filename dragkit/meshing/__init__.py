@@ -47,7 +47,12 @@ from .gap import block_mesh, join, plan_gap_block
 from .refine import refine
 from .types import MeshSizing, RawMesh
 
-__all__ = ["MeshSizing", "RawMesh", "build_meshes", "refine"]
+__all__ = ["MeshSizing", "RawMesh", "build_meshes", "refine", "symmetry_name"]
+
+
+def symmetry_name(dim: int) -> str:
+    """The name of the group on x = 0: "axis" (of rotation, N = 3) or "symmetry" (N = 2)."""
+    return "axis" if dim == 3 else "symmetry"
 
 
 def build_meshes(

@@ -23,7 +23,7 @@ import numpy as np
 from ..errors import check_interval, check_positive
 from ..estimates import extrapolate, truncation_radius
 from ..geometry import Body, Sphere
-from ..meshing import MeshSizing, build_meshes, refine
+from ..meshing import MeshSizing, build_meshes, refine, symmetry_name
 from ..reference import reference_drag
 from ..solver import drag, drag_guess
 from ..stokes import solve_stokes, to_skfem
@@ -81,7 +81,7 @@ def refinement_ladder(body: Body, dim: int, h: float, levels: int = 5, *, c: flo
                                 closed_high=True))
     finest_error = 1e-6 * (c / 0.5) ** 4 * 16.0 ** -(levels - 3)  # a generous guess
     L = truncation_radius(body, h, dim, 1e-3 * finest_error * drag_guess(body, h, dim))
-    symmetry = "axis" if dim == 3 else "symmetry"
+    symmetry = symmetry_name(dim)
     t0 = time.perf_counter()
     meshes = build_meshes(body, h, L, sizing=MeshSizing(c=c), levels=1, symmetry_name=symmetry)
     mesh_seconds = [time.perf_counter() - t0]
