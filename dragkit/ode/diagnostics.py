@@ -37,7 +37,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from .assembly import System
+from .assembly import SPRING_LAYOUT, System
 from .integrate import Crossing, Trajectory, locate
 from .model import Problem
 
@@ -97,7 +97,7 @@ class RunResult:
         return self._columns(self.t, self.y)
 
     def _columns(self, t, Y) -> dict[str, np.ndarray]:
-        spring = len(self.layout) == 5
+        spring = self.layout == SPRING_LAYOUT
         xi = Y[2] if spring else np.zeros_like(t)
         xidot = Y[1] - Y[3] if spring else np.zeros_like(t)
         return {"t": t, "h": np.exp(Y[0]), "hdot": Y[1], "xi": xi, "xidot": xidot}
