@@ -82,8 +82,12 @@ def mesh_level0(body: Body, h: float, L: float, sizing: MeshSizing, symmetry_nam
 
 
 def generate_p2(gmsh, size, curve_pieces: dict[str, dict]) -> RawMesh:
-    """Mesh the current model by the size callback alone, in P2; read it (:func:`_extract`)."""
-    gmsh.model.mesh.setSizeCallback(size)
+    """Mesh the current model by the size callback alone, in P2; read it (:func:`_extract`).
+
+    ``size=None``: the sizes come from the background field the caller has set.
+    """
+    if size is not None:
+        gmsh.model.mesh.setSizeCallback(size)
     for name, value in [
         ("Mesh.MeshSizeFromPoints", 0), ("Mesh.MeshSizeFromCurvature", 0),
         ("Mesh.MeshSizeExtendFromBoundary", 0), ("Mesh.Algorithm", 6),
