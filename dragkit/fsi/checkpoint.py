@@ -22,7 +22,7 @@ from .history import History
 from .records import FSIParameters
 from .stepper import State
 
-VERSION = 1
+VERSION = 2  # 2: the predictor state (w, last_dt)
 
 
 @dataclass
@@ -44,6 +44,7 @@ def save(path: str | Path, checkpoint: Checkpoint) -> None:
     meta = {
         "version": checkpoint.version, "parameters": asdict(checkpoint.parameters),
         "t": state.t, "dissipated": state.dissipated, "dt": checkpoint.dt,
+        "last_dt": state.last_dt,
         "frames_done": checkpoint.frames_done,
         "ceiling": None if math.isinf(checkpoint.ceiling) else checkpoint.ceiling,
         "history": {k: getattr(history, k) for k in (
@@ -52,6 +53,8 @@ def save(path: str | Path, checkpoint: Checkpoint) -> None:
         "profile_times": list(history.profiles),
     }
     arrays = {"y": state.y, "v": state.v, "a": state.a, "samples": history.table()}
+    if state.w is not None:
+        arrays["w"] = state.w
     if history.profile_at_h_min is not None:
         arrays["profile_at_h_min"] = history.profile_at_h_min
     for k, profile in enumerate(history.profiles.values()):
@@ -82,7 +85,8 @@ def load(path: str | Path, parameters: FSIParameters) -> Checkpoint:
                           remeshes=h["remeshes"], rejected=h["rejected"],
                           seconds=h["seconds"], cost=h["cost"])
         state = State(t=meta["t"], y=data["y"].copy(), v=data["v"].copy(),
-                      a=data["a"].copy(), dissipated=meta["dissipated"])
+                      a=data["a"].copy(), dissipated=meta["dissipated"],
+                      w=data["w"].copy() if "w" in data else None, last_dt=meta["last_dt"])
     return Checkpoint(parameters=parameters, state=state, dt=meta["dt"], history=history,
                       frames_done=meta["frames_done"],
                       ceiling=math.inf if meta.get("ceiling") is None else meta["ceiling"])

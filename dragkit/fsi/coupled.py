@@ -28,7 +28,7 @@ Jacobian and a sparse direct solve of the whole coupled system.
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import numpy as np
 import scipy.sparse as sp
@@ -53,6 +53,7 @@ class Coupling:
     fluid: FluidBlocks | None  # None: vacuum
     mu: float
     solid_interface: np.ndarray  # (2, 2k+1) solid dofs matching fluid.interface
+    _blocks: dict = field(default_factory=dict, repr=False, compare=False)
 
     def scatter(self, n_solid: int) -> sp.csr_matrix:
         """S (n_solid x 2 n_fluid): fluid interface rows onto the solid's interface rows."""
@@ -60,6 +61,26 @@ class Coupling:
         cols = self.fluid.interface.ravel()
         return sp.csr_matrix((np.ones(rows.size), (rows, cols)),
                              shape=(n_solid, self.fluid.A.shape[0]))
+
+    def jacobian_blocks(self, S: sp.csr_matrix, keep: np.ndarray) -> dict:
+        """The fluid's parts of the coupled Jacobian (times dt where they take v_Gamma).
+
+        They depend on the mesh and mu only, so they are built once per coupling and
+        reused by every Newton iteration (and refactorization) on it.
+        """
+        if not self._blocks:
+            A, B = self.mu * self.fluid.A, self.fluid.B
+            free, kept = self.fluid.free, self.fluid.pressures
+            St = S.T.tocsr()[:, keep]  # d v / d y (times dt)
+            Sk = S[keep]
+            A_free, B_kept = A[free], B[kept]
+            s = REACTION_SCALE
+            self._blocks.update(
+                solid=(s * (Sk @ A @ St)).tocsr(), solid_free=s * (Sk @ A[:, free]),
+                solid_pressure=s * (Sk @ B_kept.T), free_solid=A_free @ St,
+                free_free=A_free[:, free], free_pressure=B_kept[:, free].T,
+                pressure_solid=B_kept @ St, pressure_free=B_kept[:, free])
+        return self._blocks
 
 
 @dataclass
@@ -140,30 +161,23 @@ def _fluid_fields(coupling: Coupling, u_n, y, zf, dt):
 
 def _system(solid, coupling: Coupling, S, u_n, v_n, y, zf, dt, keep, jacobian=True):
     """The condensed residual and (if ``jacobian``) Jacobian at (y, fluid unknowns zf)."""
-    r_s, J_s = solid.step_system(u_n, v_n, y, dt)
+    r_s, J_s = solid.step_system(u_n, v_n, y, dt, jacobian=jacobian)
     r_s = np.asarray(r_s, dtype=float)
     fluid = coupling.fluid
     if fluid is None:
         return r_s[keep], (sp.csr_matrix(J_s)[keep][:, keep].tocsc() if jacobian else None)
-    mu = coupling.mu
     v, p = _fluid_fields(coupling, u_n, y, zf, dt)
-    R_f = mu * (fluid.A @ v) + fluid.B.T @ p
-    free, kept = fluid.free, fluid.pressures
-    residual = np.concatenate([(r_s + REACTION_SCALE * (S @ R_f))[keep], R_f[free],
-                               (fluid.B @ v)[kept]])
+    R_f = coupling.mu * (fluid.A @ v) + fluid.B.T @ p
+    residual = np.concatenate([(r_s + REACTION_SCALE * (S @ R_f))[keep], R_f[fluid.free],
+                               (fluid.B @ v)[fluid.pressures]])
     if not jacobian:
         return residual, None
-    J_s = sp.csr_matrix(J_s)
-    A, B = mu * fluid.A, fluid.B
-    St = S.T.tocsr()[:, keep]  # d v / d y (times dt)
-    Sk = S[keep]
-    A_free = A[free]
-    B_kept = B[kept]
+    f = coupling.jacobian_blocks(S, keep)
     K = sp.bmat([
-        [J_s[keep][:, keep] + REACTION_SCALE * (Sk @ A @ St) / dt,
-         REACTION_SCALE * (Sk @ A[:, free]), REACTION_SCALE * (Sk @ B_kept.T)],
-        [(A_free @ St) / dt, A_free[:, free], B_kept[:, free].T],
-        [(B_kept @ St) / dt, B_kept[:, free], None],
+        [sp.csr_matrix(J_s)[keep][:, keep] + f["solid"] / dt, f["solid_free"],
+         f["solid_pressure"]],
+        [f["free_solid"] / dt, f["free_free"], f["free_pressure"]],
+        [f["pressure_solid"] / dt, f["pressure_free"], None],
     ], format="csc")
     return residual, K
 

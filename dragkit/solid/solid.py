@@ -134,34 +134,40 @@ class Solid:
 
     # --- the step --------------------------------------------------------------------------
 
-    def _assemble(self, ua, ub, p, mass_factor: float, tangent_factor: float):
-        """Internal force (and constraint rows) and their Jacobian w.r.t. (u_b, p)."""
+    def _assemble(self, ua, ub, p, mass_factor: float, tangent_factor: float,
+                  jacobian: bool = True):
+        """Internal force (and constraint rows) and their Jacobian w.r.t. (u_b, p).
+
+        ``jacobian=False``: the residual alone (the Jacobian returned is None).
+        """
         q, material = self.q, self.material
         Ha, Hb = assembly.gradients(q, ua), assembly.gradients(q, ub)
         T = material.stress(Ha, Hb)
-        C = material.tangent(Ha, Hb)
         r = np.zeros(self.n_unknowns)
-        nt = q.B.shape[0]
-        size = 15 if self.incompressible else 12
-        cells = np.zeros((nt, size, size))
         if self.incompressible:
             pq = np.einsum("eqk,ek->eq", q.psi, p[q.p_dofs])
             Fa, Fb = deformation(Ha), deformation(Hb)
             DJ = jacobian_discrete_gradient(Fa, Fb)
             T = T - pq * DJ
-            C = C - pq * jacobian_discrete_tangent(Fa, Fb)
             scale = material.shear_modulus  # constraint rows in force units
+            rp = -scale * np.einsum("eqk,eq->ek", q.psi, q.weights * jacobian_minus_one(Hb))
+            r[self.n_displacement:] = assembly.scatter_vector(q.p_dofs, rp, len(p))
+        r[: self.n_displacement] = assembly.scatter_vector(
+            q.u_dofs, assembly.cell_vectors(q, T), self.n_displacement)
+        if not jacobian:
+            return r, None
+        C = material.tangent(Ha, Hb)
+        size = 15 if self.incompressible else 12
+        cells = np.zeros((q.B.shape[0], size, size))
+        if self.incompressible:
+            C = C - pq * jacobian_discrete_tangent(Fa, Fb)
             BDJ = np.einsum("eqcj,ceq,eq->eqj", q.B, DJ, q.weights)
             BdJ = np.einsum("eqcj,ceq,eq->eqj", q.B, jacobian_gradient(Fb), q.weights)
             cells[:, :12, 12:] = -np.einsum("eqj,eqk->ejk", BDJ, q.psi)
             cells[:, 12:, :12] = -scale * np.einsum("eqk,eqj->ekj", q.psi, BdJ)
-            rp = -scale * np.einsum("eqk,eq->ek", q.psi, q.weights * jacobian_minus_one(Hb))
-            r[self.n_displacement:] = assembly.scatter_vector(q.p_dofs, rp, len(p))
         cells[:, :12, :12] = tangent_factor * assembly.cell_matrices(q, C)
         if mass_factor:
             cells[:, :12, :12] += mass_factor * self._mass_cells
-        r[: self.n_displacement] = assembly.scatter_vector(
-            q.u_dofs, assembly.cell_vectors(q, T), self.n_displacement)
         return r, self._pattern.matrix(cells)
 
     def _split(self, y):
@@ -170,18 +176,21 @@ class Solid:
             raise InputError(f"`y` must have {self.n_unknowns} entries; got shape {y.shape}.")
         return y[: self.n_displacement], y[self.n_displacement:]
 
-    def step_system(self, u_n, v_n, y, dt: float) -> tuple[np.ndarray, sp.csr_matrix]:
+    def step_system(self, u_n, v_n, y, dt: float, jacobian: bool = True
+                    ) -> tuple[np.ndarray, sp.csr_matrix | None]:
         """Residual r(y) and Jacobian dr/dy of one midpoint step from (u_n, v_n) over dt.
 
         Rows: virtual displacements (force units), then the constraint rows
         -G int q (J - 1) [r]. The body force is the only external force; add the
         fluid's forces to the rows ``interface_dofs`` and condense ``fixed_dofs``.
+        ``jacobian=False`` skips the tangent (None is returned): a chord iteration's
+        residual.
         """
         ub, p = self._split(y)
         if not dt > 0:
             raise InputError(f"`dt` must be a positive time step; got {dt!r}.")
         u_n, v_n = np.asarray(u_n, float), np.asarray(v_n, float)
-        r, J = self._assemble(u_n, ub, p, 2.0 / dt**2, 1.0)
+        r, J = self._assemble(u_n, ub, p, 2.0 / dt**2, 1.0, jacobian)
         r[: self.n_displacement] += (2.0 / dt**2) * (self.mass @ (ub - u_n - dt * v_n)) \
             - self.f_ext
         return r, J
