@@ -81,6 +81,20 @@ def test_too_coarse_an_interface_for_the_gap_is_contact():
         fluid_mesh(circle(1e-5 * R), Container("half-space", L=60 * R), "axis", scale=R)
 
 
+def test_an_edge_that_sags_into_its_gap_is_contact():
+    # The rim of a flattened ball on a coarse solid mesh (seen at N = 3, resolution 0):
+    # an edge whose P2 midpoint dips towards the wall by more than half the gap under it
+    # leaves no room for a valid curved cell; it is contact, not a failed step.
+    nodes = circle(1e-3)
+    box = Container("box", width=0.8, height=0.8)
+    fluid_mesh(nodes, box, "axis", scale=R)  # the smooth circle meshes
+    k = 5  # the midpoint of the sixth edge, lowered by 0.6 of the gap under it
+    gap = min(nodes[1, 2 * k], nodes[1, 2 * k + 2])
+    nodes[1, 2 * k + 1] = 0.5 * (nodes[1, 2 * k] + nodes[1, 2 * k + 2]) - 0.6 * gap
+    with pytest.raises(SolverError, match="contact.*bends"):
+        fluid_mesh(nodes, box, "axis", scale=R)
+
+
 def test_interface_through_the_wall_is_contact_and_bad_shapes_are_refused():
     nodes = circle(0.01)
     nodes[1] -= 0.02

@@ -46,6 +46,7 @@ from .gap import (
 from .types import MeshSizing, RawMesh
 
 RESOLUTION = 0.5  # largest interface column width in the gap, relative to max(x, x_h)
+BEND = 0.5  # largest bend of an interface edge towards the wall, relative to the gap under it
 SAMPLES = 8  # points per interface edge for the distance function of the mesh size
 
 
@@ -115,6 +116,7 @@ def fluid_mesh(interface: np.ndarray, container: Container, symmetry: str, *,
     scale = 0.5 * float(np.ptp(nodes[1])) if scale is None else float(scale)
     vertices = nodes[:, 0::2]
     check_resolution(vertices)
+    check_bend(nodes, container)
     columns = _block_columns(vertices, scale, sizing.c) if gap_block else 0
     layers = max(MIN_LAYERS, math.ceil(1.0 / sizing.c))
     start = max(columns - 1, 0)  # the interface vertex where the gmsh part begins
@@ -187,6 +189,26 @@ def check_resolution(vertices: np.ndarray) -> None:
             f"contact: the gap h={h:.3g} needs interface columns of at most "
             f"{RESOLUTION:g} max(x, x_h) (x_h={x_h:.3g}), but the edge at x={x[i]:.3g} is "
             f"{width[bad[0] == near][0]:.3g} wide; refine the solid's mesh at the bottom")
+
+
+def check_bend(nodes: np.ndarray, container: Container) -> None:
+    """Refuse a P2 interface edge that bends towards a wall by more than BEND of its gap.
+
+    Such an edge leaves no room for straight-sided cells under it: its curved cell would
+    invert (seen at the rim of a flattened ball, where a coarse solid edge sags into the
+    neck of the gap, and on wiggly predicted interfaces). SolverError: contact.
+    """
+    a, m, b = nodes[:, 0:-2:2], nodes[:, 1::2], nodes[:, 2::2]
+    chord = 0.5 * (a + b)
+    gap = np.minimum(container.wall_distance(*a), container.wall_distance(*b))
+    bend = np.maximum(container.wall_distance(*chord) - container.wall_distance(*m), 0.0)
+    bad = np.flatnonzero(bend > BEND * gap)
+    if bad.size:
+        i = int(bad[np.argmax(bend[bad] / gap[bad])])
+        raise SolverError(
+            f"contact: the interface edge at x={a[0, i]:.3g} bends by {bend[i]:.3g} towards "
+            f"the wall, more than {BEND:g} of the gap {gap[i]:.3g} under it; refine the "
+            f"solid's mesh there")
 
 
 def _block_columns(vertices: np.ndarray, scale: float, c: float) -> int:
