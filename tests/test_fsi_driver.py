@@ -144,3 +144,38 @@ def test_an_invalid_predicted_interface_is_a_retried_step_not_bad_input(monkeypa
     result = driver.run(dataclasses.replace(PAPER, t_end=0.01))
     assert result.status == "ok", result.message
     assert result.cost["rejected"] >= 1
+
+
+def test_the_predictor_is_exact_for_quadratic_motion_and_does_not_amplify_a_zigzag():
+    # The predictor is the quadratic through the last three accepted displacements (the
+    # first step: u_0 + dt v_0 + dt^2 a_0 / 2). On u(t) = u0 + v0 t + c t^2 / 2 it is exact
+    # from the second step on, whatever the step sizes.
+    from dragkit.fsi.stepper import State
+
+    u0, v0, c = np.array([0.3, -1.0]), np.array([0.5, 2.0]), np.array([-4.0, 7.0])
+    exact = lambda t: u0 + v0 * t + 0.5 * c * t**2  # noqa: E731
+    state = State(t=0.0, y=u0.copy(), v=v0.copy(), a=np.zeros(2), dissipated=0.0)
+    t = 0.0
+    for dt in (0.1, 0.03, 0.2, 0.07):
+        predicted = state.predict(dt, 2)
+        if state.w is not None:
+            np.testing.assert_allclose(predicted, exact(t + dt), rtol=1e-12)
+        v_end = 2 * (exact(t + dt) - exact(t)) / dt - state.v  # the midpoint rule's velocity
+        state = state.advanced(dt, exact(t + dt), v_end, 0.0)
+        t += dt
+    # A stiff mode the midpoint rule leaves undamped (u'' = -w^2 u, w dt = 20): u rings
+    # with amplitude eps, its end-of-step velocity with w eps = 20 eps / dt. The former
+    # predictor u + dt v + dt^2 a / 2 jumps by up to 2 w dt eps = 40 eps (the wiggly predicted
+    # interfaces that failed to mesh); the quadratic through the displacements stays within
+    # 6 eps: (1 + 2 + 3) eps for the quadratic through three values of size eps.
+    eps, dt = 1e-3, 0.01
+    w = 20 / dt
+    step = np.linalg.inv(np.array([[1, -dt / 2], [w * w * dt / 2, 1]]))
+    u, v = eps, 0.0
+    state = State(t=0.0, y=np.array([u]), v=np.array([v]), a=np.zeros(1), dissipated=0.0)
+    jumps = []
+    for _ in range(40):
+        u, v = step @ np.array([u + dt / 2 * v, v - w * w * dt / 2 * u])
+        state = state.advanced(dt, np.array([u]), np.array([v]), 0.0)
+        jumps.append(abs(state.predict(dt, 1)[0] - u))
+    assert max(jumps) <= 6.0 * eps
