@@ -94,8 +94,10 @@ def test_unresolvable_gap_is_contact_never_silent():
 
 
 def test_bad_input_is_refused():
-    with pytest.raises(InputError, match="fluid_inertia is not implemented"):
-        driver.run(dataclasses.replace(PAPER, fluid_inertia=True))
+    with pytest.raises(InputError, match="fluid_inertia needs a fluid"):
+        driver.run(dataclasses.replace(PAPER, fluid_inertia=True, rho_f=0.0))
+    with pytest.raises(InputError, match="fluid_inertia needs a fluid"):
+        driver.run(dataclasses.replace(PAPER, fluid_inertia=True, mu=0.0))
     with pytest.raises(InputError, match="mu"):
         driver.run(dataclasses.replace(PAPER, mu=-1.0))
     with pytest.raises(InputError, match="G"):

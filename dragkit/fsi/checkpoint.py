@@ -3,8 +3,9 @@
 The file holds the arrays (the solid's state, the samples, the interface at h_min, the
 profiles) and a JSON string ``meta`` with the scalars, the parameters and VERSION. The
 driver continues from it exactly as it would have gone on (the fluid mesh is rebuilt
-from the interface; the quasi-static fluid has no state of its own), so a resumed run is
-bit-identical to an uninterrupted one.
+from the interface; the quasi-static fluid has no state of its own, and with fluid_inertia
+the fluid velocity field at t is stored with its mesh), so a resumed run is bit-identical to
+an uninterrupted one.
 """
 
 from __future__ import annotations
@@ -21,8 +22,9 @@ from ..fileio import atomic_path, jsonable
 from .history import History
 from .records import FSIParameters
 from .stepper import State
+from .transfer import FluidField
 
-VERSION = 2  # 2: the predictor state (w, last_dt)
+VERSION = 2  # 2: the predictor state (w, last_dt) and the fluid_inertia state
 
 
 @dataclass
@@ -44,7 +46,8 @@ def save(path: str | Path, checkpoint: Checkpoint) -> None:
     meta = {
         "version": checkpoint.version, "parameters": asdict(checkpoint.parameters),
         "t": state.t, "dissipated": state.dissipated, "dt": checkpoint.dt,
-        "last_dt": state.last_dt,
+        "last_dt": state.last_dt, "fluid_kinetic": state.fluid_kinetic,
+        "transfer": state.transfer, "numerical": state.numerical,
         "frames_done": checkpoint.frames_done,
         "ceiling": None if math.isinf(checkpoint.ceiling) else checkpoint.ceiling,
         "history": {k: getattr(history, k) for k in (
@@ -55,6 +58,9 @@ def save(path: str | Path, checkpoint: Checkpoint) -> None:
     arrays = {"y": state.y, "v": state.v, "a": state.a, "samples": history.table()}
     if state.w is not None:
         arrays["w"] = state.w
+    if state.fluid is not None:
+        arrays |= {"fluid_points": state.fluid.points, "fluid_cells": state.fluid.cells,
+                   "fluid_velocity": state.fluid.velocity}
     if history.profile_at_h_min is not None:
         arrays["profile_at_h_min"] = history.profile_at_h_min
     for k, profile in enumerate(history.profiles.values()):
@@ -86,7 +92,13 @@ def load(path: str | Path, parameters: FSIParameters) -> Checkpoint:
                           seconds=h["seconds"], cost=h["cost"])
         state = State(t=meta["t"], y=data["y"].copy(), v=data["v"].copy(),
                       a=data["a"].copy(), dissipated=meta["dissipated"],
-                      w=data["w"].copy() if "w" in data else None, last_dt=meta["last_dt"])
+                      w=data["w"].copy() if "w" in data else None, last_dt=meta["last_dt"],
+                      fluid=(FluidField(points=data["fluid_points"].copy(),
+                                        cells=data["fluid_cells"].copy(),
+                                        velocity=data["fluid_velocity"].copy())
+                             if "fluid_points" in data else None),
+                      fluid_kinetic=meta["fluid_kinetic"], transfer=meta["transfer"],
+                      numerical=meta["numerical"])
     return Checkpoint(parameters=parameters, state=state, dt=meta["dt"], history=history,
                       frames_done=meta["frames_done"],
                       ceiling=math.inf if meta.get("ceiling") is None else meta["ceiling"])

@@ -53,7 +53,30 @@ class Coupling:
     fluid: FluidBlocks | None  # None: vacuum
     mu: float
     solid_interface: np.ndarray  # (2, 2k+1) solid dofs matching fluid.interface
+    inertia: float = 0.0  # rho_f / dt with fluid_inertia (0: quasi-static Stokes)
+    previous: np.ndarray | None = None  # (2n,) the fluid velocity at t_n on this mesh
     _blocks: dict = field(default_factory=dict, repr=False, compare=False)
+
+    def velocity_matrix(self) -> sp.csr_matrix:
+        """mu A (+ rho_f / dt M with fluid_inertia): the fluid's velocity block."""
+        A = self.mu * self.fluid.A
+        return A + self.inertia * self.fluid.mass() if self.inertia else A
+
+    def fluid_residual(self, v: np.ndarray, p: np.ndarray) -> np.ndarray:
+        """R_f = mu A v + B^T p (+ rho_f / dt M (v - v_n)), v the step's fluid velocity.
+
+        fluid_inertia is integrated by backward Euler, v the velocity at t_(n+1): then
+        v . rho_f M (v - v_n) / dt = [E_f(v) - E_f(v_n) + rho_f |v - v_n|_M^2 / 2] / dt,
+        the change of the fluid's kinetic energy plus a numerical dissipation, which the
+        stepper accounts separately (``State.numerical``). Not the midpoint rule of the
+        solid: it leaves the fluid's stiff viscous modes (rho_f dx^2 / mu << dt) undamped;
+        after the impulsive start the end-of-step fluid kinetic energy alternated between
+        5.9e-2 and 3.5e-3 for ever (the paper's run, resolution 0).
+        """
+        R = self.mu * (self.fluid.A @ v) + self.fluid.B.T @ p
+        if self.inertia:
+            R = R + self.inertia * (self.fluid.mass() @ (v - self.previous))
+        return R
 
     def scatter(self, n_solid: int) -> sp.csr_matrix:
         """S (n_solid x 2 n_fluid): fluid interface rows onto the solid's interface rows."""
@@ -69,7 +92,7 @@ class Coupling:
         reused by every Newton iteration (and refactorization) on it.
         """
         if not self._blocks:
-            A, B = self.mu * self.fluid.A, self.fluid.B
+            A, B = self.velocity_matrix(), self.fluid.B
             free, kept = self.fluid.free, self.fluid.pressures
             St = S.T.tocsr()[:, keep]  # d v / d y (times dt)
             Sk = S[keep]
@@ -167,7 +190,7 @@ def _system(solid, coupling: Coupling, S, u_n, v_n, y, zf, dt, keep, jacobian=Tr
     if fluid is None:
         return r_s[keep], (sp.csr_matrix(J_s)[keep][:, keep].tocsc() if jacobian else None)
     v, p = _fluid_fields(coupling, u_n, y, zf, dt)
-    R_f = coupling.mu * (fluid.A @ v) + fluid.B.T @ p
+    R_f = coupling.fluid_residual(v, p)
     residual = np.concatenate([(r_s + REACTION_SCALE * (S @ R_f))[keep], R_f[fluid.free],
                                (fluid.B @ v)[fluid.pressures]])
     if not jacobian:

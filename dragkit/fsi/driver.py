@@ -75,7 +75,8 @@ class Setup:
         self.solid = Solid(mesh, material, params.rho_s, body_force=(0.0, -params.body_force))
         self.container = container(params)
         self.stepper = CoupledStepper(self.solid, params.mu, self.container, radius=R,
-                                      sizing=MeshSizing(c=SIZE_FACTOR[k]))
+                                      sizing=MeshSizing(c=SIZE_FACTOR[k]),
+                                      rho_f=params.rho_f if params.fluid_inertia else 0.0)
         omega, _ = modes(self.solid, 1)
         self.period = 2 * math.pi / float(omega[0])
         self.factor = geometry_factor(params.dim)
@@ -92,10 +93,21 @@ class Setup:
         return min(self.dt_max(), self.gap_fraction * p.gap0 / speed, 0.05 * self.period)
 
     def energy(self, state: State) -> dict[str, float]:
+        """Full-body energies; with fluid_inertia ``kinetic`` includes the fluid's, which is
+        also given alone (``fluid_kinetic``), with ``numerical`` (backward Euler's loss of
+        fluid kinetic energy, a sink of the balance besides ``dissipated``) and ``transfer``
+        (the kinetic energy the carrying of the fluid velocity between meshes added, the
+        balance's one defect: the energy residual is |transfer| / E0 up to Newton's tolerance).
+        """
         s, f = self.solid, self.factor
-        return {"kinetic": f * s.kinetic_energy(state.v), "elastic": f * s.elastic_energy(state.y),
-                "potential": f * s.potential_energy(state.y),
-                "dissipated": f * state.dissipated}
+        energy = {"kinetic": f * (s.kinetic_energy(state.v) + state.fluid_kinetic),
+                  "elastic": f * s.elastic_energy(state.y),
+                  "potential": f * s.potential_energy(state.y),
+                  "dissipated": f * state.dissipated}
+        if self.params.fluid_inertia:
+            energy |= {"fluid_kinetic": f * state.fluid_kinetic,
+                       "numerical": f * state.numerical, "transfer": f * state.transfer}
+        return energy
 
     def sample(self, state: State, dt: float, unknowns: int, energy0: float) -> Sample:
         interface = self.stepper.interface(state.y)
@@ -103,7 +115,8 @@ class Setup:
         z_c, w_c = centre_of_mass(self.solid.mass, self.reference_z, self.z_dofs, state.y,
                                   state.v)
         a, d1 = shape_fit(interface, self.params.radius)
-        total = e["kinetic"] + e["elastic"] + e["potential"] + e["dissipated"]
+        total = e["kinetic"] + e["elastic"] + e["potential"] + e["dissipated"] \
+            + e.get("numerical", 0.0)
         return Sample(t=state.t, h=gap(interface), z_c=z_c, w_c=w_c, kinetic=e["kinetic"],
                       elastic=e["elastic"], dissipated=e["dissipated"],
                       energy_residual=abs(total - energy0) / max(abs(energy0), 1e-300),
@@ -142,9 +155,11 @@ def container(params: FSIParameters) -> Container:
 
 
 def _check(params: FSIParameters) -> None:
-    if params.fluid_inertia:
-        raise InputError("fluid_inertia is not implemented yet in the full model (the "
-                         "quasi-static Stokes fluid is); set [effects] fluid_inertia = false.")
+    if params.fluid_inertia and not (math.isfinite(params.rho_f) and params.rho_f > 0
+                                     and params.mu > 0):
+        raise InputError(f"fluid_inertia needs a fluid: rho_f > 0 and mu > 0; got rho_f = "
+                         f"{params.rho_f!r}, mu = {params.mu!r} (set fluid_inertia = false "
+                         f"for quasi-static Stokes or vacuum).")
     for name in ("radius", "rho_s", "G", "t_end", "gap0"):
         value = getattr(params, name)
         if not (isinstance(value, int | float) and math.isfinite(value) and value > 0):

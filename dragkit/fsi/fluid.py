@@ -15,7 +15,7 @@ interface are the force the fluid needs from the solid, so the solid feels -R th
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import numpy as np
 import scipy.sparse as sp
@@ -38,6 +38,22 @@ class FluidBlocks:
     interface: np.ndarray  # (2, 2k+1) velocity unknowns (x, z) of the interface nodes
     free: np.ndarray  # free (interior) velocity unknowns
     pressures: np.ndarray  # pressure unknowns kept (all, or all but the pinned one)
+    _mass: sp.csr_matrix | None = field(default=None, repr=False)
+
+    def mass(self) -> sp.csr_matrix:
+        """M (2n x 2n): int v . w (weight r for N = 3), for the unsteady term (built once)."""
+        if self._mass is None:
+            from skfem import Basis, BilinearForm, ElementTriP2
+
+            from ..stokes.assembly import INTORDER
+
+            @BilinearForm
+            def mass(u, v, w):
+                return u * v * (w.x[0] if self.dim == 3 else 1.0)
+
+            M = mass.assemble(Basis(self.mesh, ElementTriP2(), intorder=INTORDER))
+            self._mass = sp.block_diag([M, M], format="csr")
+        return self._mass
 
     @property
     def n_nodes(self) -> int:

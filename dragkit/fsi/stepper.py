@@ -37,6 +37,7 @@ from ..meshing import MeshSizing, symmetry_name
 from ..meshing.interface import Container, fluid_mesh
 from .coupled import Coupling, StepError, solve_step
 from .fluid import FluidBlocks, assemble_fluid
+from .transfer import FluidField, evaluate
 
 GEOMETRY_TOL = 0.01  # midpoint interface mismatch allowed, relative to the local gap
 MAX_GEOMETRY_PASSES = 6
@@ -58,6 +59,10 @@ class State:
     dissipated: float  # int_0^t mu v^T A v dt (meridian)
     w: np.ndarray | None = None  # mean velocity (u_n - u_(n-1)) / dt of the last step
     last_dt: float = 0.0  # that step's size
+    fluid: FluidField | None = None  # fluid_inertia: the fluid velocity at t (None: at rest)
+    fluid_kinetic: float = 0.0  # its kinetic energy (meridian)
+    transfer: float = 0.0  # sum of the kinetic-energy defects of carrying it between meshes
+    numerical: float = 0.0  # backward Euler's dissipation of the fluid's kinetic energy
 
     def predict(self, dt: float, n: int) -> np.ndarray:
         """The predicted displacement dt after t (quadratic extrapolation, see module)."""
@@ -66,13 +71,18 @@ class State:
             return u + dt * self.v + 0.5 * dt * dt * self.a
         return u + dt * self.w + 0.5 * dt * (dt + self.last_dt) * self.a
 
-    def advanced(self, dt: float, y: np.ndarray, v: np.ndarray, dissipation: float) -> State:
-        """The state after an accepted step of size dt to displacement y[:n]."""
+    def advanced(self, dt: float, y: np.ndarray, v: np.ndarray, dissipation: float,
+                 **fluid) -> State:
+        """The state after an accepted step of size dt to displacement y[:n].
+
+        ``fluid``: the new ``fluid``, ``fluid_kinetic``, ``transfer`` and ``numerical``
+        (fluid_inertia).
+        """
         n = v.size
         w = (y[:n] - self.y[:n]) / dt
         a = 2.0 * (w - (self.v if self.w is None else self.w)) / (dt + self.last_dt)
         return State(t=self.t + dt, y=y, v=v, a=a, dissipated=self.dissipated + dissipation,
-                     w=w, last_dt=dt)
+                     w=w, last_dt=dt, **fluid)
 
 
 @dataclass
@@ -94,8 +104,10 @@ class CoupledStepper:
     """Steps of an elastic body in a quasi-static Stokes fluid (or in vacuum, mu = 0)."""
 
     def __init__(self, solid, mu: float, container: Container, *, radius: float,
-                 sizing: MeshSizing | None = None, geometry_tol: float = GEOMETRY_TOL):
+                 sizing: MeshSizing | None = None, geometry_tol: float = GEOMETRY_TOL,
+                 rho_f: float = 0.0):
         self.solid, self.mu, self.container, self.radius = solid, float(mu), container, radius
+        self.rho_f = float(rho_f)  # > 0: the unsteady term rho_f dv/dt (fluid_inertia)
         self.geometry_tol = geometry_tol
         self.sizing = MeshSizing() if sizing is None else sizing
         self.symmetry = symmetry_name(solid.dim)
@@ -125,7 +137,7 @@ class CoupledStepper:
         passes, relax, previous = 0, RELAXATION, None
         while True:
             passes += 1
-            coupling = self._coupling(0.5 * (u_n + guess), seconds)
+            coupling = self._coupling(0.5 * (u_n + guess), seconds, state, dt)
             t0 = time.perf_counter()
             result = solve_step(self.solid, coupling, u_n, state.v, y, dt, self.radius,
                                 fluid_guess)
@@ -158,7 +170,8 @@ class CoupledStepper:
             predictor_gap=float(np.max(np.abs(error[self.iface]).max(axis=0) / gap)),
             predictor_shape=self.rms(error) / self.radius, seconds=seconds,
             fluid=coupling.fluid, velocity=result.velocity, pressure=result.pressure)
-        new = state.advanced(dt, y, v_new, dt * result.dissipation)
+        new = state.advanced(dt, y, v_new, dt * result.dissipation,
+                             **self._fluid_state(state, coupling, result.velocity))
         return new, info
 
     def rms(self, u: np.ndarray) -> float:
@@ -169,7 +182,35 @@ class CoupledStepper:
         """
         return float(np.sqrt(max(u @ (self.solid.mass @ u), 0.0) / self.total_mass))
 
-    def _coupling(self, u_mid: np.ndarray, seconds: dict) -> Coupling:
+    def _fluid_state(self, state: State, coupling: Coupling, velocity) -> dict:
+        """fluid_inertia: the fluid at t_(n+1), its kinetic energy and the transfer defect."""
+        if not coupling.inertia:
+            return {}
+        fluid, previous = coupling.fluid, coupling.previous
+        M = fluid.mass()
+        carried = 0.5 * self.rho_f * float(previous @ (M @ previous))
+        jump = velocity - previous
+        mesh = fluid.mesh
+        return {"fluid": FluidField(points=mesh.doflocs, cells=mesh.dofs.element_dofs,
+                                    velocity=velocity.reshape(2, -1)),
+                "fluid_kinetic": 0.5 * self.rho_f * float(velocity @ (M @ velocity)),
+                "transfer": state.transfer + carried - state.fluid_kinetic,
+                "numerical": state.numerical + 0.5 * self.rho_f * float(jump @ (M @ jump))}
+
+    def _carried(self, state: State, fluid: FluidBlocks) -> np.ndarray:
+        """The fluid velocity at t_n on the new mesh (:mod:`.transfer`).
+
+        The interface nodes are the solid's own: there the fluid's velocity of the last
+        step is exactly (u_n - u_(n-1)) / dt (the initial velocity before the first step).
+        """
+        points = fluid.mesh.doflocs
+        values = (np.zeros_like(points) if state.fluid is None
+                  else evaluate(state.fluid, points))
+        values[:, fluid.interface[0]] = (state.v if state.w is None else state.w)[self.iface]
+        return values.ravel()
+
+    def _coupling(self, u_mid: np.ndarray, seconds: dict, state: State | None = None,
+                  dt: float = 0.0) -> Coupling:
         if self.mu == 0.0:
             return Coupling(fluid=None, mu=0.0, solid_interface=self.iface)
         t0 = time.perf_counter()
@@ -193,7 +234,10 @@ class CoupledStepper:
             raise StepError(f"the fluid mesh is invalid: {error}") from None
         seconds["mesh"] += t1 - t0
         seconds["assembly"] += time.perf_counter() - t1
-        return Coupling(fluid=fluid, mu=self.mu, solid_interface=self.iface)
+        if not self.rho_f:
+            return Coupling(fluid=fluid, mu=self.mu, solid_interface=self.iface)
+        return Coupling(fluid=fluid, mu=self.mu, solid_interface=self.iface,
+                        inertia=self.rho_f / dt, previous=self._carried(state, fluid))
 
     def _mismatch(self, meshed: np.ndarray, actual: np.ndarray) -> float:
         """max |interface(actual) - interface(meshed)| / local gap, over the interface."""
