@@ -9,7 +9,10 @@ benchmarks/results/bench_fsi.json and copies the figures to scenes/figures/fsi-p
 Timings on a machine shared with other jobs are inflated: the CPU time (process_time) is
 the honest measure there, and the ratio of the two says how loaded the machine was.
 
-Usage: python benchmarks/bench_fsi.py [--resolution N]   (always a fresh run)
+With --fluid-inertia the same run with the declared effect rho_f dv/dt (the run folder goes
+to OUT/inertia, the numbers to bench_fsi_inertia.json; figures are not published).
+
+Usage: python benchmarks/bench_fsi.py [--resolution N] [--fluid-inertia]   (a fresh run)
 """
 
 from __future__ import annotations
@@ -34,20 +37,27 @@ TARGET_SECONDS = 600.0
 def main(argv=None) -> int:
     options = parser(__doc__.splitlines()[0])
     options.add_argument("--resolution", type=int, default=None, help="override run.resolution")
+    options.add_argument("--fluid-inertia", action="store_true",
+                         help="declare effects.fluid_inertia (rho_f dv/dt)")
     args = options.parse_args(argv)
     scene = load_scene(SCENES / "fsi-paper.toml")
-    if args.resolution is not None:
-        scene = dataclasses.replace(scene, parameters=tuple(
-            dataclasses.replace(p, resolution=args.resolution) for p in scene.parameters))
+    changes = {} if args.resolution is None else {"resolution": args.resolution}
+    if args.fluid_inertia:
+        changes["fluid_inertia"] = True
+        args.out = args.out / "inertia"
+    scene = dataclasses.replace(scene, parameters=tuple(
+        dataclasses.replace(p, **changes) for p in scene.parameters))
     wall, cpu = time.perf_counter(), time.process_time()
     (run,) = simulate(scene, args.out, driver=args.driver)  # always run: this is the timing
     wall, cpu = time.perf_counter() - wall, time.process_time() - cpu
     write_figures(scene, [run], args.out)
     result = row(run) | {"wall_seconds": wall, "cpu_seconds": cpu, "reused": run.reused,
                          "target_seconds": TARGET_SECONDS, "machine": machine()}
-    write_json(results_dir(args) / "bench_fsi.json", result)
+    name = "bench_fsi_inertia.json" if args.fluid_inertia else "bench_fsi.json"
+    write_json(results_dir(args) / name, result | {"energy": run.result.energy})
     for figure in ("fig7-velocity", "fig8-pressure", "fig9-exponent"):
-        publish(args, run.run_dir / f"{figure}.png", f"fsi-paper-{figure}.png")
+        if not args.fluid_inertia:
+            publish(args, run.run_dir / f"{figure}.png", f"fsi-paper-{figure}.png")
     print(f"bench_fsi: {machine()}")
     print(f"{run.label}: status {run.result.status} ({run.result.message})")
     print(f"run seconds {run.result.seconds:.1f} (wall {wall:.1f}, CPU {cpu:.1f}; target "
