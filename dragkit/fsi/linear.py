@@ -13,13 +13,19 @@ or :class:`~dragkit.errors.SolverError`.
 from __future__ import annotations
 
 import functools
+import warnings
 from collections.abc import Callable
 
 import numpy as np
 import scipy.sparse as sp
 import scipy.sparse.linalg as spla
 
-from ..stokes.linear import SaddleSystem, pardiso_available, refined_solve
+from ..stokes.linear import (
+    SaddleSystem,
+    SolverFallbackWarning,
+    pardiso_available,
+    refined_solve,
+)
 
 PARDISO_ABOVE = 6000  # unknowns from which PARDISO is used (when installed)
 
@@ -51,6 +57,36 @@ def _have_pardiso() -> bool:
     return pardiso_available()
 
 
+_FACTORED = []  # the matrix whose PARDISO factors are held (one solver per process)
+
+
+def _pardiso_factors(A: sp.csr_matrix):
+    """PARDISO's solve for A, or None (with a SolverFallbackWarning) when it fails.
+
+    The previous factors are freed first, but only when there are some: PARDISO's release
+    phase on a solver that never factorized fails (error -1), which stopped the first
+    resolution-2 run of the convergence study.
+    """
+    solver = _pardiso_unsymmetric()
+    try:
+        if _FACTORED:
+            _FACTORED.clear()
+            solver.free_memory()
+        solver.factorize(A)
+        _FACTORED.append(A.shape)
+    except Exception as problem:  # noqa: BLE001 - any failure of the optional solver
+        reason = str(problem).splitlines()[0] if str(problem) else type(problem).__name__
+        warnings.warn(SolverFallbackWarning(
+            f"pardiso failed on a coupled system of {A.shape[0]} unknowns ({reason}); "
+            f"solved it with superlu"), stacklevel=3)
+        return None
+
+    def solve(r):
+        return solver.solve(A, np.asarray(r, dtype=float))
+
+    return solve
+
+
 def factorize(K: sp.spmatrix) -> Callable[[np.ndarray], np.ndarray]:
     """Factorize K once; return solve(b). The first solve is checked (backward error).
 
@@ -59,15 +95,11 @@ def factorize(K: sp.spmatrix) -> Callable[[np.ndarray], np.ndarray]:
     """
     A = sp.csr_matrix(K)
     A.sort_indices()
-    if A.shape[0] < PARDISO_ABOVE or not _have_pardiso():
+    raw = None
+    if A.shape[0] >= PARDISO_ABOVE and _have_pardiso():
+        raw = _pardiso_factors(A)
+    if raw is None:
         raw = spla.splu(A.tocsc(), permc_spec="COLAMD").solve
-    else:
-        solver = _pardiso_unsymmetric()
-        solver.free_memory()  # the previous factors
-        solver.factorize(A)
-
-        def raw(r):
-            return solver.solve(A, np.asarray(r, dtype=float))
 
     checked = False
 

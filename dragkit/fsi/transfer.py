@@ -47,7 +47,7 @@ def evaluate(field: FluidField, points: np.ndarray) -> np.ndarray:
     triangulation = Triangulation(field.points[0, vertices], field.points[1, vertices],
                                   local[field.cells[:3]].T)
     cell = triangulation.get_trifinder()(points[0], points[1])
-    values = np.empty((2, points.shape[1]))
+    values = np.empty((field.velocity.shape[0], points.shape[1]))
     inside = cell >= 0
     if inside.any():
         c = field.cells[:, cell[inside]]  # (6, k)
