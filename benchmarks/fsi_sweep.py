@@ -9,11 +9,15 @@ log-log over the runs that reached t_end, with the standard error of q) against 
 soft-EHL prediction q = 2/5 to benchmarks/results/fsi_sweep.json. q is a trend to report,
 not a target. The Fig. 2 comparison of each sweep with the reduced model is drawn as well.
 
-Usage: python benchmarks/fsi_sweep.py [--jobs 2] [--dims 2 3] [--fresh]
+--finished-only reports the runs that have finished (in any process) without running the
+others: the sweeps of N = 2 and N = 3 can run as separate processes and be tabulated together.
+
+Usage: python benchmarks/fsi_sweep.py [--jobs 2] [--dims 2 3] [--fresh] [--finished-only]
 """
 
 from __future__ import annotations
 
+import dataclasses
 import math
 import sys
 from pathlib import Path
@@ -22,7 +26,7 @@ import numpy as np
 
 from dragkit.fileio import write_csv_table, write_json
 from dragkit.fsi.figures import write_figures
-from dragkit.fsi.runs import simulate
+from dragkit.fsi.runs import checkpoint_dir, run_label, simulate
 from dragkit.fsi.scene import load_scene
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
@@ -53,10 +57,22 @@ def main(argv=None) -> int:
     options = parser(__doc__.splitlines()[0])
     options.add_argument("--jobs", type=int, default=2)
     options.add_argument("--dims", type=int, nargs="+", default=[2, 3])
+    options.add_argument("--finished-only", action="store_true",
+                         help="tabulate the finished runs only; run nothing")
     args = options.parse_args(argv)
     rows, fits = [], {}
     for dim in args.dims:
         scene = load_scene(SCENES / SCENE_OF_DIM[dim])
+        if args.finished_only:
+            store = checkpoint_dir(scene, args.out)
+            finished = tuple(p for p in scene.parameters
+                             if (store / f"{run_label(scene, p.mu)}.done").exists())
+            missing = [p.mu for p in scene.parameters if p not in finished]
+            if missing:
+                print(f"N = {dim}: not finished (left out): mu = {missing}")
+            if not finished:
+                continue
+            scene = dataclasses.replace(scene, parameters=finished)
         runs = simulate(scene, args.out, jobs=args.jobs, resume=not args.fresh,
                         driver=args.driver)
         write_figures(scene, runs, args.out)
