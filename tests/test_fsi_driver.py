@@ -181,3 +181,16 @@ def test_the_predictor_is_exact_for_quadratic_motion_and_does_not_amplify_a_zigz
         state = state.advanced(dt, np.array([u]), np.array([v]), 0.0)
         jumps.append(abs(state.predict(dt, 1)[0] - u))
     assert max(jumps) <= 6.0 * eps
+
+
+def test_stop_after_restitution_ends_the_run_when_the_ball_is_back_at_the_initial_gap():
+    # A stiffer ball (G = 1e6) starting close to the wall rebounds within t_end (measured:
+    # restitution 0.496 after 123 steps, resolution 0); with the option the run
+    # ends at the crossing of the initial gap, with the restitution measured.
+    params = dataclasses.replace(PAPER, mu=0.1, gap0=0.02, velocity0=-0.5, G=1e6,
+                                 t_end=0.5, stop_after_restitution=True)
+    result = driver.run(params)
+    assert result.status == "ok" and "restitution" in result.message
+    assert result.restitution is not None and 0 < result.restitution < 1
+    assert result.samples[-1].t < params.t_end
+    assert result.samples[-2].h < params.gap0 <= result.samples[-1].h

@@ -12,7 +12,7 @@ from __future__ import annotations
 
 import json
 import math
-from dataclasses import asdict, dataclass
+from dataclasses import MISSING, asdict, dataclass, fields
 from pathlib import Path
 
 import numpy as np
@@ -77,7 +77,10 @@ def load(path: str | Path, parameters: FSIParameters) -> Checkpoint:
         if meta.get("version") != VERSION:
             raise InputError(f"{path}: checkpoint version {meta.get('version')} is not "
                              f"{VERSION}; delete it to start the run afresh.")
-        if meta["parameters"] != jsonable(asdict(parameters)):
+        # a parameter added after the checkpoint was written had its default value then
+        defaults = {f.name: f.default for f in fields(FSIParameters)
+                    if f.default is not MISSING}
+        if {**jsonable(defaults), **meta["parameters"]} != jsonable(asdict(parameters)):
             raise InputError(f"{path}: the checkpoint belongs to other parameters; delete "
                              f"it or resume with the parameters it was written for.")
         h = meta["history"]
@@ -92,13 +95,14 @@ def load(path: str | Path, parameters: FSIParameters) -> Checkpoint:
                           seconds=h["seconds"], cost=h["cost"])
         state = State(t=meta["t"], y=data["y"].copy(), v=data["v"].copy(),
                       a=data["a"].copy(), dissipated=meta["dissipated"],
-                      w=data["w"].copy() if "w" in data else None, last_dt=meta["last_dt"],
+                      w=data["w"].copy() if "w" in data else None,
+                      last_dt=meta.get("last_dt", 0.0),
                       fluid=(FluidField(points=data["fluid_points"].copy(),
                                         cells=data["fluid_cells"].copy(),
                                         velocity=data["fluid_velocity"].copy())
                              if "fluid_points" in data else None),
-                      fluid_kinetic=meta["fluid_kinetic"], transfer=meta["transfer"],
-                      numerical=meta["numerical"])
+                      fluid_kinetic=meta.get("fluid_kinetic", 0.0),
+                      transfer=meta.get("transfer", 0.0), numerical=meta.get("numerical", 0.0))
     return Checkpoint(parameters=parameters, state=state, dt=meta["dt"], history=history,
                       frames_done=meta["frames_done"],
                       ceiling=math.inf if meta.get("ceiling") is None else meta["ceiling"])

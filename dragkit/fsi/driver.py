@@ -257,6 +257,8 @@ class _Loop:
                 self._reject(dt * max(growth, 0.1))
                 continue
             self._accept(new, info, dt)
+            if p.stop_after_restitution and self.history.restitution is not None:
+                return "ok", "back at the initial gap moving up (the restitution is measured)"
             self.ceiling *= 1.1
             self.dt = min(dt * min(2.0, 0.9 * growth), self.ceiling)
             since += 1

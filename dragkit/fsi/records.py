@@ -35,6 +35,7 @@ class FSIParameters:
     fluid_inertia: bool = False  # the declared effect rho_f dv/dt
     body_force: float = 0.0  # declared effect: net force per unit mass towards the wall
     snapshot_times: tuple[float, ...] = ()  # extra times for frames and profiles
+    stop_after_restitution: bool = False  # end the run once it is back at gap0 moving up
 
 
 @dataclass(frozen=True)

@@ -25,6 +25,7 @@ The format (paper §4.2; every key is checked, unknown keys and effects are erro
     t_end = 1.2
     resolution = 1            # 0 coarse (tests), 1 default, 2 fine, 3 finest
     frames = [0.2, 0.4]       # times of VTU frames and profiles (default: t_end k/8, k < 8)
+    stop_after_restitution = false  # true: stop once the ball is back at the initial gap
     [effects]                 # undeclared effects are off
     fluid_inertia = false     # rho_f dv/dt in the fluid
     body_force = 0.0          # net force per unit mass towards the wall (gravity - buoyancy)
@@ -119,11 +120,12 @@ class InitialSpec(_Section):
 
 
 class RunSpec(_Section):
-    """[run]: end time, resolution level 0..3, frame times in (0, t_end]."""
+    """[run]: end time, resolution level 0..3, frame times in (0, t_end], early stop."""
 
     t_end: Positive
     resolution: Annotated[int, Field(strict=True, ge=0, le=3)] = 1
     frames: tuple[Positive, ...] = ()
+    stop_after_restitution: StrictBool = False
 
 
 class EffectsSpec(_Section):
@@ -242,7 +244,8 @@ def _parameters(spec: SceneSpec, mu: float) -> FSIParameters:
         height=height, gap0=spec.initial.gap, velocity0=spec.initial.velocity,
         t_end=spec.run.t_end, resolution=spec.run.resolution,
         fluid_inertia=spec.effects.fluid_inertia, body_force=spec.effects.body_force,
-        snapshot_times=tuple(spec.run.frames) or default_frames(spec.run.t_end))
+        snapshot_times=tuple(spec.run.frames) or default_frames(spec.run.t_end),
+        stop_after_restitution=spec.run.stop_after_restitution)
 
 
 def default_frames(t_end: float) -> tuple[float, ...]:
@@ -281,7 +284,8 @@ def explain_terms(scene: FSIScene) -> list[dict]:
          "period (dragkit.fsi.driver)"),
         ("run", True, "run.t_end", f"t in (0, {p.t_end:g}); resolution {p.resolution} = "
          f"{RESOLUTIONS[p.resolution]}; gap0 = {p.gap0:g}, velocity0 = {p.velocity0:g}; "
-         f"frames at t = {', '.join(f'{t:g}' for t in p.snapshot_times)}, t_min and t_end"),
+         f"frames at t = {', '.join(f'{t:g}' for t in p.snapshot_times)}, t_min and t_end"
+         + ("; stops once back at gap0 moving up" if p.stop_after_restitution else "")),
     ]
     return [{"term": term, "state": "on" if on else "off", "declared": key in declared,
              "detail": detail} for term, on, key, detail in rows]
