@@ -36,12 +36,27 @@ from _fsi import SCENES, parser, publish, results_dir, row  # noqa: E402
 SCENE_OF_DIM = {2: "fsi-sweep.toml", 3: "fsi-sweep-3d.toml"}
 SOFT_EHL_Q = 0.4
 COLUMNS = ["dim", "mu", "h_min", "t_min", "restitution", "energy_lost", "a_at_h_min",
-           "contact", "rebound", "steps", "remeshes", "seconds", "seconds_per_step"]
+           "contact", "bottom_contact", "rebound", "steps", "remeshes", "seconds",
+           "seconds_per_step"]
+
+
+def bottom_contact(row: dict) -> bool:
+    """Contact at the bottom wall: a "contact" stop before the ball came back up through
+    the initial gap. A stop after that (the restitution measured) is the approach to the
+    lid of the box, where the coarse top of the solid's mesh cannot resolve the gap: the
+    bottom's h_min and the restitution are already measured then."""
+    return row["status"] == "contact" and row["restitution"] is None
+
+
+def passed_the_minimum(row: dict) -> bool:
+    """The run went through h_min and rebounded from the bottom without touching it."""
+    return (row["status"] == "ok" or (row["status"] == "contact" and not bottom_contact(row))) \
+        and bool(row["rebound"])
 
 
 def scaling(rows: list[dict]) -> dict:
-    """Fit log h_min = log C + q log mu over the finished runs; q, its standard error, n."""
-    good = [r for r in rows if r["status"] == "ok" and r["mu"] > 0 and r["h_min"] > 0]
+    """Fit log h_min = log C + q log mu over the runs that passed h_min; q, its error, n."""
+    good = [r for r in rows if passed_the_minimum(r) and r["mu"] > 0 and r["h_min"] > 0]
     if len(good) < 3:
         return {"q": None, "q_stderr": None, "n": len(good), "note": "fewer than 3 runs"}
     x = np.log([r["mu"] for r in good])
@@ -78,6 +93,8 @@ def main(argv=None) -> int:
         write_figures(scene, runs, args.out)
         publish(args, args.out / f"{scene.name}-fig2-h.png", f"{scene.name}-fig2-h.png")
         dim_rows = [row(run) | {"dim": dim} for run in runs]
+        for r in dim_rows:
+            r["bottom_contact"] = bottom_contact(r)
         fits[dim] = scaling(dim_rows)
         rows += dim_rows
     columns = {name: np.array([np.nan if r[name] is None else float(r[name]) for r in rows])
@@ -88,12 +105,12 @@ def main(argv=None) -> int:
                                             "soft_ehl_q": SOFT_EHL_Q, "machine": machine()})
     print(f"fsi_sweep: {machine()}")
     print(f"{'N':>2}{'mu':>8}{'status':>9}{'h_min':>12}{'e':>8}{'lost':>8}{'a':>7}"
-          f"{'contact':>8}{'steps':>7}{'s/step':>8}")
+          f"{'bottom':>8}{'steps':>7}{'s/step':>8}")
     for r in rows:
         e = f"{r['restitution']:.3f}" if r["restitution"] is not None else "-"
         a = f"{r['a_at_h_min']:.2f}" if r["a_at_h_min"] is not None else "-"
         print(f"{r['dim']:>2}{r['mu']:>8.0e}{r['status']:>9}{r['h_min']:>12.4e}{e:>8}"
-              f"{r['energy_lost']:>8.3f}{a:>7}{str(r['contact']):>8}{r['steps']:>7}"
+              f"{r['energy_lost']:>8.3f}{a:>7}{str(r['bottom_contact']):>8}{r['steps']:>7}"
               f"{r['seconds_per_step']:>8.3f}")
     for dim, fit in fits.items():
         if fit["q"] is None:
@@ -102,8 +119,8 @@ def main(argv=None) -> int:
             print(f"N = {dim}: h_min ~ mu^q, q = {fit['q']:.3f} +- {fit['q_stderr']:.3f} "
                   f"({fit['n']} runs; soft EHL: {SOFT_EHL_Q})")
     emit({"benchmark": "fsi-sweep", "fits": fits,
-          "failed": sum(r["status"] != "ok" for r in rows)})
-    return 0 if all(r["status"] == "ok" for r in rows) else 1
+          "failed": sum(not passed_the_minimum(r) for r in rows)})
+    return 0 if all(passed_the_minimum(r) for r in rows) else 1
 
 
 if __name__ == "__main__":
