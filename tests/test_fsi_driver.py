@@ -7,6 +7,7 @@ import dataclasses
 
 import numpy as np
 import pytest
+from fsi_kill import killed_then_resumed
 
 from dragkit.errors import InputError
 from dragkit.fsi import driver
@@ -55,18 +56,7 @@ def test_a_killed_run_resumes_bit_identically(paper_run, tmp_path, monkeypatch):
     params = PAPER
     reference, _ = paper_run
     path = tmp_path / "run.ckpt"
-
-    class KilledError(Exception):
-        pass
-
-    def kill(t):
-        if t > 0.6 * params.t_end:
-            raise KilledError
-
-    with pytest.raises(KilledError):
-        driver.run(params, checkpoint=path, progress=kill, frame_times=(0.01,))
-    assert path.exists()
-    resumed = driver.run(params, checkpoint=path, resume=True, frame_times=(0.01,))
+    resumed = killed_then_resumed(params, path, frame_times=(0.01,))
     assert resumed.steps == reference.steps
     assert [dataclasses.astuple(s) for s in resumed.samples] == \
         [dataclasses.astuple(s) for s in reference.samples]

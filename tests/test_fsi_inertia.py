@@ -26,6 +26,7 @@ from dragkit.fsi.transfer import FluidField, evaluate
 from dragkit.meshing.interface import Container, fluid_mesh
 
 sys.path.insert(0, str(Path(__file__).parent))
+from fsi_kill import killed_then_resumed  # noqa: E402
 from test_fsi_interface import circle  # noqa: E402
 
 PAPER = FSIParameters(dim=2, radius=0.2, rho_s=1001.0, G=5e4, nu=None, mu=0.1, rho_f=1.0,
@@ -71,18 +72,7 @@ def test_the_quasi_static_limit_as_rho_f_vanishes(runs):
 def test_a_killed_run_with_inertia_resumes_bit_identically(runs, tmp_path, monkeypatch):
     monkeypatch.setattr(driver, "CHECKPOINT_STEPS", 3)
     reference, _ = runs
-    path = tmp_path / "run.ckpt"
-
-    class KilledError(Exception):
-        pass
-
-    def kill(t):
-        if t > 0.6 * PAPER.t_end:
-            raise KilledError
-
-    with pytest.raises(KilledError):
-        driver.run(PAPER, checkpoint=path, progress=kill)
-    resumed = driver.run(PAPER, checkpoint=path, resume=True)
+    resumed = killed_then_resumed(PAPER, tmp_path / "run.ckpt")
     assert [dataclasses.astuple(s) for s in resumed.samples] == \
         [dataclasses.astuple(s) for s in reference.samples]
     assert resumed.energy == reference.energy
