@@ -18,7 +18,10 @@ u_(n+1) - u_n = dt v_Gamma gives the discrete energy identity of the step,
     Delta(E_kin + E_el + E_pot) = -dt v . R_f = -dt mu v^T A v = -dt 2 mu int |D v|^2,
 
 exactly up to the Newton tolerance (the free rows vanish, B v vanishes on every kept
-pressure, and a pinned pressure is zero): the integrator itself dissipates nothing.
+pressure, and a pinned pressure is zero): the integrator itself dissipates nothing. With
+the declared effect fluid_inertia R_f gains rho_f M (v - v_n) / dt (backward Euler; see
+:meth:`Coupling.fluid_residual`) and the identity gains the change of the fluid's kinetic
+energy and backward Euler's own loss, both accounted by the stepper.
 
 The solid's residual must be a force (its rows are tested with displacements; see
 ``REACTION_SCALE``); its nonlinearity is solved by Newton's method with the exact

@@ -22,7 +22,10 @@ configuration X + (u_n + u_(n+1))/2 (second order in dt, like the rule itself):
    the geometry, relaxed by Aitken's method; Newton restarts from the last solution.
 
 The energy identity holds exactly on whichever mesh is used (the interface velocity is
-the solid's), so the geometry iteration only decides accuracy, never energy.
+the solid's), so the geometry iteration only decides accuracy, never energy. Each pass
+after the first starts Newton from the last pass's fluid carried onto its mesh
+(:mod:`.transfer`). With fluid_inertia the fluid's velocity at t_n is part of the state,
+carried onto every new mesh.
 """
 
 from __future__ import annotations
