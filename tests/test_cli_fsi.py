@@ -287,3 +287,19 @@ def test_real_run_interrupted_and_resumed_is_the_uninterrupted_run(tmp_path):
     assert resumed.resumed and resumed.result.steps == steps
     assert resumed.result.h_min == whole.result.h_min  # bit-identical (the driver's promise)
     assert [s.h for s in resumed.result.samples] == [s.h for s in whole.result.samples]
+
+
+def test_a_scene_declaring_fluid_inertia_runs_it_and_reports_its_energies(capsys, tmp_path):
+    pytest.importorskip("dragkit.fsi.driver")
+    text = (SCENES / "fsi-coarse.toml").read_text()
+    scene = tmp_path / "inertia.toml"
+    scene.write_text(text.replace("t_end = 0.1", "t_end = 0.04").replace(
+        "frames = [0.05, 0.1]", "frames = [0.02]") + "\n[effects]\nfluid_inertia = true\n")
+    code, out, err = run(capsys, scene, "--explain")
+    assert code == 0 and "rho_f dv/dt with rho_f = 1" in out
+    code, out, err = run(capsys, scene, "--json")
+    assert code == 0, err
+    (row,) = json.loads(out)
+    energy = row["energy"]
+    assert energy["fluid_kinetic"] > 0 and energy["numerical"] > 0
+    assert row["energy_residual"] == pytest.approx(abs(energy["transfer"]) / 15.72, rel=1e-2)
