@@ -40,23 +40,9 @@ COLUMNS = ["dim", "mu", "h_min", "t_min", "restitution", "energy_lost", "a_at_h_
            "seconds_per_step"]
 
 
-def bottom_contact(row: dict) -> bool:
-    """Contact at the bottom wall: a "contact" stop before the ball came back up through
-    the initial gap. A stop after that (the restitution measured) is the approach to the
-    lid of the box, where the coarse top of the solid's mesh cannot resolve the gap: the
-    bottom's h_min and the restitution are already measured then."""
-    return row["status"] == "contact" and row["restitution"] is None
-
-
-def passed_the_minimum(row: dict) -> bool:
-    """The run went through h_min and rebounded from the bottom without touching it."""
-    return (row["status"] == "ok" or (row["status"] == "contact" and not bottom_contact(row))) \
-        and bool(row["rebound"])
-
-
 def scaling(rows: list[dict]) -> dict:
     """Fit log h_min = log C + q log mu over the runs that passed h_min; q, its error, n."""
-    good = [r for r in rows if passed_the_minimum(r) and r["mu"] > 0 and r["h_min"] > 0]
+    good = [r for r in rows if r["passed_minimum"] and r["mu"] > 0 and r["h_min"] > 0]
     if len(good) < 3:
         return {"q": None, "q_stderr": None, "n": len(good), "note": "fewer than 3 runs"}
     x = np.log([r["mu"] for r in good])
@@ -92,9 +78,8 @@ def main(argv=None) -> int:
                         driver=args.driver)
         write_figures(scene, runs, args.out)
         publish(args, args.out / f"{scene.name}-fig2-h.png", f"{scene.name}-fig2-h.png")
-        dim_rows = [row(run) | {"dim": dim} for run in runs]
-        for r in dim_rows:
-            r["bottom_contact"] = bottom_contact(r)
+        dim_rows = [row(run) | {"dim": dim, "passed_minimum": run.result.passed_minimum}
+                    for run in runs]
         fits[dim] = scaling(dim_rows)
         rows += dim_rows
     columns = {name: np.array([np.nan if r[name] is None else float(r[name]) for r in rows])
@@ -119,8 +104,8 @@ def main(argv=None) -> int:
             print(f"N = {dim}: h_min ~ mu^q, q = {fit['q']:.3f} +- {fit['q_stderr']:.3f} "
                   f"({fit['n']} runs; soft EHL: {SOFT_EHL_Q})")
     emit({"benchmark": "fsi-sweep", "fits": fits,
-          "failed": sum(not passed_the_minimum(r) for r in rows)})
-    return 0 if all(passed_the_minimum(r) for r in rows) else 1
+          "failed": sum(not r["passed_minimum"] for r in rows)})
+    return 0 if all(r["passed_minimum"] for r in rows) else 1
 
 
 if __name__ == "__main__":

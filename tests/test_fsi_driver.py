@@ -184,3 +184,21 @@ def test_stop_after_restitution_ends_the_run_when_the_ball_is_back_at_the_initia
     assert result.restitution is not None and 0 < result.restitution < 1
     assert result.samples[-1].t < params.t_end
     assert result.samples[-2].h < params.gap0 <= result.samples[-1].h
+
+
+def test_a_contact_stop_after_the_restitution_is_the_lid_not_the_bottom():
+    # The lower viscosities of the sweep rebound up to the lid of the box, whose gap the
+    # coarse top of the solid mesh cannot resolve: the bottom's h_min is measured by then.
+    from dragkit.fsi.records import RunResult
+
+    def result(status, restitution, rebound=True):
+        return RunResult(parameters=PAPER, status=status, message="", h_min=1e-4, t_min=0.7,
+                         rebound=rebound, contact=status == "contact",
+                         restitution=restitution, energy_residual=0.0, energy={}, steps=1,
+                         remeshes=1, seconds=0.0)
+
+    at_lid = result("contact", 0.79)
+    assert not at_lid.bottom_contact and at_lid.passed_minimum
+    at_bottom = result("contact", None, rebound=False)
+    assert at_bottom.bottom_contact and not at_bottom.passed_minimum
+    assert result("ok", None).passed_minimum and not result("failed", None).passed_minimum

@@ -147,7 +147,9 @@ def _fsi_runs(scene, out: Path, driver: str | None, jobs: int) -> list:
                           "calibrate with --without-fsi for the modal reduction and the "
                           "mode-shape table alone.") from None
     runs = simulate(scene, out / "fsi", jobs=jobs, resume=True, driver=driver)
-    done = [run for run in runs if run.result.status == "ok" and run.result.parameters.mu > 0]
+    # a run that stopped at the lid of the box after its rebound (the restitution measured)
+    # has passed the bottom's h_min: its approach and rebound are data here
+    done = [run for run in runs if run.result.passed_minimum and run.result.parameters.mu > 0]
     if not done:
         reasons = "; ".join(f"{run.label}: {run.result.message}" for run in runs)
         raise SolverError(f"no full-model run with a fluid finished ({reasons}).")

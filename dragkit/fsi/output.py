@@ -50,7 +50,8 @@ def summary(result: RunResult) -> dict:
     p = result.parameters
     return {"mu": p.mu, "dim": p.dim, "status": result.status, "message": result.message,
             "h_min": result.h_min, "t_min": result.t_min, "rebound": result.rebound,
-            "contact": result.contact, "restitution": result.restitution,
+            "contact": result.contact, "bottom_contact": result.bottom_contact,
+            "restitution": result.restitution,
             "energy_residual": result.energy_residual,
             "energy": {k: result.energy.get(k) for k in ("kinetic", "elastic", "dissipated")}
             | {k: result.energy[k] for k in ("fluid_kinetic", "numerical", "transfer")

@@ -95,3 +95,17 @@ class RunResult:
     # wall seconds spent in meshing, fluid assembly and the Newton solves (solid assembly
     # included), and the number of rejected steps
     cost: dict[str, float] = field(default_factory=dict)
+
+    @property
+    def bottom_contact(self) -> bool:
+        """Contact with the wall the ball fell towards: a "contact" stop before the ball came
+        back up through the initial gap. A stop after that (the restitution measured) is the
+        approach to the lid of a box, where the coarse top of the solid mesh cannot resolve
+        the gap; the bottom's h_min and the restitution are measured by then."""
+        return self.status == "contact" and self.restitution is None
+
+    @property
+    def passed_minimum(self) -> bool:
+        """The run went through h_min and rebounded from the bottom without touching it."""
+        return self.rebound and (self.status == "ok" or (self.status == "contact"
+                                                         and not self.bottom_contact))
