@@ -23,8 +23,10 @@ configuration X + (u_n + u_(n+1))/2 (second order in dt, like the rule itself):
 
 The energy identity holds exactly on whichever mesh is used (the interface velocity is
 the solid's), so the geometry iteration only decides accuracy, never energy. Each pass
-after the first starts Newton from the last pass's fluid carried onto its mesh
-(:mod:`.transfer`). With fluid_inertia the fluid's velocity at t_n is part of the state,
+starts the fluid's unknowns from zero: they enter linearly, so Newton's first iteration
+finds them whatever the start (measured: carrying the last pass's fluid over, as a guess,
+left the Newton iterations and factorizations of 12 near-contact steps unchanged, 355
+and 153). With fluid_inertia the fluid's velocity at t_n is part of the state,
 carried onto every new mesh.
 """
 
@@ -39,7 +41,7 @@ from ..errors import InputError, SolverError
 from ..meshing import MeshSizing, symmetry_name
 from ..meshing.interface import Container, fluid_mesh
 from .coupled import Coupling, StepError, solve_step
-from .fluid import FluidBlocks, assemble_fluid, nodal_pressure
+from .fluid import FluidBlocks, assemble_fluid
 from .transfer import FluidField, evaluate
 
 GEOMETRY_TOL = 0.01  # midpoint interface mismatch allowed, relative to the local gap
@@ -137,19 +139,17 @@ class CoupledStepper:
         y = state.y.copy()
         y[: self.n] = predicted
         guess = predicted
-        passes, relax, previous, fluid_guess = 0, RELAXATION, None, None
+        passes, relax, previous = 0, RELAXATION, None
         while True:
             passes += 1
             coupling = self._coupling(0.5 * (u_n + guess), seconds, state, dt)
             t0 = time.perf_counter()
-            result = solve_step(self.solid, coupling, u_n, state.v, y, dt, self.radius,
-                                _carried_guess(fluid_guess, coupling.fluid))
+            result = solve_step(self.solid, coupling, u_n, state.v, y, dt, self.radius)
             seconds["solve"] += time.perf_counter() - t0
             y = result.y
             mismatch = self._mismatch(0.5 * (u_n + guess), 0.5 * (u_n + y[: self.n]))
             if coupling.fluid is None or mismatch <= self.geometry_tol:
                 break
-            fluid_guess = (coupling.fluid, result.velocity, result.pressure)
             if passes == MAX_GEOMETRY_PASSES:
                 raise StepError(f"the midpoint geometry did not settle in {passes} meshes "
                                 f"(mismatch {mismatch:.2g} of the local gap)")
@@ -247,27 +247,6 @@ class CoupledStepper:
         a, b = self.interface(meshed), self.interface(actual)
         gap = np.minimum(self.local_gap(a), self.local_gap(b))
         return float(np.max(np.abs(a - b).max(axis=0) / np.maximum(gap, 1e-300)))
-
-
-def _carried_guess(previous, fluid: FluidBlocks | None) -> np.ndarray | None:
-    """Newton's guess of the fluid unknowns on a new mesh: the last pass's fields there.
-
-    ``previous`` = (blocks, velocity, pressure) of the pass before (None: start from zero).
-    The next pass of the geometry iteration meshes an interface that moved by about 1 % of
-    the gap; its fluid differs little from the last, and starting Newton from it rather
-    than from zero saves iterations (the converged step is the same to the Newton
-    tolerance: only the start changes).
-    """
-    if previous is None or fluid is None:
-        return None
-    blocks, velocity, pressure = previous
-    old = blocks.mesh
-    values = np.vstack([velocity.reshape(2, -1), nodal_pressure(old, pressure)])
-    field = FluidField(points=old.doflocs, cells=old.dofs.element_dofs, velocity=values)
-    carried = evaluate(field, fluid.mesh.doflocs)
-    v = carried[:2].ravel()
-    p = carried[2, : fluid.mesh.nvertices]
-    return np.concatenate([v[fluid.free], p[fluid.pressures]])
 
 
 def initial_state(solid, lift: float, velocity: float) -> State:
