@@ -9,7 +9,12 @@ comparison has the two reduced models only). Outputs go to out/calibrate-N2 and
 out/calibrate-N3 (resumable); the figures and the numbers are copied to
 benchmarks/figures/ and benchmarks/results/.
 
-Usage: python benchmarks/calibrate_paper.py [--jobs 2] [--dim 2 3] [--with-fsi]
+With --with-fsi the full-model runs are those of benchmarks/fsi_sweep.py (the folder
+benchmarks/results/fsi is linked as OUT/fsi, so finished runs are reused); --finished-only
+then compares the viscosities whose runs have finished and runs none (a filtered copy of the
+scene, under the same name, goes to OUT).
+
+Usage: python benchmarks/calibrate_paper.py [--jobs 2] [--dim 2 3] [--with-fsi [--finished-only]]
 """
 
 from __future__ import annotations
@@ -37,6 +42,8 @@ def main(argv=None) -> int:
     options.add_argument("--dim", type=int, nargs="+", default=[2, 3])
     options.add_argument("--with-fsi", action="store_true",
                          help="also run the full model (5 viscosities at resolution 1: hours)")
+    options.add_argument("--finished-only", action="store_true",
+                         help="with --with-fsi: only the viscosities whose runs have finished")
     args = options.parse_args(argv)
     with_fsi = args.with_fsi and importlib.util.find_spec("dragkit.fsi.driver") is not None
     results = ROOT / "benchmarks" / "results"
@@ -46,7 +53,10 @@ def main(argv=None) -> int:
         out = ROOT / "out" / f"calibrate-N{dim}"
         start, cpu = time.perf_counter(), time.process_time()
         paper = ROOT / "scenes" / "paper-deformable.toml"
-        report = calibrate(SCENES[dim], out, n_h=13, n_xi=7, rtol=1e-4, jobs=args.jobs,
+        scene = SCENES[dim]
+        if with_fsi:
+            scene = _share_fsi_runs(scene, out, args.finished_only)
+        report = calibrate(scene, out, n_h=13, n_xi=7, rtol=1e-4, jobs=args.jobs,
                            with_fsi=with_fsi, paper_scene=paper,
                            progress=lambda name, done, total: print(
                                f"\r{name}: {done}/{total}", end="", file=sys.stderr))
@@ -63,6 +73,33 @@ def main(argv=None) -> int:
         emit({"benchmark": f"calibrate-N{dim}", "seconds": round(seconds, 1),
               "unconverged": report.unconverged})
     return 0
+
+
+def _share_fsi_runs(scene: Path, out: Path, finished_only: bool) -> Path:
+    """Link the sweep's run folder as OUT/fsi; with ``finished_only`` write the scene with
+    the finished viscosities only (same file name: the runs' labels stay the same)."""
+    import re
+
+    out.mkdir(parents=True, exist_ok=True)
+    runs = ROOT / "benchmarks" / "results" / "fsi"
+    runs.mkdir(parents=True, exist_ok=True)
+    link = out / "fsi"
+    if not link.exists():
+        link.symlink_to(runs, target_is_directory=True)
+    if not finished_only:
+        return scene
+    prefix = f"{scene.stem}_mu"
+    done = sorted((float(path.stem[len(prefix):])
+                   for path in (runs / "checkpoints").glob(f"{prefix}*.done")), reverse=True)
+    if not done:
+        raise SystemExit(f"no finished run of {scene.name} in {runs}")
+    text = scene.read_text()
+    text = re.sub(r"^mu = \[.*\]", f"mu = {done}", text, count=1, flags=re.M)
+    text = re.sub(r'^reduced = "(.+)"', lambda m: f'reduced = "{scene.parent / m.group(1)}"',
+                  text, count=1, flags=re.M)
+    copy = out / scene.name
+    copy.write_text(text)
+    return copy
 
 
 if __name__ == "__main__":

@@ -66,6 +66,15 @@ def test_undeclared_effects_are_off_and_declared_ones_on():
     assert (p.fluid_inertia, p.body_force) == (True, 9.81)
 
 
+def test_run_options_reach_the_parameters():
+    (p,) = parse(BASE)
+    assert (p.stop_after_restitution, p.surface_growth) == (False, None)
+    data = changed("run", "surface_growth", 0.03)
+    data["run"]["stop_after_restitution"] = True
+    (p,) = parse(data)
+    assert (p.stop_after_restitution, p.surface_growth) == (True, 0.03)
+
+
 def test_half_space_and_compressible_variant():
     data = changed("container", "kind", "half-space")
     data["container"] = {"kind": "half-space"}
@@ -98,6 +107,9 @@ BAD = [  # (section, key, value, dotted key in the message, a fragment of the me
     ("run", "resolution", 4, "run.resolution", "must be <= 3"),
     ("run", "resolution", -1, "run.resolution", "must be >= 0"),
     ("run", "resolution", 1.5, "run.resolution", "integer"),
+    ("run", "surface_growth", 0.0, "run.surface_growth", "must be > 0"),
+    ("run", "surface_growth", 2.0, "run.surface_growth", "must be <= 1"),
+    ("run", "stop_after_restitution", "yes", "run.stop_after_restitution", "true or false"),
     ("run", "t_end", 0.0, "run.t_end", "must be > 0"),
     ("run", "frames", [0.5, 2.0], "run.frames", "after run.t_end"),
     ("run", "frames", [0.5, 0.4], "run.frames", "strictly increasing"),

@@ -36,6 +36,10 @@ class FSIParameters:
     body_force: float = 0.0  # declared effect: net force per unit mass towards the wall
     snapshot_times: tuple[float, ...] = ()  # extra times for frames and profiles
     stop_after_restitution: bool = False  # end the run once it is back at gap0 moving up
+    # growth of the ball's surface edges with the distance from the bottom point (None: the
+    # resolution's, 0.1 * 2^(1 - resolution)); smaller resolves the rim of a flattened
+    # bottom, where the low viscosities stop as "contact" on the default mesh
+    surface_growth: float | None = None
 
 
 @dataclass(frozen=True)

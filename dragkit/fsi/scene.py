@@ -26,6 +26,7 @@ The format (paper §4.2; every key is checked, unknown keys and effects are erro
     resolution = 1            # 0 coarse (tests), 1 default, 2 fine, 3 finest
     frames = [0.2, 0.4]       # times of VTU frames and profiles (default: t_end k/8, k < 8)
     stop_after_restitution = false  # true: stop once the ball is back at the initial gap
+    surface_growth = 0.1      # ball's surface edges: growth away from the bottom (resolution's)
     [effects]                 # undeclared effects are off
     fluid_inertia = false     # rho_f dv/dt in the fluid
     body_force = 0.0          # net force per unit mass towards the wall (gravity - buoyancy)
@@ -126,6 +127,7 @@ class RunSpec(_Section):
     resolution: Annotated[int, Field(strict=True, ge=0, le=3)] = 1
     frames: tuple[Positive, ...] = ()
     stop_after_restitution: StrictBool = False
+    surface_growth: Annotated[float, Field(strict=False, gt=0, le=1)] | None = None
 
 
 class EffectsSpec(_Section):
@@ -245,7 +247,8 @@ def _parameters(spec: SceneSpec, mu: float) -> FSIParameters:
         t_end=spec.run.t_end, resolution=spec.run.resolution,
         fluid_inertia=spec.effects.fluid_inertia, body_force=spec.effects.body_force,
         snapshot_times=tuple(spec.run.frames) or default_frames(spec.run.t_end),
-        stop_after_restitution=spec.run.stop_after_restitution)
+        stop_after_restitution=spec.run.stop_after_restitution,
+        surface_growth=spec.run.surface_growth)
 
 
 def default_frames(t_end: float) -> tuple[float, ...]:
