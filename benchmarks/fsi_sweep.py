@@ -1,7 +1,10 @@
 """The full model's viscosity sweep in N = 2 and N = 3, and how h_min scales with mu.
 
 Runs scenes/fsi-sweep.toml (N = 2) and scenes/fsi-sweep-3d.toml (N = 3), mu = 0.1, 0.03,
-0.01, 3e-3, 1e-3, in local worker processes (--jobs, default 2). Writes per run h_min,
+0.01, 3e-3, 1e-3, in local worker processes (--jobs, default 2), and for N = 2
+scenes/fsi-sweep-low.toml (3e-3 and 1e-3 on a ball mesh fine at the rim of the flattened
+bottom, where the default mesh stops them as contact); the fit takes, per viscosity, the run
+that passed h_min. Writes per run h_min,
 t_min, the restitution, the energy lost (dissipated over the initial energy), the exponent
 a of the bottom fit at h_min, whether the ball touched, steps, remeshes and seconds to
 benchmarks/results/fsi_sweep.csv, and the fit h_min ~ C mu^q per N (least squares in
@@ -9,8 +12,10 @@ log-log over the runs that reached t_end, with the standard error of q) against 
 soft-EHL prediction q = 2/5 to benchmarks/results/fsi_sweep.json. q is a trend to report,
 not a target. The Fig. 2 comparison of each sweep with the reduced model is drawn as well.
 
---finished-only reports the runs that have finished (in any process) without running the
-others: the sweeps of N = 2 and N = 3 can run as separate processes and be tabulated together.
+--finished-only reports the runs that have ended (a result or a run folder, in any process;
+an ended run with a checkpoint, such as a contact stop, is resumed to its end in a few steps)
+without starting the others: the sweeps can run as separate processes and be tabulated
+together.
 
 Usage: python benchmarks/fsi_sweep.py [--jobs 2] [--dims 2 3] [--fresh] [--finished-only]
 """
@@ -33,7 +38,7 @@ sys.path.insert(0, str(Path(__file__).resolve().parent))
 from _common import emit, machine  # noqa: E402
 from _fsi import SCENES, parser, publish, results_dir, row  # noqa: E402
 
-SCENE_OF_DIM = {2: "fsi-sweep.toml", 3: "fsi-sweep-3d.toml"}
+SCENES_OF_DIM = {2: ("fsi-sweep.toml", "fsi-sweep-low.toml"), 3: ("fsi-sweep-3d.toml",)}
 SOFT_EHL_Q = 0.4
 COLUMNS = ["dim", "mu", "h_min", "t_min", "restitution", "energy_lost", "a_at_h_min",
            "contact", "bottom_contact", "rebound", "steps", "remeshes", "seconds",
@@ -42,7 +47,8 @@ COLUMNS = ["dim", "mu", "h_min", "t_min", "restitution", "energy_lost", "a_at_h_
 
 def scaling(rows: list[dict]) -> dict:
     """Fit log h_min = log C + q log mu over the runs that passed h_min; q, its error, n."""
-    good = [r for r in rows if r["passed_minimum"] and r["mu"] > 0 and r["h_min"] > 0]
+    passed = {r["mu"]: r for r in rows if r["passed_minimum"] and r["mu"] > 0 and r["h_min"] > 0}
+    good = list(passed.values())  # one run per viscosity
     if len(good) < 3:
         return {"q": None, "q_stderr": None, "n": len(good), "note": "fewer than 3 runs"}
     x = np.log([r["mu"] for r in good])
@@ -54,6 +60,21 @@ def scaling(rows: list[dict]) -> dict:
             "q_minus_soft_ehl": float(q - SOFT_EHL_Q)}
 
 
+def _ended_only(scene, out: Path, dim: int):
+    """The scene with the viscosities whose runs have ended (None if none has)."""
+    store = checkpoint_dir(scene, out)
+
+    def ended(p):
+        label = run_label(scene, p.mu)
+        return (store / f"{label}.done").exists() or (out / label / "run.json").exists()
+
+    kept = tuple(p for p in scene.parameters if ended(p))
+    missing = [p.mu for p in scene.parameters if p not in kept]
+    if missing:
+        print(f"N = {dim}, {scene.name}: not ended (left out): mu = {missing}")
+    return dataclasses.replace(scene, parameters=kept) if kept else None
+
+
 def main(argv=None) -> int:
     options = parser(__doc__.splitlines()[0])
     options.add_argument("--jobs", type=int, default=2)
@@ -63,23 +84,20 @@ def main(argv=None) -> int:
     args = options.parse_args(argv)
     rows, fits = [], {}
     for dim in args.dims:
-        scene = load_scene(SCENES / SCENE_OF_DIM[dim])
-        if args.finished_only:
-            store = checkpoint_dir(scene, args.out)
-            finished = tuple(p for p in scene.parameters
-                             if (store / f"{run_label(scene, p.mu)}.done").exists())
-            missing = [p.mu for p in scene.parameters if p not in finished]
-            if missing:
-                print(f"N = {dim}: not finished (left out): mu = {missing}")
-            if not finished:
-                continue
-            scene = dataclasses.replace(scene, parameters=finished)
-        runs = simulate(scene, args.out, jobs=args.jobs, resume=not args.fresh,
-                        driver=args.driver)
-        write_figures(scene, runs, args.out)
-        publish(args, args.out / f"{scene.name}-fig2-h.png", f"{scene.name}-fig2-h.png")
-        dim_rows = [row(run) | {"dim": dim, "passed_minimum": run.result.passed_minimum}
-                    for run in runs]
+        dim_rows = []
+        for name in SCENES_OF_DIM[dim]:
+            scene = load_scene(SCENES / name)
+            if args.finished_only:
+                scene = _ended_only(scene, args.out, dim)
+                if scene is None:
+                    continue
+            runs = simulate(scene, args.out, jobs=args.jobs, resume=not args.fresh,
+                            driver=args.driver)
+            write_figures(scene, runs, args.out)
+            publish(args, args.out / f"{scene.name}-fig2-h.png", f"{scene.name}-fig2-h.png")
+            dim_rows += [row(run) | {"dim": dim, "scene": scene.name,
+                                     "passed_minimum": run.result.passed_minimum}
+                         for run in runs]
         fits[dim] = scaling(dim_rows)
         rows += dim_rows
     columns = {name: np.array([np.nan if r[name] is None else float(r[name]) for r in rows])
