@@ -318,7 +318,10 @@ class _Loop:
         if self.observer is not None:
             if self.frame_at_min is not None:
                 self.observer(self.frame_at_min)
-            self.observer(setup.frame(self.state, self.info))
+            # a resumed run that ends before accepting a step has no fluid fields of its own
+            # to show: its last frame was written by the run it resumes
+            if self.info is not None or setup.params.mu == 0.0:
+                self.observer(setup.frame(self.state, self.info))
         h_min, t_min = history.minimum()
         last = history.samples[-1]
         energy = setup.energy(self.state)
