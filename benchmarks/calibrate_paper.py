@@ -11,8 +11,8 @@ benchmarks/figures/ and benchmarks/results/.
 
 With --with-fsi the full-model runs are those of benchmarks/fsi_sweep.py (the folder
 benchmarks/results/fsi is linked as OUT/fsi, so finished runs are reused); --finished-only
-then compares the viscosities whose runs have finished and runs none (a filtered copy of the
-scene, under the same name, goes to OUT).
+then compares the viscosities whose runs have ended (dragkit.fsi.runs.ended) and runs none
+(a filtered copy of the scene, under the same name, goes to OUT).
 
 Usage: python benchmarks/calibrate_paper.py [--jobs 2] [--dim 2 3] [--with-fsi [--finished-only]]
 """
@@ -28,6 +28,7 @@ from pathlib import Path
 
 from dragkit.calibrate import calibrate
 from dragkit.fileio import jsonable, write_json
+from dragkit.fsi.runs import ended
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 from _common import emit, machine  # noqa: E402
@@ -88,9 +89,9 @@ def _share_fsi_runs(scene: Path, out: Path, finished_only: bool) -> Path:
         link.symlink_to(runs, target_is_directory=True)
     if not finished_only:
         return scene
-    prefix = f"{scene.stem}_mu"
-    done = sorted((float(path.stem[len(prefix):])
-                   for path in (runs / "checkpoints").glob(f"{prefix}*.done")), reverse=True)
+    from dragkit.fsi.scene import load_scene
+
+    done = sorted((p.mu for p in ended(load_scene(scene), runs)), reverse=True)
     if not done:
         raise SystemExit(f"no finished run of {scene.name} in {runs}")
     text = scene.read_text()

@@ -31,7 +31,7 @@ import numpy as np
 
 from dragkit.fileio import write_csv_table, write_json
 from dragkit.fsi.figures import write_figures
-from dragkit.fsi.runs import checkpoint_dir, run_label, simulate
+from dragkit.fsi.runs import ended, simulate
 from dragkit.fsi.scene import load_scene
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
@@ -62,13 +62,7 @@ def scaling(rows: list[dict]) -> dict:
 
 def _ended_only(scene, out: Path, dim: int):
     """The scene with the viscosities whose runs have ended (None if none has)."""
-    store = checkpoint_dir(scene, out)
-
-    def ended(p):
-        label = run_label(scene, p.mu)
-        return (store / f"{label}.done").exists() or (out / label / "run.json").exists()
-
-    kept = tuple(p for p in scene.parameters if ended(p))
+    kept = ended(scene, out)
     missing = [p.mu for p in scene.parameters if p not in kept]
     if missing:
         print(f"N = {dim}, {scene.name}: not ended (left out): mu = {missing}")

@@ -26,7 +26,7 @@ from .records import RunResult
 from .scene import FSIScene
 from .worker import DRIVER, RunTask, run_task
 
-__all__ = ["FSIRun", "checkpoint_dir", "make_tasks", "run_label", "simulate"]
+__all__ = ["FSIRun", "checkpoint_dir", "ended", "make_tasks", "run_label", "simulate"]
 
 Progress = Callable[[str, float, float], None]  # progress(label, t, t_end)
 
@@ -57,6 +57,19 @@ def checkpoint_dir(scene: FSIScene, out_dir: str | Path | None) -> Path:
         return Path(out_dir) / "checkpoints"
     folder = scene.path.parent if scene.path is not None else Path.cwd()
     return folder / f"{scene.name}.checkpoints"
+
+
+def ended(scene: FSIScene, out_dir: str | Path) -> tuple:
+    """The scene's parameters whose runs in ``out_dir`` have ended: a stored result, or a run
+    folder with its run.json (a run that stopped with a checkpoint, such as a contact stop,
+    has the latter; ``simulate(..., resume=True)`` takes it to its end again in a few steps)."""
+    store = checkpoint_dir(scene, out_dir)
+
+    def has_ended(p) -> bool:
+        label = run_label(scene, p.mu)
+        return (store / f"{label}.done").exists() or (Path(out_dir) / label / "run.json").exists()
+
+    return tuple(p for p in scene.parameters if has_ended(p))
 
 
 def make_tasks(scene: FSIScene, out_dir: str | Path | None = None, *, resume: bool = False,
