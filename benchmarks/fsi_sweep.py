@@ -38,7 +38,8 @@ sys.path.insert(0, str(Path(__file__).resolve().parent))
 from _common import emit, machine  # noqa: E402
 from _fsi import SCENES, parser, publish, results_dir, row  # noqa: E402
 
-SCENES_OF_DIM = {2: ("fsi-sweep.toml", "fsi-sweep-low.toml"), 3: ("fsi-sweep-3d.toml",)}
+SCENES_OF_DIM = {2: ("fsi-sweep.toml", "fsi-sweep-low.toml"),
+                 3: ("fsi-sweep-3d.toml", "fsi-sweep-3d-rim.toml")}
 SOFT_EHL_Q = 0.4
 COLUMNS = ["dim", "mu", "h_min", "t_min", "restitution", "energy_lost", "a_at_h_min",
            "contact", "bottom_contact", "rebound", "steps", "remeshes", "seconds",
