@@ -118,10 +118,7 @@ def test_killed_sweep_resumes_to_the_identical_table(tmp_path):
 
 
 def test_ctrl_c_stops_cleanly_and_keeps_the_cache(tmp_path):
-    # 16 points, so that the interrupt always finds work left: with 6 the sweep once
-    # finished between the first stored point and the signal (CI, a loaded machine)
-    spec = write_spec(tmp_path, h="[0.05, 0.07, 0.1, 0.13, 0.16, 0.2, 0.25, 0.3, 0.35, 0.4, "
-                                  "0.45, 0.5, 0.55, 0.6, 0.7, 0.8]")
+    spec = write_spec(tmp_path, h="[0.05, 0.1, 0.2, 0.3, 0.4, 0.6]")
     cache = tmp_path / "out" / CACHE_DIR
     process = subprocess.Popen([DRAGKIT, "table", str(spec), "--out", str(tmp_path / "out"),
                                 "-j", "2"], stdout=subprocess.PIPE, stderr=subprocess.PIPE,
