@@ -117,12 +117,23 @@ def test_killed_sweep_resumes_to_the_identical_table(tmp_path):
                                                 for t in tasks]
 
 
+def _interruptible() -> None:
+    """In the child: SIGINT at its default and unblocked, whatever the test process inherited.
+
+    A blocked or ignored SIGINT is inherited across exec; in the full suite on CI's fresh
+    environment the child ran its sweep to the end after the signal (exit 0), while the test
+    passed alone: the child must start as a terminal's Ctrl-C would find it.
+    """
+    signal.pthread_sigmask(signal.SIG_UNBLOCK, {signal.SIGINT})
+    signal.signal(signal.SIGINT, signal.SIG_DFL)
+
+
 def test_ctrl_c_stops_cleanly_and_keeps_the_cache(tmp_path):
     spec = write_spec(tmp_path, h="[0.05, 0.1, 0.2, 0.3, 0.4, 0.6]")
     cache = tmp_path / "out" / CACHE_DIR
     process = subprocess.Popen([DRAGKIT, "table", str(spec), "--out", str(tmp_path / "out"),
                                 "-j", "2"], stdout=subprocess.PIPE, stderr=subprocess.PIPE,
-                               text=True)
+                               text=True, preexec_fn=_interruptible)
     deadline = time.monotonic() + 120
     while not _records(cache) and process.poll() is None:
         assert time.monotonic() < deadline
