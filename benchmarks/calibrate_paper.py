@@ -21,6 +21,7 @@ from __future__ import annotations
 
 import argparse
 import importlib.util
+import re
 import shutil
 import sys
 import time
@@ -29,6 +30,7 @@ from pathlib import Path
 from dragkit.calibrate import calibrate
 from dragkit.fileio import jsonable, write_json
 from dragkit.fsi.runs import ended
+from dragkit.fsi.scene import load_scene
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 from _common import emit, machine  # noqa: E402
@@ -79,8 +81,6 @@ def main(argv=None) -> int:
 def _share_fsi_runs(scene: Path, out: Path, finished_only: bool) -> Path:
     """Link the sweep's run folder as OUT/fsi; with ``finished_only`` write the scene with
     the finished viscosities only (same file name: the runs' labels stay the same)."""
-    import re
-
     out.mkdir(parents=True, exist_ok=True)
     runs = ROOT / "benchmarks" / "results" / "fsi"
     runs.mkdir(parents=True, exist_ok=True)
@@ -89,8 +89,6 @@ def _share_fsi_runs(scene: Path, out: Path, finished_only: bool) -> Path:
         link.symlink_to(runs, target_is_directory=True)
     if not finished_only:
         return scene
-    from dragkit.fsi.scene import load_scene
-
     done = sorted((p.mu for p in ended(load_scene(scene), runs)), reverse=True)
     if not done:
         raise SystemExit(f"no finished run of {scene.name} in {runs}")

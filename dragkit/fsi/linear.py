@@ -13,19 +13,13 @@ or :class:`~dragkit.errors.SolverError`.
 from __future__ import annotations
 
 import functools
-import warnings
 from collections.abc import Callable
 
 import numpy as np
 import scipy.sparse as sp
 import scipy.sparse.linalg as spla
 
-from ..stokes.linear import (
-    SaddleSystem,
-    SolverFallbackWarning,
-    pardiso_available,
-    refined_solve,
-)
+from ..stokes.linear import SaddleSystem, note_fallback, pardiso_available, refined_solve
 
 PARDISO_ABOVE = 6000  # unknowns from which PARDISO is used (when installed)
 
@@ -75,10 +69,7 @@ def _pardiso_factors(A: sp.csr_matrix):
         solver.factorize(A)
         _FACTORED.append(A.shape)
     except Exception as problem:  # noqa: BLE001 - any failure of the optional solver
-        reason = str(problem).splitlines()[0] if str(problem) else type(problem).__name__
-        warnings.warn(SolverFallbackWarning(
-            f"pardiso failed on a coupled system of {A.shape[0]} unknowns ({reason}); "
-            f"solved it with superlu"), stacklevel=3)
+        note_fallback("pardiso", A.shape[0], problem)
         return None
 
     def solve(r):

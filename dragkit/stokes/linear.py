@@ -242,9 +242,7 @@ def solve_reporting(system: SaddleSystem, method: str = "auto") -> tuple[np.ndar
     try:
         return SOLVERS[name](system), name
     except Exception as problem:  # noqa: BLE001 - any failure of an optional solver
-        reason = str(problem).splitlines()[0] if str(problem) else type(problem).__name__
-        _note(f"{name} failed on a system of {system.K.shape[0]} unknowns ({reason}); "
-              f"solved it with {FALLBACK}")
+        note_fallback(name, system.K.shape[0], problem)
         return SOLVERS[FALLBACK](system), f"{FALLBACK} (fallback: {name} failed)"
 
 
@@ -253,5 +251,12 @@ def solve_saddle(system: SaddleSystem, method: str = "auto") -> np.ndarray:
     return solve_reporting(system, method)[0]
 
 
-def _note(message: str) -> None:
-    warnings.warn(SolverFallbackWarning(message), stacklevel=3)
+def note_fallback(name: str, unknowns: int, problem: BaseException) -> None:
+    """The one-line SolverFallbackWarning of an optional solver that failed on a system."""
+    reason = str(problem).splitlines()[0] if str(problem) else type(problem).__name__
+    _note(f"{name} failed on a system of {unknowns} unknowns ({reason}); "
+          f"solved it with {FALLBACK}", stacklevel=4)
+
+
+def _note(message: str, stacklevel: int = 3) -> None:
+    warnings.warn(SolverFallbackWarning(message), stacklevel=stacklevel)
