@@ -3,8 +3,9 @@
 Runs scenes/fsi-sweep.toml (N = 2) and scenes/fsi-sweep-3d.toml (N = 3), mu = 0.1, 0.03,
 0.01, 3e-3, 1e-3, in local worker processes (--jobs, default 2), and for N = 2
 scenes/fsi-sweep-low.toml (3e-3 and 1e-3 on a ball mesh fine at the rim of the flattened
-bottom, where the default mesh stops them as contact); the fit takes, per viscosity, the run
-that passed h_min. Writes per run h_min,
+bottom, where the default mesh stops them as contact) and scenes/fsi-sweep-lowest.toml (1e-3
+on a finer one still), for N = 3 scenes/fsi-sweep-3d-rim.toml (0.1, fine at the rim and the
+axis); the fit takes, per viscosity, the run that passed h_min. Writes per run h_min,
 t_min, the restitution, the energy lost (dissipated over the initial energy), the exponent
 a of the bottom fit at h_min, whether the ball touched, steps, remeshes and seconds to
 benchmarks/results/fsi_sweep.csv, and the fit h_min ~ C mu^q per N (least squares in
@@ -38,7 +39,7 @@ sys.path.insert(0, str(Path(__file__).resolve().parent))
 from _common import emit, machine  # noqa: E402
 from _fsi import SCENES, parser, publish, results_dir, row  # noqa: E402
 
-SCENES_OF_DIM = {2: ("fsi-sweep.toml", "fsi-sweep-low.toml"),
+SCENES_OF_DIM = {2: ("fsi-sweep.toml", "fsi-sweep-low.toml", "fsi-sweep-lowest.toml"),
                  3: ("fsi-sweep-3d.toml", "fsi-sweep-3d-rim.toml")}
 SOFT_EHL_Q = 0.4
 COLUMNS = ["dim", "mu", "h_min", "t_min", "restitution", "energy_lost", "a_at_h_min",

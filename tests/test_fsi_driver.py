@@ -202,3 +202,18 @@ def test_a_contact_stop_after_the_restitution_is_the_lid_not_the_bottom():
     at_bottom = result("contact", None, rebound=False)
     assert at_bottom.bottom_contact and not at_bottom.passed_minimum
     assert result("ok", None).passed_minimum and not result("failed", None).passed_minimum
+
+
+def test_the_scene_mesh_options_shape_the_ball_mesh_at_its_bottom():
+    # run.surface_size is the first surface edge; run.surface_growth its growth with the
+    # distance d from the bottom point (size = size_bottom + growth d near the surface)
+    def edges(params):
+        solid = driver.Setup(params).solid.geometry
+        x, z = solid.mesh.doflocs[:, solid.interface_nodes[::2]]
+        return np.hypot(np.diff(x), np.diff(z))
+
+    default = edges(PAPER)
+    fine = edges(dataclasses.replace(PAPER, surface_size=2e-4, surface_growth=0.05))
+    assert default[0] == pytest.approx(4e-3 * 0.2, rel=0.2)  # 2e-3 R 2^(1 - 0)
+    assert fine[0] == pytest.approx(2e-4, rel=0.2)
+    assert len(fine) > 2 * len(default)

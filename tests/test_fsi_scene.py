@@ -42,6 +42,9 @@ def test_the_paper_scene_is_the_papers_run():
 @pytest.mark.parametrize("name, dim, mus, resolution", [
     ("fsi-sweep.toml", 2, [0.1, 0.03, 0.01, 3e-3, 1e-3], 1),
     ("fsi-sweep-3d.toml", 3, [0.1, 0.03, 0.01, 3e-3, 1e-3], 1),
+    ("fsi-sweep-low.toml", 2, [3e-3, 1e-3], 1),
+    ("fsi-sweep-lowest.toml", 2, [1e-3], 1),
+    ("fsi-sweep-3d-rim.toml", 3, [0.1], 0),
     ("fsi-coarse.toml", 2, [0.1], 0),
 ])
 def test_shipped_scenes_load(name, dim, mus, resolution):
@@ -68,11 +71,12 @@ def test_undeclared_effects_are_off_and_declared_ones_on():
 
 def test_run_options_reach_the_parameters():
     (p,) = parse(BASE)
-    assert (p.stop_after_restitution, p.surface_growth) == (False, None)
+    assert (p.stop_after_restitution, p.surface_growth, p.surface_size) == (False, None, None)
     data = changed("run", "surface_growth", 0.03)
     data["run"]["stop_after_restitution"] = True
+    data["run"]["surface_size"] = 2e-4
     (p,) = parse(data)
-    assert (p.stop_after_restitution, p.surface_growth) == (True, 0.03)
+    assert (p.stop_after_restitution, p.surface_growth, p.surface_size) == (True, 0.03, 2e-4)
 
 
 def test_half_space_and_compressible_variant():
@@ -109,6 +113,8 @@ BAD = [  # (section, key, value, dotted key in the message, a fragment of the me
     ("run", "resolution", 1.5, "run.resolution", "integer"),
     ("run", "surface_growth", 0.0, "run.surface_growth", "must be > 0"),
     ("run", "surface_growth", 2.0, "run.surface_growth", "must be <= 1"),
+    ("run", "surface_size", 0.0, "run.surface_size", "must be > 0"),
+    ("run", "surface_size", 0.1, "run.surface_size", "at most the ball mesh's largest edge"),
     ("run", "stop_after_restitution", "yes", "run.stop_after_restitution", "true or false"),
     ("run", "t_end", 0.0, "run.t_end", "must be > 0"),
     ("run", "frames", [0.5, 2.0], "run.frames", "after run.t_end"),

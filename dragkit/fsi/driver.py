@@ -69,7 +69,8 @@ class Setup:
         k = min(params.resolution, len(GAP_FRACTION) - 1)
         self.gap_fraction, self.shape_tol = GAP_FRACTION[k], SHAPE_TOL[k]
         R = params.radius
-        mesh = ball(R, params.dim, resolution=params.resolution, growth=params.surface_growth)
+        mesh = ball(R, params.dim, resolution=params.resolution, growth=params.surface_growth,
+                    size_bottom=params.surface_size)
         material = (IncompressibleNeoHooke(params.G) if params.nu is None
                     else NeoHooke(params.G, params.nu))
         self.solid = Solid(mesh, material, params.rho_s, body_force=(0.0, -params.body_force))

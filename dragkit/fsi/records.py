@@ -40,6 +40,9 @@ class FSIParameters:
     # resolution's, 0.1 * 2^(1 - resolution)); smaller resolves the rim of a flattened
     # bottom, where the low viscosities stop as "contact" on the default mesh
     surface_growth: float | None = None
+    # the ball's surface edge length at the bottom point (None: the resolution's,
+    # 2e-3 R 2^(1 - resolution)); the N = 3 ball's flattened bottom needs it finer near the axis
+    surface_size: float | None = None
 
 
 @dataclass(frozen=True)

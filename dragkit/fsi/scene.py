@@ -27,6 +27,7 @@ The format (paper §4.2; every key is checked, unknown keys and effects are erro
     frames = [0.2, 0.4]       # times of VTU frames and profiles (default: t_end k/8, k < 8)
     stop_after_restitution = false  # true: stop once the ball is back at the initial gap
     surface_growth = 0.1      # ball's surface edges: growth away from the bottom (resolution's)
+    surface_size = 4e-4       # ball's surface edge at the bottom point, m (resolution's)
     [effects]                 # undeclared effects are off
     fluid_inertia = false     # rho_f dv/dt in the fluid
     body_force = 0.0          # net force per unit mass towards the wall (gravity - buoyancy)
@@ -55,6 +56,7 @@ from typing import Annotated, Literal
 from pydantic import Field, StrictBool, field_validator
 
 from ..errors import SpecError
+from ..meshing.ball import ball_size_max
 from ..specfile import NonNegative, Number, Positive, Section, number_list, read_toml, validate
 from .records import FSIParameters
 
@@ -128,6 +130,7 @@ class RunSpec(_Section):
     frames: tuple[Positive, ...] = ()
     stop_after_restitution: StrictBool = False
     surface_growth: Annotated[float, Field(strict=False, gt=0, le=1)] | None = None
+    surface_size: Annotated[float, Field(strict=False, gt=0)] | None = None
 
 
 class EffectsSpec(_Section):
@@ -219,6 +222,11 @@ def _cross_check(spec: SceneSpec, path: Path | None) -> None:
             raise SpecError(path, "container.height", f"the ball does not fit: its top "
                             f"(gap + 2 R = {gap + 2 * R:g}) must lie below the lid at height "
                             f"{box.height:g}; raise the box or lower initial.gap.")
+    size, largest = spec.run.surface_size, ball_size_max(R, spec.run.resolution)
+    if size is not None and size > largest:
+        raise SpecError(path, "run.surface_size", f"must be at most the ball mesh's largest "
+                        f"edge, R/8 2^(1 - resolution) = {largest:g}; got {size:g}; lower it "
+                        "or leave it out for the resolution's (2e-3 R 2^(1 - resolution)).")
     mus = spec.fluid.mu
     if spec.effects.fluid_inertia:
         if spec.fluid.rho == 0.0:
@@ -248,7 +256,7 @@ def _parameters(spec: SceneSpec, mu: float) -> FSIParameters:
         fluid_inertia=spec.effects.fluid_inertia, body_force=spec.effects.body_force,
         snapshot_times=tuple(spec.run.frames) or default_frames(spec.run.t_end),
         stop_after_restitution=spec.run.stop_after_restitution,
-        surface_growth=spec.run.surface_growth)
+        surface_growth=spec.run.surface_growth, surface_size=spec.run.surface_size)
 
 
 def default_frames(t_end: float) -> tuple[float, ...]:

@@ -46,6 +46,11 @@ BEAM_END = 0.6  # x of the free end; point A = (0.6, 0.2)
 BEAM_HEIGHT = 0.02
 
 
+def ball_size_max(radius: float, resolution: int) -> float:
+    """The ball mesh's largest edge length, R/8 2^(1 - resolution)."""
+    return SIZE_MAX * 2.0 ** (1 - _check_resolution(resolution)) * radius
+
+
 def _check_resolution(resolution) -> int:
     if isinstance(resolution, bool) or not isinstance(resolution, int | np.integer) \
             or resolution < 0:
@@ -82,7 +87,7 @@ def ball_mesh(radius: float, dim: int, *, resolution: int = 1,
     if dim not in (2, 3):
         raise InputError(f"`dim` must be 2 (planar disk) or 3 (axisymmetric ball); got {dim!r}.")
     factor = 2.0 ** (1 - _check_resolution(resolution))
-    size_max = SIZE_MAX * factor * radius
+    size_max = ball_size_max(radius, resolution)
     s0 = SIZE_BOTTOM * factor * radius if size_bottom is None else float(size_bottom)
     if not (0.0 < s0 <= size_max):
         raise InputError(f"`size_bottom` must lie in (0, {size_max:g}] (R/8 at resolution 1); "
