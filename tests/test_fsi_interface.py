@@ -105,3 +105,19 @@ def test_interface_through_the_wall_is_contact_and_bad_shapes_are_refused():
                    "axis")
     with pytest.raises(InputError, match="box"):
         Container("box", width=0.8)
+
+
+def test_curve_points_sample_the_p2_interface_curve_and_keep_its_nodes():
+    from dragkit.fsi.diagnostics import curve_points
+
+    # two edges of the quadratic curve x(t), z(t) in the edge parameter: exact
+    t = np.linspace(0.0, 2.0, 5)  # v0, m0, v1, m1, v2 at t = 0, 1/2, 1, 3/2, 2
+    nodes = np.vstack([t, 0.3 * t**2 - t])
+    points = curve_points(nodes, per_edge=4)
+    s = np.linspace(0.0, 2.0, 9)
+    np.testing.assert_allclose(points, np.vstack([s, 0.3 * s**2 - s]), atol=1e-15)
+    np.testing.assert_array_equal(points[:, ::2], nodes)
+    with pytest.raises(ValueError, match=r"\(2, 2k\+1\)"):
+        curve_points(nodes[:, :4])
+    with pytest.raises(ValueError, match="even integer"):
+        curve_points(nodes, per_edge=3)

@@ -87,6 +87,8 @@ def measured_xi_b(samples, t: float, radius: float) -> float:
 
 def snapshots_of(runs, radius: float) -> list[Snapshot]:
     """Every interface the runs kept (snapshot times and h_min), labelled by measured xi_b."""
+    from ..fsi.diagnostics import curve_points
+
     found = []
     for run in runs:
         result = run.result if hasattr(run, "result") else run
@@ -96,7 +98,7 @@ def snapshots_of(runs, radius: float) -> list[Snapshot]:
         if result.profile_at_h_min is not None:
             shapes.setdefault(result.t_min, result.profile_at_h_min)
         for t, xz in sorted(shapes.items()):
-            x, z = np.asarray(xz, float)
+            x, z = curve_points(xz)  # the P2 curve the fluid saw, not a spline of its nodes
             found.append(Snapshot(mu=result.parameters.mu, t=float(t), x=x, z=z,
                                   xi_b=measured_xi_b(result.samples, float(t), radius)))
     return found

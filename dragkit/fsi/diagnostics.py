@@ -11,6 +11,7 @@ from scipy.optimize import minimize_scalar
 
 SHAPE_WINDOW = 0.3  # the §4.2 fit uses the interface nodes with |x| <= SHAPE_WINDOW * R
 SHAPE_BOUNDS = (1.0, 40.0)  # the exponent a is searched in this interval
+CURVE_SAMPLES = 8  # points per interface edge in the profile files (the P2 curve, not its nodes)
 
 
 def gap(interface: np.ndarray) -> float:
@@ -56,6 +57,30 @@ def shape_fit(interface: np.ndarray, radius: float) -> tuple[float, float]:
     best = minimize_scalar(misfit, bounds=bracket, method="bounded", options={"xatol": 1e-10})
     a = float(best.x)
     return a, float(np.mean(z - d2 * x**a))
+
+
+def curve_points(interface: np.ndarray, per_edge: int = CURVE_SAMPLES) -> np.ndarray:
+    """The P2 interface curve at ``per_edge`` equal parameter steps per edge: (2, per_edge k + 1).
+
+    Each edge is the quadratic through (vertex, midpoint, vertex) at t = 0, 1/2, 1: the
+    curve the fluid mesh conforms to. A spline through the nodes alone is a different
+    body (a spline through 2k + 1 points of a curve whose slope jumps at every vertex):
+    at the FSI's h_min its drag differs from the curve's by ~1 % (the profile body's own
+    sampling estimate); through 8 points per edge by ~0.1 % at h/R = 3e-4.
+    """
+    xz = np.asarray(interface, dtype=float)
+    if xz.ndim != 2 or xz.shape[0] != 2 or xz.shape[1] < 3 or xz.shape[1] % 2 == 0:
+        raise ValueError(f"an interface is P2 nodes (2, 2k+1) with k >= 1; got shape {xz.shape}")
+    if isinstance(per_edge, bool) or not isinstance(per_edge, int) or per_edge < 2 \
+            or per_edge % 2:
+        raise ValueError(f"`per_edge` must be an even integer >= 2 (the nodes are kept); got "
+                         f"{per_edge!r}")
+    t = np.arange(per_edge) / per_edge
+    weights = np.stack([(1 - t) * (1 - 2 * t), 4 * t * (1 - t), t * (2 * t - 1)])  # (3, s)
+    ends, middles, starts = xz[:, 2::2], xz[:, 1::2], xz[:, 0:-1:2]
+    nodes = np.stack([starts, middles, ends], axis=-1)  # (2, k, 3)
+    points = np.einsum("dkj,js->dks", nodes, weights).reshape(2, -1)
+    return np.hstack([points, xz[:, -1:]])
 
 
 def profile(interface: np.ndarray) -> np.ndarray:

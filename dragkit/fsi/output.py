@@ -9,7 +9,8 @@ One folder per run (one viscosity), every file written atomically
     RUN/frames/interface_0003.csv  the interface x, z at that frame (absolute coordinates)
     RUN/frames.json              index of the frames: t and file names
     RUN/RUN.pvd                  ParaView collection: part 0 fluid, part 1 solid, per time
-    RUN/profile_h_min.csv        the interface at h_min in the ``profile`` format
+    RUN/profile_h_min.csv        the interface at h_min in the ``profile`` format: the P2
+                                 curve at 8 points per edge (diagnostics.curve_points)
     RUN/profile_t0.6.csv         ... and at the frame times
     RUN/run.json                 the run's summary (the --json object) and its parameters
 
@@ -31,6 +32,7 @@ from xml.sax.saxutils import quoteattr
 import numpy as np
 
 from ..fileio import atomic_path, write_csv_table, write_json, write_text
+from .diagnostics import curve_points
 from .records import Frame, RunResult, Sample
 
 __all__ = ["SERIES_COLUMNS", "FrameWriter", "summary", "write_profile", "write_pvd",
@@ -96,9 +98,10 @@ def write_run(run_dir: str | Path, result: RunResult, name: str) -> list[Path]:
     write_json(run_dir / "run.json", record)
     written.append(run_dir / "run.json")
     if result.profile_at_h_min is not None:
-        written.append(write_profile(run_dir / "profile_h_min.csv", result.profile_at_h_min))
+        written.append(write_profile(run_dir / "profile_h_min.csv",
+                                     curve_points(result.profile_at_h_min)))
     for t, xz in sorted(result.profiles.items()):
-        written.append(write_profile(run_dir / f"profile_t{t:g}.csv", xz))
+        written.append(write_profile(run_dir / f"profile_t{t:g}.csv", curve_points(xz)))
     return written
 
 
