@@ -12,9 +12,13 @@ benchmarks/figures/ and benchmarks/results/.
 With --with-fsi the full-model runs are those of benchmarks/fsi_sweep.py (the folder
 benchmarks/results/fsi is linked as OUT/fsi, so finished runs are reused); --finished-only
 then compares the viscosities whose runs have ended (dragkit.fsi.runs.ended) and runs none
-(a filtered copy of the scene, under the same name, goes to OUT).
+(a filtered copy of the scene, under the same name, goes to OUT). --scene FILE calibrates
+another FSI scene of the one --dim (scenes/fsi-sweep-3d-rim.toml: the N = 3 ball whose run
+is resolved; its modal reduction is on that scene's ball mesh); outputs then go to
+out/calibrate-STEM and benchmarks/results/calibrate-STEM.json.
 
 Usage: python benchmarks/calibrate_paper.py [--jobs 2] [--dim 2 3] [--with-fsi [--finished-only]]
+           [--scene FILE]
 """
 
 from __future__ import annotations
@@ -47,16 +51,23 @@ def main(argv=None) -> int:
                          help="also run the full model (5 viscosities at resolution 1: hours)")
     options.add_argument("--finished-only", action="store_true",
                          help="with --with-fsi: only the viscosities whose runs have finished")
+    options.add_argument("--scene", type=Path,
+                         help="another FSI scene of the one --dim (for example "
+                              "scenes/fsi-sweep-3d-rim.toml); its results are named after it")
     args = options.parse_args(argv)
+    if args.scene is not None and len(args.dim) != 1:
+        options.error("--scene needs exactly one --dim")
     with_fsi = args.with_fsi and importlib.util.find_spec("dragkit.fsi.driver") is not None
     results = ROOT / "benchmarks" / "results"
     figures = ROOT / "benchmarks" / "figures"
     results.mkdir(parents=True, exist_ok=True)
     for dim in args.dim:
-        out = ROOT / "out" / f"calibrate-N{dim}"
+        scene = SCENES[dim] if args.scene is None else args.scene.resolve()
+        label = f"N{dim}" if args.scene is None else scene.stem
+        out = ROOT / "out" / f"calibrate-{label}"
         start, cpu = time.perf_counter(), time.process_time()
         paper = ROOT / "scenes" / "paper-deformable.toml"
-        scene = SCENES[dim]
+        name = scene.stem
         if with_fsi:
             scene = _share_fsi_runs(scene, out, args.finished_only)
         report = calibrate(scene, out, n_h=13, n_xi=7, rtol=1e-4, jobs=args.jobs,
@@ -64,16 +75,15 @@ def main(argv=None) -> int:
                            progress=lambda name, done, total: print(
                                f"\r{name}: {done}/{total}", end="", file=sys.stderr))
         seconds = time.perf_counter() - start
-        name = SCENES[dim].stem
         shutil.copyfile(out / f"{name}-fig2-three-models.png",
-                        figures / f"calibrate-N{dim}-fig2-three-models.png")
+                        figures / f"calibrate-{label}-fig2-three-models.png")
         record = {"dim": dim, "with_fsi": with_fsi, "reduction": report.reduction.as_dict(),
                   "unconverged": report.unconverged, "verdicts": report.verdicts,
                   "comparison": report.rows, "notes": report.notes,
                   "seconds": seconds, "parent_cpu_seconds": time.process_time() - cpu,
                   "machine": machine()}
-        write_json(results / f"calibrate-N{dim}.json", jsonable(record))
-        emit({"benchmark": f"calibrate-N{dim}", "seconds": round(seconds, 1),
+        write_json(results / f"calibrate-{label}.json", jsonable(record))
+        emit({"benchmark": f"calibrate-{label}", "seconds": round(seconds, 1),
               "unconverged": report.unconverged})
     return 0
 

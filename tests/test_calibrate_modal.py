@@ -128,3 +128,15 @@ def test_the_mode_is_lambs_lowest_shape_mode(mode):
 
     exact = incompressible_frequencies(mode.dim, 2)[0] * math.sqrt(G / RHO) / R
     assert mode.omega == pytest.approx(exact, rel=1e-4)
+
+
+def test_the_mode_is_taken_on_the_fsi_scene_s_own_ball_mesh(mode):
+    # run.surface_size / run.surface_growth of an FSI scene reach the modal analysis: a
+    # finer bottom changes the mesh (more surface nodes, its first edge) and, a little,
+    # the mode; the frequency stays the same to the discretisation error
+    finer = ball_mode(mode.dim, R, RHO, G, resolution=0, size_bottom=2e-4, growth=0.05)
+    first = np.hypot(*(finer.surface[:, 2] - finer.surface[:, 0]))
+    assert first == pytest.approx(2e-4, rel=0.2)
+    assert finer.surface.shape[1] > 2 * mode.surface.shape[1]
+    assert (finer.size_bottom, finer.growth) == (2e-4, 0.05)
+    assert finer.omega == pytest.approx(mode.omega, rel=1e-2)

@@ -77,6 +77,8 @@ class BallMode:
     M_total: float
     surface: np.ndarray
     shape: np.ndarray
+    size_bottom: float | None = None  # the ball mesh's options (None: the resolution's)
+    growth: float | None = None
 
     def profile(self, xi_b: float) -> tuple[np.ndarray, np.ndarray]:
         """The surface displaced by xi_b phi as ``profile`` points: (0, 0) first, top last."""
@@ -102,15 +104,19 @@ class Reduction:
                 "xi_per_xi_b": self.xi_per_xi_b, "omega": self.omega, "mode": mode}
 
 
-def ball_mode(dim: int, radius: float, rho: float, G: float, resolution: int = 1) -> BallMode:
+def ball_mode(dim: int, radius: float, rho: float, G: float, resolution: int = 1, *,
+              size_bottom: float | None = None, growth: float | None = None) -> BallMode:
     """Modal analysis of the incompressible neo-Hookean ball of the full model (issue 14.1).
+
+    On the full model's own reference mesh: ``resolution``, ``size_bottom`` and ``growth``
+    as the FSI scene's run.resolution, run.surface_size and run.surface_growth.
 
     Raises InputError if none of the lowest MODES_SEARCHED modes moves the bottom point.
     """
     from ..solid import IncompressibleNeoHooke, Solid, ball, modal_mass_and_stiffness, modes
     from ..stokes.solve import geometry_factor
 
-    mesh = ball(radius, dim, resolution=resolution)
+    mesh = ball(radius, dim, resolution=resolution, size_bottom=size_bottom, growth=growth)
     solid = Solid(mesh, IncompressibleNeoHooke(G), rho)
     omega, shapes = modes(solid, MODES_SEARCHED)
     index, phi = _bottom_mode(solid, shapes)
@@ -123,7 +129,8 @@ def ball_mode(dim: int, radius: float, rho: float, G: float, resolution: int = 1
     surface = solid.reference_points[:, nodes]
     return BallMode(dim=dim, radius=radius, rho=rho, G=G, resolution=resolution, index=index,
                     omega=float(omega[index]), m_b=m_b, k_b=k_b, M_total=M_total,
-                    surface=np.array(surface), shape=np.vstack([phi[dofs[0]], phi[dofs[1]]]))
+                    surface=np.array(surface), shape=np.vstack([phi[dofs[0]], phi[dofs[1]]]),
+                    size_bottom=size_bottom, growth=growth)
 
 
 def _bottom_mode(solid, shapes: np.ndarray) -> tuple[int, np.ndarray]:

@@ -120,7 +120,8 @@ def calibrate(scene_path, out_dir, *, mapping: str = "driving-point", rtol: floa
     out.mkdir(parents=True, exist_ok=True)
     base = scene.parameters[0]
     reduction = reduce_mode(ball_mode(base.dim, base.radius, base.rho_s, base.G,
-                                      base.resolution), mapping)
+                                      base.resolution, size_bottom=base.surface_size,
+                                      growth=base.surface_growth), mapping)
     report = Calibration(reduction=reduction)
     write_json(out / "modal.json", reduction.as_dict())
     runs = _fsi_runs(scene, out, driver, jobs) if with_fsi else []
