@@ -251,3 +251,15 @@ def _number(name: str, value) -> None:
 
 def _tail(hint: str) -> str:
     return f" {hint}" if hint else ""
+
+
+BALL_SIZE_MAX = 1.0 / 8.0  # the full model's ball mesh: largest edge, in units of R (resolution 1)
+
+
+def ball_size_max(radius: float, resolution: int) -> float:
+    """The largest edge of the full model's ball mesh, R/8 2^(1 - resolution).
+
+    A scene's ``run.surface_size`` (the edge at the bottom point) may not exceed it; here,
+    not in :mod:`dragkit.meshing.ball`, so that scene validation stays free of gmsh.
+    """
+    return BALL_SIZE_MAX * 2.0 ** (1 - int(resolution)) * radius

@@ -56,7 +56,7 @@ from typing import Annotated, Literal
 from pydantic import Field, StrictBool, field_validator
 
 from ..errors import SpecError
-from ..meshing.ball import ball_size_max
+from ..limits import ball_size_max
 from ..specfile import NonNegative, Number, Positive, Section, number_list, read_toml, validate
 from .records import FSIParameters
 

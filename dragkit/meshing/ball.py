@@ -30,13 +30,13 @@ import numpy as np
 
 from ..errors import InputError
 from ..geometry import Arc
+from ..limits import ball_size_max
 from . import symmetry_name
 from ._gmsh import _gmsh_session, generate_p2
 from .types import RawMesh
 
 SIZE_BOTTOM = 2e-3  # surface edge length at the bottom point, in units of R (resolution 1)
 GROWTH = 0.1  # growth of the surface edge length with the distance d from the bottom point
-SIZE_MAX = 1.0 / 8.0  # largest edge length, in units of R (resolution 1)
 DEPTH_GROWTH = 0.4  # extra growth with the depth below the surface (interior coarsens faster)
 
 # Turek & Hron (2006), section 2.1 (geometry) and Table 1 (the structure's extent).
@@ -44,11 +44,6 @@ CYLINDER_CENTRE = (0.2, 0.2)
 CYLINDER_RADIUS = 0.05
 BEAM_END = 0.6  # x of the free end; point A = (0.6, 0.2)
 BEAM_HEIGHT = 0.02
-
-
-def ball_size_max(radius: float, resolution: int) -> float:
-    """The ball mesh's largest edge length, R/8 2^(1 - resolution)."""
-    return SIZE_MAX * 2.0 ** (1 - _check_resolution(resolution)) * radius
 
 
 def _check_resolution(resolution) -> int:
@@ -87,7 +82,7 @@ def ball_mesh(radius: float, dim: int, *, resolution: int = 1,
     if dim not in (2, 3):
         raise InputError(f"`dim` must be 2 (planar disk) or 3 (axisymmetric ball); got {dim!r}.")
     factor = 2.0 ** (1 - _check_resolution(resolution))
-    size_max = ball_size_max(radius, resolution)
+    size_max = ball_size_max(radius, resolution)  # R/8 2^(1 - resolution)
     s0 = SIZE_BOTTOM * factor * radius if size_bottom is None else float(size_bottom)
     if not (0.0 < s0 <= size_max):
         raise InputError(f"`size_bottom` must lie in (0, {size_max:g}] (R/8 at resolution 1); "
