@@ -48,3 +48,51 @@ def test_a_failing_pardiso_falls_back_to_superlu_with_a_note(monkeypatch):
     with pytest.warns(SolverFallbackWarning, match="pardiso failed.*superlu"):
         x = linear.factorize(K)(b)
     assert np.abs(K @ x - b).max() <= 1e-10
+
+
+def test_an_inaccurate_pardiso_solve_is_redone_with_superlu(monkeypatch):
+    # near contact at resolution 2 PARDISO's perturbed pivots stalled at a backward error of
+    # 6e-9 (needed 1e-12) and stopped the run; now SuperLU redoes that system, with a note
+    K = saddle(seed=2)
+    exact = sp.linalg.splu(K.tocsc()).solve
+
+    class Perturbed:  # factors so wrong that three refinement steps cannot fix them
+        def factorize(self, A):
+            pass
+
+        def free_memory(self):
+            pass
+
+        def solve(self, A, r):
+            return exact(r) * (1 + 0.7 * np.cos(np.arange(r.size)))
+
+    monkeypatch.setattr(linear, "PARDISO_ABOVE", 100)
+    monkeypatch.setattr(linear, "_have_pardiso", lambda: True)
+    monkeypatch.setattr(linear, "_pardiso_unsymmetric", lambda: Perturbed())
+    monkeypatch.setattr(linear, "_FACTORED", [])
+    b = np.ones(K.shape[0])
+    with pytest.warns(SolverFallbackWarning, match="pardiso failed.*backward error"):
+        solve = linear.factorize(K)
+        x = solve(b)
+    assert np.abs(K @ x - b).max() <= 1e-10
+    np.testing.assert_allclose(solve(2 * b), 2 * x, rtol=1e-12)  # the chord solves: SuperLU's
+
+
+def test_a_failed_linear_solve_is_a_retried_step(monkeypatch):
+    from dragkit.errors import SolverError
+    from dragkit.fsi import coupled
+
+    def failing(K):
+        raise SolverError("the direct solve reached a backward error of 6.2e-09 only")
+
+    monkeypatch.setattr(coupled, "factorize", failing)
+
+    class Solid:  # the least solve_step needs before its first linear solve
+        n_unknowns, n_displacement, fixed_dofs = 2, 2, []
+
+        def step_system(self, u_n, v_n, y, dt, jacobian=True):
+            return np.ones(2), sp.identity(2, format="csr")
+
+    with pytest.raises(coupled.StepError, match="linear solve failed.*6.2e-09"):
+        coupled.solve_step(Solid(), coupled.Coupling(None, 0.0, np.empty((2, 0))), np.zeros(2),
+                           np.zeros(2), np.zeros(2), 1e-3, 1.0)

@@ -148,9 +148,14 @@ def solve_step(solid, coupling: Coupling, u_n: np.ndarray, v_n: np.ndarray, y0: 
                        jacobian=solve is None)
         if not np.all(np.isfinite(r)):
             raise StepError("the coupled residual is not finite")
-        if solve is None:
-            solve = factorize(K)
-        dz = solve(-r)
+        try:
+            if solve is None:
+                solve = factorize(K)
+            dz = solve(-r)
+        except StepError:
+            raise
+        except SolverError as problem:  # an unsolvable system: retry the step smaller
+            raise StepError(f"the linear solve failed: {problem}") from problem
         z += dz
         step = float(np.max(np.abs(dz[moving]), initial=0.0))
         if step > REFACTOR * previous:

@@ -6,8 +6,9 @@ pivoting), larger ones to PARDISO in its real unsymmetric mode 11 when pypardiso
 installed: measured under load on 2 cores, SuperLU took 0.034 s against PARDISO's 0.096 s
 at 1.7e3 unknowns, 0.08 s against 0.41 s at 3.7e3, and 0.45 s against 0.33 s at 7.9e3.
 Every solve is checked as the drag solver's are (:mod:`dragkit.stokes.linear`):
-componentwise backward error <= 1e-12 after at most three steps of iterative refinement,
-or :class:`~dragkit.errors.SolverError`.
+componentwise backward error <= 1e-12 after at most three steps of iterative refinement;
+a PARDISO solve that misses it is redone with SuperLU, and a SuperLU one that misses it
+is a :class:`~dragkit.errors.SolverError` (a retried step in :mod:`dragkit.fsi.coupled`).
 """
 
 from __future__ import annotations
@@ -19,6 +20,7 @@ import numpy as np
 import scipy.sparse as sp
 import scipy.sparse.linalg as spla
 
+from ..errors import SolverError
 from ..stokes.linear import SaddleSystem, note_fallback, pardiso_available, refined_solve
 
 PARDISO_ABOVE = 6000  # unknowns from which PARDISO is used (when installed)
@@ -82,28 +84,44 @@ def factorize(K: sp.spmatrix) -> Callable[[np.ndarray], np.ndarray]:
     """Factorize K once; return solve(b). The first solve is checked (backward error).
 
     The chord iterations of :func:`dragkit.fsi.coupled.solve_step` reuse the factors
-    for several right-hand sides; their convergence is watched there.
+    for several right-hand sides; their convergence is watched there. A PARDISO solve
+    that refinement cannot bring to the backward error is redone with SuperLU (one note):
+    near contact at resolution 2 PARDISO's perturbed pivots stalled at 6e-9 and stopped
+    the run; SuperLU's threshold pivoting is the fallback. A SuperLU failure is raised.
     """
     A = sp.csr_matrix(K)
     A.sort_indices()
     raw = None
     if A.shape[0] >= PARDISO_ABOVE and _have_pardiso():
         raw = _pardiso_factors(A)
-    if raw is None:
-        raw = spla.splu(A.tocsc(), permc_spec="COLAMD").solve
+    pardiso = raw is not None
+    if not pardiso:
+        raw = _superlu(A)
 
     checked = False
 
     def solve(b: np.ndarray) -> np.ndarray:
-        nonlocal checked
+        nonlocal checked, raw
         if checked:
             return raw(b)
         system = SaddleSystem(K=A, b=np.asarray(b, dtype=float), n_velocity=A.shape[0],
                               pressure_mass=lambda: None)
+        try:
+            x = refined_solve(system, raw)
+        except SolverError as problem:
+            if not pardiso:
+                raise
+            note_fallback("pardiso", A.shape[0], problem)
+            raw = _superlu(A)
+            x = refined_solve(system, raw)
         checked = True
-        return refined_solve(system, raw)
+        return x
 
     return solve
+
+
+def _superlu(A: sp.csr_matrix) -> Callable[[np.ndarray], np.ndarray]:
+    return spla.splu(A.tocsc(), permc_spec="COLAMD").solve
 
 
 def solve_sparse(K: sp.spmatrix, b: np.ndarray) -> np.ndarray:
