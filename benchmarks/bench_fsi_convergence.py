@@ -6,7 +6,10 @@ and the gap fraction of the step control, quarters the local error tolerance and
 the fluid's size factor c (0.7, 0.5, 0.35). For each quantity q (h_min, t_min, the
 restitution, and w_c(t_end)/|w_0| when the restitution is not reached) it reports the
 observed order p = log2((q0 - q1) / (q1 - q2)) (nominally 2) and the error estimate
-|q2 - q1| / (2^p - 1) of the finest level (with p = 2 when the levels are not monotone).
+|q2 - q1| / (2^p - 1) of the finest level (with p = 2 when the levels are not monotone:
+then the spread max - min over the levels, also reported, is the honest bound). Times:
+wall_seconds is the run's own, summed over the segments of a resumed run (checkpoints);
+cpu_seconds_this_process counts only what this process computed (not a reused run).
 Writes benchmarks/results/fsi_convergence.{csv,json}.
 
     python benchmarks/bench_fsi_convergence.py [--t-end 1.2] [--mu 0.1] [--dim 2]
@@ -60,7 +63,8 @@ def main() -> None:
                          restitution=r.restitution, w_end=last.w_c / 0.5,
                          energy_residual=r.energy_residual, steps=r.steps,
                          unknowns=max(s.unknowns for s in r.samples),
-                         cpu_seconds=time.process_time() - cpu, wall_seconds=r.seconds))
+                         cpu_seconds_this_process=time.process_time() - cpu,
+                         wall_seconds=r.seconds))
         print(runs[-1], flush=True)
     summary = {}
     for key in ("h_min", "t_min", "restitution", "w_end"):
@@ -68,7 +72,8 @@ def main() -> None:
         if any(v is None for v in values):
             continue
         p, error = order(*values)
-        summary[key] = {"values": values, "order": p, "error_estimate": error}
+        summary[key] = {"values": values, "order": p, "error_estimate": error,
+                        "spread": max(values) - min(values)}
     write_json(OUT / "fsi_convergence.json", {"args": vars(args), "runs": runs,
                                               "summary": summary})
     header = list(runs[0])
