@@ -176,3 +176,31 @@ def test_cli_end_to_end_with_a_stand_in_full_model(tmp_path, capsys, fake_driver
                  "ball-derived-shapes.toml",
                  "ball-fig2-three-models.png", "curves/fsi_mu0.1.csv"):
         assert (out / name).is_file(), name
+
+
+def test_a_member_with_a_failed_drag_is_dropped_with_a_note(reduction, tmp_path, monkeypatch):
+    # a snapshot whose outline could not be meshed at one gap ("curved cells are inverted")
+    # has no D there, and a D(h, xi) table needs every point: the member goes, the rest stays
+    import dragkit.tables as tables
+    from dragkit.calibrate import pipeline
+
+    family = mode_family(reduction, [-1e-3, 0.0, 1e-3])
+    asked = []
+
+    def build_table(spec, folder, **_):
+        asked.append(list(spec.xi))
+        problems = [{"failed": True, "h": 0.05, "xi": -1e-3,
+                     "message": "SolverError: 1 curved cells are inverted"}] * (len(asked) == 1)
+        return type("Built", (), {"csv_path": tmp_path / "t.csv", "json_path": tmp_path / "t.json",
+                                  "problems": problems})
+
+    monkeypatch.setattr(tables, "build_table", build_table)
+    monkeypatch.setattr(tables, "read_table", lambda path: dict.fromkeys(
+        ("h", "xi", "D", "error_estimate"), np.ones(1)))
+    monkeypatch.setattr(pipeline, "verdict", lambda columns: {})
+    report = pipeline.Calibration(reduction=reduction)
+    scene = type("Scene", (), {"name": "s", "parameters": [type("P", (), {"dim": 2})]})
+    pipeline._table(report, scene, tmp_path, "snapshots", family, [0.05], 1e-3, 1, None)
+    assert asked == [[-1e-3, 0.0, 1e-3], [0.0, 1e-3]]
+    assert report.notes == ["snapshots member mode_xi-0.001 (xi = -0.001) dropped: a drag "
+                            "failed (SolverError: 1 curved cells are inverted)"]

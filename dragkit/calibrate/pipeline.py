@@ -186,10 +186,26 @@ def _table(report, scene, out: Path, kind: str, family, h, rtol, jobs, progress)
     from ..tables.spec import load_spec
 
     name = f"{scene.name}-{kind}"
-    spec = load_spec(write_spec(out / "tables" / f"{name}.toml", name,
-                                scene.parameters[0].dim, family, h, rtol))
     notify = (lambda done, total: progress(name, done, total)) if progress else None
-    built = build_table(spec, out / "tables", jobs=jobs, progress=notify)
+    while True:
+        spec = load_spec(write_spec(out / "tables" / f"{name}.toml", name,
+                                    scene.parameters[0].dim, family, h, rtol))
+        built = build_table(spec, out / "tables", jobs=jobs, progress=notify)
+        # a member with a failed point (no D at all) cannot be tabulated: drop it, say why,
+        # and rebuild from the cache (a D(h, xi) table needs every point of its grid)
+        failed = [(float(p["xi"]), p["message"]) for p in built.problems if p.get("failed")]
+        if not failed:
+            break
+        reasons = {value: next((why for xi, why in failed if np.isclose(xi, value, rtol=1e-9,
+                                                                         atol=0.0)), None)
+                   for value, _ in family}
+        report.notes += [f"{kind} member {body.name} (xi = {value:.6g}) dropped: a drag failed "
+                         f"({reasons[value]})" for value, body in family if reasons[value]]
+        kept = tuple(member for member in family if not reasons[member[0]])
+        if len(kept) == len(family) or len(kept) < 2:
+            raise SolverError(f"the {kind} table needs two members whose drags all succeed; "
+                              f"failed: {'; '.join(sorted({why for _, why in failed}))}.")
+        family = kept
     report.tables[kind] = built.csv_path
     report.unconverged[kind] = len(built.problems)
     report.files += [built.csv_path, built.json_path]
