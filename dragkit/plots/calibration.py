@@ -55,5 +55,5 @@ def plot_three_models(folder: str | Path, png_path: str | Path, title: str = "")
     axes[0][0].set_ylabel("h (gap)")
     axes[0][0].legend(fontsize=8, loc="lower left")
     if title:
-        fig.suptitle(title)
+        fig.suptitle(title, fontsize=9, wrap=True)  # one panel is narrow: wrap, do not clip
     return save_png(fig, png_path)
