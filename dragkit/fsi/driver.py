@@ -55,6 +55,7 @@ GAP_FRACTION = (0.2, 0.1, 0.05, 0.025)
 SHAPE_TOL = (4e-4, 1e-4, 2.5e-5, 6e-6)
 SIZE_FACTOR = (0.7, 0.5, 0.35, 0.25)
 DT_MIN = 1e-10  # relative to t_end
+CEILING_BELOW, CEILING_RISE = 0.8, 1.1  # after a failed step: dt <= 0.8 dt_failed, x1.1 per step
 CHECKPOINT_STEPS = 20  # a checkpoint every CHECKPOINT_STEPS accepted steps ...
 CHECKPOINT_SECONDS = 30.0  # ... or CHECKPOINT_SECONDS of wall time, whichever comes first
 TRUNCATION_BUDGET = 1e-4  # half-space: truncation error of the initial drag, relative
@@ -245,7 +246,7 @@ class _Loop:
             except StepError as error:
                 if dt / 2 < DT_MIN * t_end:
                     return "failed", f"the step fell below {DT_MIN * t_end:.1e}: {error}"
-                self.ceiling = 0.8 * dt
+                self.ceiling = CEILING_BELOW * dt
                 self._reject(dt / 2)
                 continue
             moved = self._gap_ratio(self.state, new)
@@ -260,7 +261,7 @@ class _Loop:
             self._accept(new, info, dt)
             if p.stop_after_restitution and self.history.restitution is not None:
                 return "ok", "back at the initial gap moving up (the restitution is measured)"
-            self.ceiling *= 1.1
+            self.ceiling *= CEILING_RISE
             self.dt = min(dt * min(2.0, 0.9 * growth), self.ceiling)
             since += 1
             if self.checkpoint is not None and (since >= CHECKPOINT_STEPS or
