@@ -40,7 +40,7 @@ from _common import emit, machine  # noqa: E402
 from _fsi import SCENES, parser, publish, results_dir, row  # noqa: E402
 
 SCENES_OF_DIM = {2: ("fsi-sweep.toml", "fsi-sweep-low.toml", "fsi-sweep-lowest.toml"),
-                 3: ("fsi-sweep-3d.toml", "fsi-sweep-3d-rim.toml")}
+                 3: ("fsi-sweep-3d.toml", "fsi-sweep-3d-rim.toml", "fsi-sweep-3d-rim-fine.toml")}
 SOFT_EHL_Q = 0.4
 COLUMNS = ["dim", "mu", "h_min", "t_min", "restitution", "energy_lost", "a_at_h_min",
            "contact", "bottom_contact", "rebound", "steps", "remeshes", "seconds",
