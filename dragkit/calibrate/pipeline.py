@@ -20,6 +20,7 @@ checkpoints), so an interrupted calibration continues where it stopped.
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -193,24 +194,32 @@ def _table(report, scene, out: Path, kind: str, family, h, rtol, jobs, progress)
         built = build_table(spec, out / "tables", jobs=jobs, progress=notify)
         # a member with a failed point (no D at all) cannot be tabulated: drop it, say why,
         # and rebuild from the cache (a D(h, xi) table needs every point of its grid)
-        failed = [(float(p["xi"]), p["message"]) for p in built.problems if p.get("failed")]
+        failed = [p for p in built.problems if p.get("failed")]
         if not failed:
             break
-        reasons = {value: next((why for xi, why in failed if np.isclose(xi, value, rtol=1e-9,
-                                                                         atol=0.0)), None)
-                   for value, _ in family}
-        report.notes += [f"{kind} member {body.name} (xi = {value:.6g}) dropped: a drag failed "
-                         f"({reasons[value]})" for value, body in family if reasons[value]]
-        kept = tuple(member for member in family if not reasons[member[0]])
-        if len(kept) == len(family) or len(kept) < 2:
+        reasons = _failures_by_member(family, failed)
+        kept = tuple(member for member in family if member[0] not in reasons)
+        if not reasons or len(kept) < 2:
             raise SolverError(f"the {kind} table needs two members whose drags all succeed; "
-                              f"failed: {'; '.join(sorted({why for _, why in failed}))}.")
+                              f"failed: {'; '.join(sorted({p['message'] for p in failed}))}.")
+        report.notes += [f"{kind} member {body.name} (xi = {value:.6g}) dropped: a drag failed "
+                         f"({reasons[value]})" for value, body in family if value in reasons]
         family = kept
     report.tables[kind] = built.csv_path
     report.unconverged[kind] = len(built.problems)
     report.files += [built.csv_path, built.json_path]
     columns = read_table(built.csv_path)
     report.verdicts[kind] = verdict({k: columns[k] for k in ("h", "xi", "D", "error_estimate")})
+
+
+def _failures_by_member(family, failed: list[dict]) -> dict[float, str]:
+    """xi of each member with a failed point -> that (first) failure's message."""
+    reasons: dict[float, str] = {}
+    for problem in failed:
+        for value, _ in family:
+            if math.isclose(float(problem["xi"]), value, rel_tol=1e-9):
+                reasons.setdefault(value, problem["message"])
+    return reasons
 
 
 def _compare(report: Calibration, scene, out: Path, runs, paper_scene) -> None:
