@@ -1,11 +1,13 @@
 """The full model's viscosity sweep in N = 2 and N = 3, and how h_min scales with mu.
 
 Runs scenes/fsi-sweep.toml (N = 2) and scenes/fsi-sweep-3d.toml (N = 3), mu = 0.1, 0.03,
-0.01, 3e-3, 1e-3, in local worker processes (--jobs, default 2), and for N = 2
-scenes/fsi-sweep-low.toml (3e-3 and 1e-3 on a ball mesh fine at the rim of the flattened
-bottom, where the default mesh stops them as contact) and scenes/fsi-sweep-lowest.toml (1e-3
-on a finer one still), for N = 3 scenes/fsi-sweep-3d-rim.toml (0.1, fine at the rim and the
-axis); the fit takes, per viscosity, the run that passed h_min. Writes per run h_min,
+0.01, 3e-3, 1e-3, in local worker processes (--jobs, default 2), and the runs on ball meshes
+finer at the rim of the flattened bottom, where the default mesh stops the low viscosities as
+contact: for N = 2 scenes/fsi-sweep-low.toml (3e-3, 1e-3; growth 0.04) and
+scenes/fsi-sweep-lowest.toml (3e-3, 1e-3; growth 0.015), for N = 3 scenes/fsi-sweep-3d-rim.toml
+(0.1, 0.03; fine at the axis too) and scenes/fsi-sweep-3d-rim-fine.toml (0.03; growth 0.015).
+The fit takes, per viscosity, one run that passed h_min: that of the last scene listed in
+SCENES_OF_DIM (the finest rim) among those that did. Writes per run h_min,
 t_min, the restitution, the energy lost (dissipated over the initial energy), the exponent
 a of the bottom fit at h_min, whether the ball touched, steps, remeshes and seconds to
 benchmarks/results/fsi_sweep.csv, and the fit h_min ~ C mu^q per N (least squares in
@@ -49,8 +51,9 @@ COLUMNS = ["dim", "mu", "h_min", "t_min", "restitution", "energy_lost", "a_at_h_
 
 def scaling(rows: list[dict]) -> dict:
     """Fit log h_min = log C + q log mu over the runs that passed h_min; q, its error, n."""
+    # one run per viscosity: the rows come in SCENES_OF_DIM order, so the finest rim's wins
     passed = {r["mu"]: r for r in rows if r["passed_minimum"] and r["mu"] > 0 and r["h_min"] > 0}
-    good = list(passed.values())  # one run per viscosity
+    good = list(passed.values())
     if len(good) < 3:
         return {"q": None, "q_stderr": None, "n": len(good), "note": "fewer than 3 runs"}
     x = np.log([r["mu"] for r in good])
