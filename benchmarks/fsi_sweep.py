@@ -18,7 +18,9 @@ not a target. The Fig. 2 comparison of each sweep with the reduced model is draw
 --finished-only reports the runs that have ended (a result or a run folder, in any process;
 an ended run with a checkpoint, such as a contact stop, is resumed to its end in a few steps)
 without starting the others: the sweeps can run as separate processes and be tabulated
-together.
+together. The run folders are not kept in the repository, so a run that has not ended here
+keeps its row from the previous benchmarks/results/fsi_sweep.json (marked "carried", with
+the machine line it was measured on): the table accumulates over sessions and machines.
 
 Usage: python benchmarks/fsi_sweep.py [--jobs 2] [--dims 2 3] [--fresh] [--finished-only]
 """
@@ -26,6 +28,7 @@ Usage: python benchmarks/fsi_sweep.py [--jobs 2] [--dims 2 3] [--fresh] [--finis
 from __future__ import annotations
 
 import dataclasses
+import json
 import math
 import sys
 from pathlib import Path
@@ -46,7 +49,7 @@ SCENES_OF_DIM = {2: ("fsi-sweep.toml", "fsi-sweep-low.toml", "fsi-sweep-lowest.t
 SOFT_EHL_Q = 0.4
 COLUMNS = ["dim", "mu", "h_min", "t_min", "restitution", "energy_lost", "a_at_h_min",
            "contact", "bottom_contact", "rebound", "steps", "remeshes", "seconds",
-           "seconds_per_step"]
+           "seconds_per_step", "carried"]
 
 
 def scaling(rows: list[dict]) -> dict:
@@ -65,13 +68,28 @@ def scaling(rows: list[dict]) -> dict:
             "q_minus_soft_ehl": float(q - SOFT_EHL_Q)}
 
 
-def _ended_only(scene, out: Path, dim: int):
-    """The scene with the viscosities whose runs have ended (None if none has)."""
+def _previous_rows(path: Path) -> dict:
+    """The rows of an earlier fsi_sweep.json by (scene, mu), each with its machine line."""
+    if not path.is_file():
+        return {}
+    table = json.loads(path.read_text())
+    return {(r["scene"], r["mu"]): {"machine": table.get("machine")} | r
+            for r in table.get("runs", [])}
+
+
+def _ended_only(scene, out: Path, dim: int, previous: dict):
+    """The scene with the viscosities whose runs have ended here (None if none has), and the
+    previous rows of the others by mu."""
     kept = ended(scene, out)
-    missing = [p.mu for p in scene.parameters if p not in kept]
+    carried = {p.mu: previous[(scene.name, p.mu)] | {"carried": True}
+               for p in scene.parameters
+               if p not in kept and (scene.name, p.mu) in previous}
+    missing = [p.mu for p in scene.parameters if p not in kept and p.mu not in carried]
+    if carried:
+        print(f"N = {dim}, {scene.name}: carried from the previous table: mu = {list(carried)}")
     if missing:
         print(f"N = {dim}, {scene.name}: not ended (left out): mu = {missing}")
-    return dataclasses.replace(scene, parameters=kept) if kept else None
+    return (dataclasses.replace(scene, parameters=kept) if kept else None), carried
 
 
 def main(argv=None) -> int:
@@ -82,23 +100,26 @@ def main(argv=None) -> int:
                          help="tabulate the finished runs only; run nothing")
     args = options.parse_args(argv)
     rows, fits = [], {}
+    previous = _previous_rows(results_dir(args) / "fsi_sweep.json") if args.finished_only else {}
     for dim in args.dims:
         dim_rows = []
         for name in SCENES_OF_DIM[dim]:
-            scene = load_scene(SCENES / name)
+            scene = listed = load_scene(SCENES / name)
+            by_mu = {}
             if args.finished_only:
-                scene = _ended_only(scene, args.out, dim)
-                if scene is None:
-                    continue
-            runs = simulate(scene, args.out, jobs=args.jobs, resume=not args.fresh,
-                            driver=args.driver)
-            write_figures(scene, runs, args.out)
-            publish(args, args.out / f"{scene.name}-fig2-h.png", f"{scene.name}-fig2-h.png")
-            dim_rows += [row(run) | {"dim": dim, "scene": scene.name,
-                                     "passed_minimum": run.result.passed_minimum}
-                         for run in runs]
+                scene, by_mu = _ended_only(scene, args.out, dim, previous)
+            if scene is not None:
+                runs = simulate(scene, args.out, jobs=args.jobs, resume=not args.fresh,
+                                driver=args.driver)
+                write_figures(scene, runs, args.out)
+                publish(args, args.out / f"{scene.name}-fig2-h.png", f"{scene.name}-fig2-h.png")
+                by_mu |= {run.result.parameters.mu: row(run) | {
+                    "dim": dim, "scene": scene.name, "passed_minimum": run.result.passed_minimum}
+                    for run in runs}
+            dim_rows += [by_mu[p.mu] for p in listed.parameters if p.mu in by_mu]
         fits[dim] = scaling(dim_rows)
         rows += dim_rows
+    rows = [{"carried": False} | r for r in rows]
     columns = {name: np.array([np.nan if r[name] is None else float(r[name]) for r in rows])
                for name in COLUMNS}
     write_csv_table(results_dir(args) / "fsi_sweep.csv", columns, {"machine": machine()})
