@@ -55,7 +55,10 @@ GAP_FRACTION = (0.2, 0.1, 0.05, 0.025)
 SHAPE_TOL = (4e-4, 1e-4, 2.5e-5, 6e-6)
 SIZE_FACTOR = (0.7, 0.5, 0.35, 0.25)
 DT_MIN = 1e-10  # relative to t_end
-CEILING_BELOW, CEILING_RISE = 0.8, 1.1  # after a failed step: dt <= 0.8 dt_failed, x1.1 per step
+# After a failed step dt <= 0.8 dt_failed, rising by 2 % per accepted step: a faster rise (10 %)
+# came back to the failed size within ~8 steps and failed again (paper run, resolution 1: 99 of
+# 687 steps rejected, 331 s of CPU, against 34 of 785 and 265 s at 2 %; h_min within 0.35 %).
+CEILING_BELOW, CEILING_RISE = 0.8, 1.02
 CHECKPOINT_STEPS = 20  # a checkpoint every CHECKPOINT_STEPS accepted steps ...
 CHECKPOINT_SECONDS = 30.0  # ... or CHECKPOINT_SECONDS of wall time, whichever comes first
 TRUNCATION_BUDGET = 1e-4  # half-space: truncation error of the initial drag, relative
@@ -226,7 +229,7 @@ class _Loop:
         self.start, self.seconds0 = start, history.seconds
         self.info = None
         self.frame_at_min = None
-        self.ceiling = math.inf  # below a failed step size, rising by 10 % per success
+        self.ceiling = math.inf  # below a failed step size, rising by 2 % per success
 
     def march(self) -> tuple[str, str]:
         setup, p = self.setup, self.setup.params
