@@ -18,13 +18,26 @@ def saddle(n=400, m=60, seed=0):
     return sp.bmat([[A, B.T], [B, None]], format="csr")
 
 
-@pytest.mark.skipif(not pardiso_available(), reason="pypardiso is not installed")
-def test_pardiso_factorizes_on_a_fresh_solver_and_again(monkeypatch):
-    # The release of previous factors on a solver that never factorized failed (PARDISO
-    # error -1) and stopped the first resolution-2 run; now the first and the next work.
+def with_values(K, seed):
+    """K's sparsity pattern with other values (a refactorization on the same mesh)."""
+    K = sp.csr_matrix(K, copy=True)
+    K.data *= 1 + 0.1 * np.random.default_rng(seed).random(K.nnz)
+    return K
+
+
+@pytest.fixture
+def real_pardiso(monkeypatch):
+    if not pardiso_available():
+        pytest.skip("pypardiso is not installed")
     monkeypatch.setattr(linear, "PARDISO_ABOVE", 100)
     linear._pardiso_unsymmetric.cache_clear()
-    monkeypatch.setattr(linear, "_FACTORED", [])
+    yield linear._pardiso_unsymmetric()
+    linear._pardiso_unsymmetric.cache_clear()
+
+
+def test_pardiso_factorizes_on_a_fresh_solver_and_again(real_pardiso):
+    # The release of previous factors on a solver that never factorized failed (PARDISO
+    # error -1) and stopped the first resolution-2 run; now the first and the next work.
     K = saddle()
     b = np.arange(K.shape[0], dtype=float)
     for _ in range(2):
@@ -32,17 +45,56 @@ def test_pardiso_factorizes_on_a_fresh_solver_and_again(monkeypatch):
         assert np.abs(K @ x - b).max() <= 1e-10 * np.abs(b).max()
 
 
-def test_a_failing_pardiso_falls_back_to_superlu_with_a_note(monkeypatch):
-    class Broken:
-        def factorize(self, A):
-            raise RuntimeError("The Pardiso solver failed with error code -1.")
+def test_a_refactorization_keeps_the_analysis_of_the_same_pattern(real_pardiso, monkeypatch):
+    reused = []
+    factor = real_pardiso.factor
+    monkeypatch.setattr(real_pardiso, "factor",
+                        lambda A, reuse: reused.append(factor(A, reuse)) or reused[-1])
+    K = saddle(seed=3)
+    b = np.ones(K.shape[0])
+    linear.factorize(K)(b)
+    for seed, reuse_analysis in [(1, True), (2, False), (3, True)]:
+        K2 = with_values(K, seed)
+        x = linear.factorize(K2, reuse_analysis=reuse_analysis)(b)
+        assert np.abs(K2 @ x - b).max() <= 1e-10
+    other = saddle(seed=4)  # another pattern: analysed afresh even when reuse is asked for
+    x = linear.factorize(other, reuse_analysis=True)(b)
+    assert np.abs(other @ x - b).max() <= 1e-10
+    assert reused == [False, True, False, True, False]
 
-        def free_memory(self):
-            pass
 
+class Fake:
+    """Stands in for linear._Phases: PARDISO factors that are wrong (``perturb``) after a
+    fresh analysis, after a reused one, or never."""
+
+    def __init__(self, K, wrong_when=()):
+        self.exact = sp.linalg.splu(K.tocsc()).solve
+        self.wrong_when, self.pattern, self.last = wrong_when, None, None
+
+    def factor(self, A, reuse_analysis):
+        reused = reuse_analysis and self.pattern is not None
+        self.pattern, self.last = "held", ("reused" if reused else "fresh")
+        return reused
+
+    def solve(self, A, r):
+        x = self.exact(r)
+        return x * (1 + 0.7 * np.cos(np.arange(r.size))) if self.last in self.wrong_when else x
+
+
+def use_fake(monkeypatch, fake):
     monkeypatch.setattr(linear, "PARDISO_ABOVE", 100)
     monkeypatch.setattr(linear, "_have_pardiso", lambda: True)
-    monkeypatch.setattr(linear, "_pardiso_unsymmetric", lambda: Broken())
+    monkeypatch.setattr(linear, "_pardiso_unsymmetric", lambda: fake)
+
+
+def test_a_failing_pardiso_falls_back_to_superlu_with_a_note(monkeypatch):
+    class Broken:
+        pattern = None
+
+        def factor(self, A, reuse_analysis):
+            raise RuntimeError("The Pardiso solver failed with error code -1.")
+
+    use_fake(monkeypatch, Broken())
     K = saddle(seed=1)
     b = np.ones(K.shape[0])
     with pytest.warns(SolverFallbackWarning, match="pardiso failed.*superlu"):
@@ -54,22 +106,7 @@ def test_an_inaccurate_pardiso_solve_is_redone_with_superlu(monkeypatch):
     # near contact at resolution 2 PARDISO's perturbed pivots stalled at a backward error of
     # 6e-9 (needed 1e-12) and stopped the run; now SuperLU redoes that system, with a note
     K = saddle(seed=2)
-    exact = sp.linalg.splu(K.tocsc()).solve
-
-    class Perturbed:  # factors so wrong that three refinement steps cannot fix them
-        def factorize(self, A):
-            pass
-
-        def free_memory(self):
-            pass
-
-        def solve(self, A, r):
-            return exact(r) * (1 + 0.7 * np.cos(np.arange(r.size)))
-
-    monkeypatch.setattr(linear, "PARDISO_ABOVE", 100)
-    monkeypatch.setattr(linear, "_have_pardiso", lambda: True)
-    monkeypatch.setattr(linear, "_pardiso_unsymmetric", lambda: Perturbed())
-    monkeypatch.setattr(linear, "_FACTORED", [])
+    use_fake(monkeypatch, Fake(K, wrong_when=("fresh", "reused")))
     b = np.ones(K.shape[0])
     with pytest.warns(SolverFallbackWarning, match="pardiso failed.*backward error"):
         solve = linear.factorize(K)
@@ -78,11 +115,28 @@ def test_an_inaccurate_pardiso_solve_is_redone_with_superlu(monkeypatch):
     np.testing.assert_allclose(solve(2 * b), 2 * x, rtol=1e-12)  # the chord solves: SuperLU's
 
 
+def test_an_inaccurate_solve_on_a_reused_analysis_is_redone_after_a_fresh_one(monkeypatch):
+    # the held matching and scaling come from another matrix's values: if they spoil a
+    # solve, PARDISO analyses this matrix afresh, silently; SuperLU is not needed
+    import warnings
+
+    K = saddle(seed=5)
+    fake = Fake(K, wrong_when=("reused",))
+    use_fake(monkeypatch, fake)
+    b = np.ones(K.shape[0])
+    linear.factorize(K)(b)
+    with warnings.catch_warnings():
+        warnings.simplefilter("error", SolverFallbackWarning)
+        x = linear.factorize(K, reuse_analysis=True)(b)
+    assert fake.last == "fresh"
+    assert np.abs(K @ x - b).max() <= 1e-10
+
+
 def test_a_failed_linear_solve_is_a_retried_step(monkeypatch):
     from dragkit.errors import SolverError
     from dragkit.fsi import coupled
 
-    def failing(K):
+    def failing(K, reuse_analysis=False):
         raise SolverError("the direct solve reached a backward error of 6.2e-09 only")
 
     monkeypatch.setattr(coupled, "factorize", failing)

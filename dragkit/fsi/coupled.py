@@ -124,8 +124,9 @@ def solve_step(solid, coupling: Coupling, u_n: np.ndarray, v_n: np.ndarray, y0: 
 
     A chord method: the factors of the Jacobian are reused while the increments shrink by
     at least REFACTOR per iteration, and renewed otherwise (the solid's tangent changes
-    little within a step; the fluid is linear). ``fluid0``: a guess of the fluid's
-    [v_free, p_kept] (default zero).
+    little within a step; the fluid is linear). A renewal keeps PARDISO's analysis of the
+    first factorization (one mesh, one sparsity pattern; :func:`.linear.factorize`).
+    ``fluid0``: a guess of the fluid's [v_free, p_kept] (default zero).
     """
     n_s = solid.n_unknowns
     fixed = np.asarray(solid.fixed_dofs, dtype=np.int64)
@@ -140,7 +141,7 @@ def solve_step(solid, coupling: Coupling, u_n: np.ndarray, v_n: np.ndarray, y0: 
                         np.zeros(n_f) if fluid0 is None or fluid0.size != n_f else fluid0])
     y = np.asarray(y0, dtype=float).copy()
     moving = np.flatnonzero(keep < solid.n_displacement)  # displacements among the unknowns
-    iteration, solve, previous = 0, None, math.inf
+    iteration, solve, previous, factored = 0, None, math.inf, False
     while iteration < MAX_NEWTON:
         iteration += 1
         y[keep] = z[: keep.size]
@@ -149,8 +150,9 @@ def solve_step(solid, coupling: Coupling, u_n: np.ndarray, v_n: np.ndarray, y0: 
         if not np.all(np.isfinite(r)):
             raise StepError("the coupled residual is not finite")
         try:
-            if solve is None:
-                solve = factorize(K)
+            if solve is None:  # a refactorization keeps the first one's analysis (one mesh)
+                solve = factorize(K, reuse_analysis=factored)
+                factored = True
             dz = solve(-r)
         except StepError:
             raise

@@ -37,15 +37,62 @@ PARDISO_IPARM = {
 }
 
 
+class _Phases:
+    """PyPardiso's solver driven phase by phase.
+
+    pypardiso's own factorize() always redoes the analysis, and its solve() compares A with
+    the factorized matrix on every call. Here the analysis (phase 11: the METIS ordering,
+    the weighted matching and the scaling, ~0.2 s of a fresh 0.25 s factorization at 1.1e4
+    coupled unknowns, N = 3 near contact) is kept for a refactorization of the same
+    sparsity pattern, which redoes only the numerical factorization (phase 22, ~0.05 s);
+    the matching and scaling then come from the analysed matrix's values, and the solve's
+    backward-error check (:func:`factorize`) stands guard. Uses pypardiso's
+    ``_check_A``/``_call_pardiso`` (0.4.x): any failure there is a failure of the optional
+    solver, and SuperLU takes over with a note.
+    """
+
+    def __init__(self, solver):
+        self.solver = solver
+        self.pattern = None  # (indptr, indices) of the analysed matrix; None: nothing held
+
+    def factor(self, A: sp.csr_matrix, reuse_analysis: bool) -> bool:
+        """Factorize A; reuse the held analysis if asked and A has its pattern. Returns
+        whether it was reused."""
+        self.solver._check_A(A)
+        reuse = reuse_analysis and self.pattern is not None and _same_pattern(self.pattern, A)
+        if not reuse and self.pattern is not None:
+            # free the previous factors, but only when there are some: PARDISO's release
+            # phase on a solver that never factorized fails (error -1), which stopped the
+            # first resolution-2 run of the convergence study
+            self.pattern = None
+            self._call(0, A)
+        self._call(22 if reuse else 12, A)
+        self.pattern = (A.indptr.copy(), A.indices.copy())
+        return reuse
+
+    def solve(self, A: sp.csr_matrix, b: np.ndarray) -> np.ndarray:
+        return self._call(33, A, b)
+
+    def _call(self, phase: int, A: sp.csr_matrix, b: np.ndarray | None = None) -> np.ndarray:
+        self.solver.set_phase(phase)
+        rhs = np.zeros(A.shape[0]) if b is None else np.asfortranarray(b, dtype=float)
+        return self.solver._call_pardiso(A, rhs)
+
+
+def _same_pattern(pattern: tuple[np.ndarray, np.ndarray], A: sp.csr_matrix) -> bool:
+    indptr, indices = pattern
+    return np.array_equal(indptr, A.indptr) and np.array_equal(indices, A.indices)
+
+
 @functools.cache
-def _pardiso_unsymmetric():
+def _pardiso_unsymmetric() -> _Phases:
     """One solver per process (creating one searches the file system for MKL)."""
     import pypardiso
 
     solver = pypardiso.PyPardisoSolver(mtype=11)
     for index, value in PARDISO_IPARM.items():
         solver.set_iparm(index, value)
-    return solver
+    return _Phases(solver)
 
 
 @functools.cache
@@ -53,47 +100,38 @@ def _have_pardiso() -> bool:
     return pardiso_available()
 
 
-_FACTORED = []  # the matrix whose PARDISO factors are held (one solver per process)
-
-
-def _pardiso_factors(A: sp.csr_matrix):
-    """PARDISO's solve for A, or None (with a SolverFallbackWarning) when it fails.
-
-    The previous factors are freed first, but only when there are some: PARDISO's release
-    phase on a solver that never factorized fails (error -1), which stopped the first
-    resolution-2 run of the convergence study.
-    """
-    solver = _pardiso_unsymmetric()
+def _pardiso_factors(A: sp.csr_matrix, reuse_analysis: bool):
+    """(PARDISO's solve for A, whether the analysis was reused), or (None, False) with a
+    SolverFallbackWarning when PARDISO fails."""
+    phases = _pardiso_unsymmetric()
     try:
-        if _FACTORED:
-            _FACTORED.clear()
-            solver.free_memory()
-        solver.factorize(A)
-        _FACTORED.append(A.shape)
+        reused = phases.factor(A, reuse_analysis)
     except Exception as problem:  # noqa: BLE001 - any failure of the optional solver
+        phases.pattern = None  # hold nothing that a later refactorization could trust
         note_fallback("pardiso", A.shape[0], problem)
-        return None
-
-    def solve(r):
-        return solver.solve(A, np.asarray(r, dtype=float))
-
-    return solve
+        return None, False
+    return (lambda r: phases.solve(A, np.asarray(r, dtype=float))), reused
 
 
-def factorize(K: sp.spmatrix) -> Callable[[np.ndarray], np.ndarray]:
+def factorize(K: sp.spmatrix, reuse_analysis: bool = False) -> Callable[[np.ndarray], np.ndarray]:
     """Factorize K once; return solve(b). The first solve is checked (backward error).
 
     The chord iterations of :func:`dragkit.fsi.coupled.solve_step` reuse the factors
-    for several right-hand sides; their convergence is watched there. A PARDISO solve
-    that refinement cannot bring to the backward error is redone with SuperLU (one note):
-    near contact at resolution 2 PARDISO's perturbed pivots stalled at 6e-9 and stopped
-    the run; SuperLU's threshold pivoting is the fallback. A SuperLU failure is raised.
+    for several right-hand sides; their convergence is watched there. ``reuse_analysis``:
+    K is a refactorization within one Newton solve (the same mesh, so the same pattern as
+    the solve's previous matrix), and PARDISO may keep its analysis (:class:`_Phases`);
+    only within one solve, so that a step's numbers depend on that step alone (a resumed
+    run stays bit-identical). A PARDISO solve that refinement cannot bring to the backward
+    error is redone after a fresh analysis if the analysis was reused, and then with
+    SuperLU (one note): near contact at resolution 2 PARDISO's perturbed pivots stalled at
+    6e-9 and stopped the run; SuperLU's threshold pivoting is the fallback. A SuperLU
+    failure is raised.
     """
     A = sp.csr_matrix(K)
     A.sort_indices()
-    raw = None
+    raw, reused = None, False
     if A.shape[0] >= PARDISO_ABOVE and _have_pardiso():
-        raw = _pardiso_factors(A)
+        raw, reused = _pardiso_factors(A, reuse_analysis)
     pardiso = raw is not None
     if not pardiso:
         raw = _superlu(A)
@@ -111,13 +149,28 @@ def factorize(K: sp.spmatrix) -> Callable[[np.ndarray], np.ndarray]:
         except SolverError as problem:
             if not pardiso:
                 raise
-            note_fallback("pardiso", A.shape[0], problem)
-            raw = _superlu(A)
-            x = refined_solve(system, raw)
+            raw, x = _redo(system, A, reused, problem)
         checked = True
         return x
 
     return solve
+
+
+def _redo(system: SaddleSystem, A: sp.csr_matrix, reused: bool, problem: SolverError):
+    """(solve, x) after an inaccurate PARDISO solve: with a fresh analysis if the held one
+    was reused (its matching and scaling came from other values), else with SuperLU."""
+    if reused:
+        fresh, _ = _pardiso_factors(A, reuse_analysis=False)
+        if fresh is None:  # PARDISO failed outright (noted): SuperLU
+            raw = _superlu(A)
+            return raw, refined_solve(system, raw)
+        try:
+            return fresh, refined_solve(system, fresh)
+        except SolverError as again:
+            problem = again
+    note_fallback("pardiso", A.shape[0], problem)
+    raw = _superlu(A)
+    return raw, refined_solve(system, raw)
 
 
 def _superlu(A: sp.csr_matrix) -> Callable[[np.ndarray], np.ndarray]:
