@@ -207,12 +207,25 @@ def _system(solid, coupling: Coupling, S, u_n, v_n, y, zf, dt, keep, jacobian=Tr
         return residual, None
     f = coupling.jacobian_blocks(S, keep)
     K = sp.bmat([
-        [sp.csr_matrix(J_s)[keep][:, keep] + f["solid"] / dt, f["solid_free"],
-         f["solid_pressure"]],
+        [_sum_keeping_pattern(sp.csr_matrix(J_s)[keep][:, keep], f["solid"] / dt),
+         f["solid_free"], f["solid_pressure"]],
         [f["free_solid"] / dt, f["free_free"], f["free_pressure"]],
         [f["pressure_solid"] / dt, f["pressure_free"], None],
     ], format="csc")
     return residual, K
+
+
+def _sum_keeping_pattern(A: sp.spmatrix, B: sp.spmatrix) -> sp.coo_matrix:
+    """A + B with every position of either pattern kept, zero or not.
+
+    scipy's sum drops the entries that cancel exactly, and solid and fluid terms of ~1e-15
+    did at one position or another from one Newton iteration to the next (N = 3 near
+    contact): a changed pattern costs PARDISO a fresh analysis (:mod:`.linear`).
+    """
+    A, B = A.tocoo(), B.tocoo()
+    return sp.coo_matrix((np.concatenate([A.data, B.data]),
+                          (np.concatenate([A.row, B.row]), np.concatenate([A.col, B.col]))),
+                         shape=A.shape)
 
 
 REACTION_SCALE = 1.0  # the solid's residual rows are forces: the fluid's reaction adds as is
