@@ -30,7 +30,9 @@ PARDISO_IPARM = {
     1: 1,  # use the values below instead of the defaults
     2: 3,  # nested dissection (METIS): 0.33 s against 0.88 s for minimum degree at 8e3
     #        coupled unknowns (and SuperLU/COLAMD 0.45 s), measured under load
-    8: 2,  # at most two steps of iterative refinement
+    8: 0,  # iterative refinement only where pivots were perturbed (MKL then does two steps):
+    #        two steps always doubled a solve (6.4 against 2.9 ms at 1.1e4 unknowns, N = 3)
+    #        for backward errors of 4e-16 instead of 6e-14, and the check asks for 1e-12
     10: 13,  # pivot perturbation 1e-13 (the default for unsymmetric matrices)
     11: 1,  # scaling and
     13: 1,  # weighted matching (the zero pressure blocks)
