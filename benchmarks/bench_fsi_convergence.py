@@ -12,7 +12,10 @@ wall_seconds is the run's own, summed over the segments of a resumed run (checkp
 cpu_seconds_this_process counts only what this process computed (not a reused run).
 Writes benchmarks/results/fsi_convergence.{csv,json}.
 
-    python benchmarks/bench_fsi_convergence.py [--t-end 1.2] [--mu 0.1] [--dim 2]
+--restitution runs each level on to t = 2, stopping once the ball is back at the initial gap
+moving up (as the sweep's scenes do), so that the restitution is measured at every level.
+
+    python benchmarks/bench_fsi_convergence.py [--t-end 1.2 | --restitution] [--mu 0.1] [--dim 2]
 """
 
 from __future__ import annotations
@@ -29,10 +32,12 @@ from dragkit.fsi.records import FSIParameters
 OUT = Path(__file__).parent / "results"
 
 
-def paper(resolution: int, t_end: float, mu: float, dim: int) -> FSIParameters:
+def paper(resolution: int, t_end: float, mu: float, dim: int,
+          restitution: bool = False) -> FSIParameters:
     return FSIParameters(dim=dim, radius=0.2, rho_s=1001.0, G=5e4, nu=None, mu=mu, rho_f=1.0,
                          container="box", width=0.8, height=0.8, gap0=0.3, velocity0=-0.5,
-                         t_end=t_end, resolution=resolution)
+                         t_end=t_end, resolution=resolution,
+                         stop_after_restitution=restitution)
 
 
 def order(q0: float, q1: float, q2: float) -> tuple[float, float]:
@@ -52,15 +57,21 @@ def main() -> None:
     parser.add_argument("--mu", type=float, default=0.1)
     parser.add_argument("--dim", type=int, default=2)
     parser.add_argument("--levels", type=int, nargs=3, default=[0, 1, 2])
+    parser.add_argument("--restitution", action="store_true",
+                        help="run to t = 2, stopping back at the initial gap (sets --t-end 2)")
     args = parser.parse_args()
+    if args.restitution:
+        args.t_end = 2.0
     runs = []
     for level in args.levels:
         cpu = time.process_time()
-        r = run(paper(level, args.t_end, args.mu, args.dim),
-                checkpoint=OUT / f"fsi_convergence_{level}.ckpt", resume=True)
+        name = f"fsi_convergence_{level}{'_restitution' if args.restitution else ''}.ckpt"
+        r = run(paper(level, args.t_end, args.mu, args.dim, args.restitution),
+                checkpoint=OUT / name, resume=True)
         last = r.samples[-1]
         runs.append(dict(resolution=level, status=r.status, h_min=r.h_min, t_min=r.t_min,
-                         restitution=r.restitution, w_end=last.w_c / 0.5,
+                         restitution=r.restitution,
+                         w_end=None if r.restitution is not None else last.w_c / 0.5,
                          energy_residual=r.energy_residual, steps=r.steps,
                          unknowns=max(s.unknowns for s in r.samples),
                          cpu_seconds_this_process=time.process_time() - cpu,
