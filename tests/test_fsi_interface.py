@@ -121,3 +121,43 @@ def test_curve_points_sample_the_p2_interface_curve_and_keep_its_nodes():
         curve_points(nodes[:, :4])
     with pytest.raises(ValueError, match="even integer"):
         curve_points(nodes, per_edge=3)
+
+
+@pytest.mark.parametrize("dim", [2, 3])
+def test_a_moved_mesh_keeps_its_cells_and_gives_the_exact_drag_at_the_new_gap(dim):
+    # A later geometry pass of a step moves the last pass's mesh (moves between passes were
+    # <= 0.1 of the local gap, N = 3 near contact): here the circle at h = 5e-4 R sinks by
+    # 10 % of its gap and tilts its surface a little. Same cells, the new interface exactly,
+    # and the exact drag at the new gap within the fresh mesh's tolerance (4e-3, above).
+    from dragkit.meshing.interface import moved_mesh
+
+    container = Container("half-space", L=60 * R)
+    symmetry = symmetry_name(dim)
+    h = 5e-4 * R
+    base = fluid_mesh(circle(h), container, symmetry, scale=R)
+    target = circle(0.9 * h)
+    target[0, 1:-1] *= 1 + 1e-5 * np.sin(np.arange(1, target.shape[1] - 1))  # not a translation
+    moved = moved_mesh(base, target, container, symmetry)
+    assert np.array_equal(moved.raw.triangles, base.raw.triangles)
+    np.testing.assert_array_equal(moved.raw.points[:, moved.interface_nodes], target)
+    moved_points = moved.raw.points[:, np.unique(moved.raw.lines[symmetry])]
+    np.testing.assert_array_equal(moved_points[0], 0.0)  # the axis nodes stay on the axis
+    fluid = assemble_fluid(moved, dim, pin_pressure=False)
+    again = assemble_fluid(moved, dim, pin_pressure=False,
+                           pattern=assemble_fluid(base, dim, pin_pressure=False).pattern)
+    assert (again.A != fluid.A).nnz == 0  # the old pattern serves the moved cells
+    D = solve_stokes(to_skfem(moved.raw), dim).D
+    assert abs(D / reference_drag(dim, 0.9 * h, R) - 1) < 4e-3
+
+
+def test_a_move_too_large_for_the_mesh_asks_for_a_new_one_and_contact_is_still_contact():
+    from dragkit.meshing.interface import MOVE_LIMIT, moved_mesh
+
+    box = Container("box", width=0.8, height=0.8)
+    base = fluid_mesh(circle(1e-3), box, "axis", scale=R)
+    assert moved_mesh(base, circle(1e-3 * (1 - 0.5 * MOVE_LIMIT)), box, "axis") is not None
+    assert moved_mesh(base, circle(1e-3 * (1 - 2 * MOVE_LIMIT)), box, "axis") is None
+    through = circle(1e-3)
+    through[1] -= 2e-3
+    with pytest.raises(SolverError, match="contact"):
+        moved_mesh(base, through, box, "axis")

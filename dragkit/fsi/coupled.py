@@ -58,6 +58,7 @@ class Coupling:
     solid_interface: np.ndarray  # (2, 2k+1) solid dofs matching fluid.interface
     inertia: float = 0.0  # rho_f / dt with fluid_inertia (0: quasi-static Stokes)
     previous: np.ndarray | None = None  # (2n,) the fluid velocity at t_n on this mesh
+    moved: bool = False  # the mesh is the last pass's, moved: its cells, its pattern
     _blocks: dict = field(default_factory=dict, repr=False, compare=False)
 
     def velocity_matrix(self) -> sp.csr_matrix:
@@ -119,14 +120,17 @@ class NewtonResult:
 
 
 def solve_step(solid, coupling: Coupling, u_n: np.ndarray, v_n: np.ndarray, y0: np.ndarray,
-               dt: float, scale: float, fluid0: np.ndarray | None = None) -> NewtonResult:
+               dt: float, scale: float, fluid0: np.ndarray | None = None,
+               reuse_analysis: bool = False) -> NewtonResult:
     """Newton's method on the coupled system of one step, from the guess ``y0``.
 
     A chord method: the factors of the Jacobian are reused while the increments shrink by
     at least REFACTOR per iteration, and renewed otherwise (the solid's tangent changes
     little within a step; the fluid is linear). A renewal keeps PARDISO's analysis of the
-    first factorization (one mesh, one sparsity pattern; :func:`.linear.factorize`).
-    ``fluid0``: a guess of the fluid's [v_free, p_kept] (default zero).
+    first factorization (one mesh, one sparsity pattern; :func:`.linear.factorize`), and
+    with ``reuse_analysis`` the first one may keep the last solve's (the coupling's mesh is
+    the last solve's, moved). ``fluid0``: a guess of the fluid's [v_free, p_kept] (default
+    zero).
     """
     n_s = solid.n_unknowns
     fixed = np.asarray(solid.fixed_dofs, dtype=np.int64)
@@ -141,7 +145,7 @@ def solve_step(solid, coupling: Coupling, u_n: np.ndarray, v_n: np.ndarray, y0: 
                         np.zeros(n_f) if fluid0 is None or fluid0.size != n_f else fluid0])
     y = np.asarray(y0, dtype=float).copy()
     moving = np.flatnonzero(keep < solid.n_displacement)  # displacements among the unknowns
-    iteration, solve, previous, factored = 0, None, math.inf, False
+    iteration, solve, previous, factored = 0, None, math.inf, reuse_analysis
     while iteration < MAX_NEWTON:
         iteration += 1
         y[keep] = z[: keep.size]

@@ -255,7 +255,7 @@ class _Loop:
             moved = self._gap_ratio(self.state, new)
             growth = min(self.setup.gap_fraction / max(moved, 1e-300),
                          (setup.shape_tol / max(info.predictor_shape, 1e-300)) ** (1 / 3))
-            self.history.remeshes += info.passes if p.mu > 0 else 0
+            self.history.remeshes += info.meshes
             if growth < 0.5:
                 if dt * growth / 2 < DT_MIN * t_end:
                     return "failed", f"the step fell below {DT_MIN * t_end:.1e}"

@@ -23,7 +23,7 @@ from skfem import MeshTri2
 
 from ..meshing.interface import InterfaceMesh
 from ..stokes import to_skfem
-from ..stokes.assembly import assemble_stokes
+from ..stokes.assembly import StokesPattern, assemble_stokes
 from ..stokes.solve import SYMMETRY_NAMES, boundary_nodes, pressure_pin
 
 
@@ -38,6 +38,8 @@ class FluidBlocks:
     interface: np.ndarray  # (2, 2k+1) velocity unknowns (x, z) of the interface nodes
     free: np.ndarray  # free (interior) velocity unknowns
     pressures: np.ndarray  # pressure unknowns kept (all, or all but the pinned one)
+    imesh: InterfaceMesh | None = field(default=None, repr=False)  # the mesh it came from
+    pattern: StokesPattern | None = field(default=None, repr=False)  # K's CSR structure
     _mass: sp.csr_matrix | None = field(default=None, repr=False)
 
     def mass(self) -> sp.csr_matrix:
@@ -64,8 +66,10 @@ class FluidBlocks:
         return self.free.size + self.pressures.size
 
 
-def assemble_fluid(imesh: InterfaceMesh, dim: int, *, pin_pressure: bool) -> FluidBlocks:
-    """Assemble the blocks on ``imesh`` (N = ``dim``).
+def assemble_fluid(imesh: InterfaceMesh, dim: int, *, pin_pressure: bool,
+                   pattern: StokesPattern | None = None) -> FluidBlocks:
+    """Assemble the blocks on ``imesh`` (N = ``dim``); ``pattern``: an earlier mesh's CSR
+    structure, reused if ``imesh`` has the same cells (a moved mesh).
 
     ``pin_pressure``: drop one pressure (at the outer vertex nearest 45 degrees, as the
     drag solver does). Needed when the solid is incompressible: its own volume constraint
@@ -74,7 +78,7 @@ def assemble_fluid(imesh: InterfaceMesh, dim: int, *, pin_pressure: bool) -> Flu
     no work and the energy identity is unaffected.
     """
     mesh = to_skfem(imesh.raw)
-    stokes = assemble_stokes(mesh, dim)  # the drag solver's vectorised Taylor-Hood assembly
+    stokes = assemble_stokes(mesh, dim, pattern)  # the drag solver's vectorised assembly
     n = stokes.n
     A = stokes.K[: 2 * n, : 2 * n].tocsr()
     B = stokes.K[2 * n :, : 2 * n].tocsr()
@@ -89,7 +93,7 @@ def assemble_fluid(imesh: InterfaceMesh, dim: int, *, pin_pressure: bool) -> Flu
     if pin_pressure:
         pressures = np.delete(pressures, pressure_pin(mesh))
     return FluidBlocks(mesh=mesh, dim=dim, A=A, B=B, interface=interface, free=free,
-                       pressures=pressures)
+                       pressures=pressures, imesh=imesh, pattern=stokes.pattern)
 
 
 def node_dofs(imesh: InterfaceMesh, mesh: MeshTri2) -> np.ndarray:

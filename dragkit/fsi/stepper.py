@@ -39,7 +39,7 @@ import numpy as np
 
 from ..errors import InputError, SolverError
 from ..meshing import MeshSizing, symmetry_name
-from ..meshing.interface import Container, fluid_mesh
+from ..meshing.interface import Container, fluid_mesh, moved_mesh
 from .coupled import Coupling, StepError, solve_step
 from .fluid import FluidBlocks, assemble_fluid
 from .transfer import FluidField, evaluate
@@ -97,6 +97,7 @@ class StepInfo:
     unknowns: int
     newton: int
     passes: int
+    meshes: int  # fluid meshes gmsh generated (the other passes moved the last one)
     predictor_gap: float  # max |u_(n+1) - u_pred| / local gap on the interface
     predictor_shape: float  # mass-weighted RMS of u_(n+1) - u_pred over the solid, / R
     seconds: dict[str, float] = field(default_factory=dict)
@@ -139,12 +140,15 @@ class CoupledStepper:
         y = state.y.copy()
         y[: self.n] = predicted
         guess = predicted
-        passes, relax, previous = 0, RELAXATION, None
+        passes, meshes, relax, previous, coupling = 0, 0, RELAXATION, None, None
         while True:
             passes += 1
-            coupling = self._coupling(0.5 * (u_n + guess), seconds, state, dt)
+            coupling = self._coupling(0.5 * (u_n + guess), seconds, state, dt,
+                                      base=coupling.fluid if coupling is not None else None)
+            meshes += coupling.fluid is not None and not coupling.moved
             t0 = time.perf_counter()
-            result = solve_step(self.solid, coupling, u_n, state.v, y, dt, self.radius)
+            result = solve_step(self.solid, coupling, u_n, state.v, y, dt, self.radius,
+                                reuse_analysis=coupling.moved)
             seconds["solve"] += time.perf_counter() - t0
             y = result.y
             mismatch = self._mismatch(0.5 * (u_n + guess), 0.5 * (u_n + y[: self.n]))
@@ -169,7 +173,7 @@ class CoupledStepper:
         info = StepInfo(
             unknowns=self.solid.n_unknowns - len(self.solid.fixed_dofs)
             + (coupling.fluid.unknowns if coupling.fluid else 0),
-            newton=result.iterations, passes=passes,
+            newton=result.iterations, passes=passes, meshes=meshes,
             predictor_gap=float(np.max(np.abs(error[self.iface]).max(axis=0) / gap)),
             predictor_shape=self.rms(error) / self.radius, seconds=seconds,
             fluid=coupling.fluid, velocity=result.velocity, pressure=result.pressure)
@@ -213,14 +217,56 @@ class CoupledStepper:
         return values.ravel()
 
     def _coupling(self, u_mid: np.ndarray, seconds: dict, state: State | None = None,
-                  dt: float = 0.0) -> Coupling:
+                  dt: float = 0.0, base: FluidBlocks | None = None) -> Coupling:
+        """The fluid on a mesh of the midpoint interface of ``u_mid``: ``base``'s mesh moved
+        there if it can be (:func:`~dragkit.meshing.interface.moved_mesh`: a later pass of
+        the step; the cells and the sparsity pattern stay), else a new gmsh mesh."""
         if self.mu == 0.0:
             return Coupling(fluid=None, mu=0.0, solid_interface=self.iface)
-        t0 = time.perf_counter()
         points = self.interface(u_mid)
+        fluid = self._moved(base, points, seconds) if base is not None else None
+        moved = fluid is not None
+        if not moved:
+            t0 = time.perf_counter()
+            imesh = self._meshing(lambda: fluid_mesh(points, self.container, self.symmetry,
+                                                     sizing=self.sizing, scale=self.radius))
+            t1 = time.perf_counter()
+            try:
+                fluid = assemble_fluid(imesh, self.solid.dim,
+                                       pin_pressure=self.solid.incompressible)
+            except SolverError as error:  # inverted curved cells
+                raise StepError(f"the fluid mesh is invalid: {error}") from None
+            seconds["mesh"] += t1 - t0
+            seconds["assembly"] += time.perf_counter() - t1
+        if not self.rho_f:
+            return Coupling(fluid=fluid, mu=self.mu, solid_interface=self.iface, moved=moved)
+        return Coupling(fluid=fluid, mu=self.mu, solid_interface=self.iface, moved=moved,
+                        inertia=self.rho_f / dt, previous=self._carried(state, fluid))
+
+    def _moved(self, base: FluidBlocks, points: np.ndarray, seconds: dict
+               ) -> FluidBlocks | None:
+        """``base`` on its mesh moved to the interface ``points``; None if the move is too
+        large for it or inverts a cell (then gmsh meshes afresh)."""
+        t0 = time.perf_counter()
+        imesh = self._meshing(lambda: moved_mesh(base.imesh, points, self.container,
+                                                 self.symmetry))
+        t1 = time.perf_counter()
+        seconds["mesh"] += t1 - t0
+        if imesh is None:
+            return None
         try:
-            imesh = fluid_mesh(points, self.container, self.symmetry, sizing=self.sizing,
-                               scale=self.radius)
+            fluid = assemble_fluid(imesh, self.solid.dim, pin_pressure=self.solid.incompressible,
+                                   pattern=base.pattern)
+        except SolverError:  # an inverted curved cell: a new mesh instead
+            fluid = None
+        seconds["assembly"] += time.perf_counter() - t1
+        return fluid
+
+    @staticmethod
+    def _meshing(make):
+        """``make()``, its errors as the step's: contact, or a failed (retried) step."""
+        try:
+            return make()
         except SolverError as error:
             if "contact" in str(error):
                 raise ContactError(str(error)) from None
@@ -229,18 +275,6 @@ class CoupledStepper:
             # (e.g. a node pushed across the axis by the extrapolated guess near contact) is a
             # failed step, retried smaller, not bad input: measured at t = 0.745, resolution 1
             raise StepError(f"meshing failed on the predicted interface: {error}") from None
-        t1 = time.perf_counter()
-        try:
-            fluid = assemble_fluid(imesh, self.solid.dim,
-                                   pin_pressure=self.solid.incompressible)
-        except SolverError as error:  # inverted curved cells
-            raise StepError(f"the fluid mesh is invalid: {error}") from None
-        seconds["mesh"] += t1 - t0
-        seconds["assembly"] += time.perf_counter() - t1
-        if not self.rho_f:
-            return Coupling(fluid=fluid, mu=self.mu, solid_interface=self.iface)
-        return Coupling(fluid=fluid, mu=self.mu, solid_interface=self.iface,
-                        inertia=self.rho_f / dt, previous=self._carried(state, fluid))
 
     def _mismatch(self, meshed: np.ndarray, actual: np.ndarray) -> float:
         """max |interface(actual) - interface(meshed)| / local gap, over the interface."""

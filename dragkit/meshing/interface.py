@@ -26,7 +26,7 @@ resolving the gap badly.
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import numpy as np
 
@@ -45,6 +45,7 @@ from .gap import (
 )
 from .types import MeshSizing, RawMesh
 
+MOVE_LIMIT = 0.25  # largest interface move of moved_mesh, relative to the local gap
 RESOLUTION = 0.5  # largest interface column width in the gap, relative to max(x, x_h)
 BEND = 0.5  # largest bend of an interface edge towards the wall, relative to the gap under it
 SAMPLES = 8  # points per interface edge for the distance function of the mesh size
@@ -88,6 +89,7 @@ class InterfaceMesh:
     raw: RawMesh
     interface_nodes: np.ndarray
     block_columns: int
+    _extension: _Extension | None = field(default=None, repr=False, compare=False)
 
 
 def fluid_mesh(interface: np.ndarray, container: Container, symmetry: str, *,
@@ -111,12 +113,10 @@ def fluid_mesh(interface: np.ndarray, container: Container, symmetry: str, *,
     gap_block
         Mesh a thin gap with a structured block whose columns are the interface vertices.
     """
-    nodes = _checked_interface(interface, container)
+    nodes = _resolvable(interface, container)
     sizing = MeshSizing() if sizing is None else sizing
     scale = 0.5 * float(np.ptp(nodes[1])) if scale is None else float(scale)
     vertices = nodes[:, 0::2]
-    check_resolution(vertices)
-    check_bend(nodes, container)
     columns = _block_columns(vertices, scale, sizing.c) if gap_block else 0
     layers = max(MIN_LAYERS, math.ceil(1.0 / sizing.c))
     start = max(columns - 1, 0)  # the interface vertex where the gmsh part begins
@@ -138,6 +138,80 @@ def fluid_mesh(interface: np.ndarray, container: Container, symmetry: str, *,
     else:
         mesh, interface_nodes = outer, chain
     return InterfaceMesh(raw=mesh, interface_nodes=interface_nodes, block_columns=columns)
+
+
+def moved_mesh(imesh: InterfaceMesh, interface: np.ndarray, container: Container,
+               symmetry: str) -> InterfaceMesh | None:
+    """``imesh`` with its interface nodes at ``interface``: the same cells, other nodes moved.
+
+    The other nodes follow a discrete harmonic extension of the interface nodes'
+    displacement (the graph Laplacian of the P2 cells; zero on the walls, v_x = 0 and v_z
+    free on the axis), so that the layers of a thin gap shrink or grow with it. Meant for
+    the small moves between the geometry passes of one time step (measured near contact,
+    N = 3: at most 0.1 of the local gap): the mesh keeps its cells, and the Stokes matrix its
+    sparsity pattern, which a new gmsh mesh would not. Returns None when a node moves by
+    more than MOVE_LIMIT of its gap to the walls (mesh afresh). The interface is checked as
+    :func:`fluid_mesh` checks it (SolverError: contact); the caller checks the cells.
+    """
+    nodes = _resolvable(interface, container)
+    if nodes.shape != (2, imesh.interface_nodes.size):
+        raise InputError(f"the interface must have the mesh's {imesh.interface_nodes.size} "
+                         f"nodes; got {nodes.shape[1]}.")
+    points = imesh.raw.points
+    move = nodes - points[:, imesh.interface_nodes]
+    gap = np.minimum(container.wall_distance(*nodes),
+                     container.wall_distance(*points[:, imesh.interface_nodes]))
+    if np.any(np.hypot(*move) > MOVE_LIMIT * gap):
+        return None
+    extension = imesh._extension or _Extension(imesh.raw, imesh.interface_nodes, symmetry)
+    moved = points + extension(move)
+    moved[:, imesh.interface_nodes] = nodes  # exactly the solid's nodes
+    raw = RawMesh(points=moved, triangles=imesh.raw.triangles, lines=imesh.raw.lines,
+                  curves={})
+    return InterfaceMesh(raw=raw, interface_nodes=imesh.interface_nodes,
+                         block_columns=imesh.block_columns, _extension=extension)
+
+
+class _Extension:
+    """The harmonic extension of interface displacements into a mesh (factorized once)."""
+
+    def __init__(self, raw: RawMesh, interface_nodes: np.ndarray, symmetry: str):
+        import scipy.sparse as sp
+        import scipy.sparse.linalg as spla
+
+        n = raw.points.shape[1]
+        i, j = np.triu_indices(6, 1)
+        rows = raw.triangles[np.r_[i, j]].ravel()
+        cols = raw.triangles[np.r_[j, i]].ravel()
+        W = sp.csr_matrix((np.ones(rows.size), (rows, cols)), shape=(n, n))
+        W.data[:] = 1.0  # a neighbour counts once, however many cells share the edge
+        L = (sp.diags(np.asarray(W.sum(axis=1)).ravel()) - W).tocsr()
+        walls = np.unique(np.concatenate([raw.lines[g].ravel() for g in raw.lines
+                                          if g not in ("body", symmetry)]))
+        axis = np.unique(raw.lines[symmetry]) if symmetry in raw.lines else np.empty(0, int)
+        self.interface, self.n = interface_nodes, n
+        self.parts = []
+        for held in (np.union1d(walls, axis), walls):  # x: zero on the axis; z: free there
+            fixed = np.union1d(held, interface_nodes)
+            free = np.setdiff1d(np.arange(n), fixed)
+            self.parts.append((free, L[free][:, interface_nodes].tocsc(),
+                               spla.splu(L[free][:, free].tocsc())))
+
+    def __call__(self, move: np.ndarray) -> np.ndarray:
+        """(2, n) displacements of all nodes for the interface nodes' ``move`` (2, 2k+1)."""
+        out = np.zeros((2, self.n))
+        for c, (free, coupling, lu) in enumerate(self.parts):
+            out[c, self.interface] = move[c]
+            out[c, free] = lu.solve(-(coupling @ move[c]))
+        return out
+
+
+def _resolvable(interface, container: Container) -> np.ndarray:
+    """The interface as (2, 2k+1) nodes, fine enough for its gap (else SolverError: contact)."""
+    nodes = _checked_interface(interface, container)
+    check_resolution(nodes[:, 0::2])
+    check_bend(nodes, container)
+    return nodes
 
 
 def _checked_interface(interface, container: Container) -> np.ndarray:
