@@ -150,3 +150,31 @@ def test_a_failed_linear_solve_is_a_retried_step(monkeypatch):
     with pytest.raises(coupled.StepError, match="linear solve failed.*6.2e-09"):
         coupled.solve_step(Solid(), coupled.Coupling(None, 0.0, np.empty((2, 0))), np.zeros(2),
                            np.zeros(2), np.zeros(2), 1e-3, 1.0)
+
+
+def test_newton_starts_from_an_earlier_pass_factors_and_drops_them_when_they_diverge():
+    # a later geometry pass begins its chord iterations with the last pass's factors (a
+    # moved mesh: a Jacobian a few per cent away); factors that send Newton off are replaced
+    from dragkit.fsi import coupled
+
+    A = np.array([[4.0, 1.0], [1.0, 3.0]])
+    b = np.array([1.0, 2.0])
+
+    class Solid:  # a linear residual A y - b
+        n_unknowns, n_displacement, fixed_dofs = 2, 2, []
+
+        def step_system(self, u_n, v_n, y, dt, jacobian=True):
+            return A @ y - b, sp.csr_matrix(A) if jacobian else None
+
+    def step(chord=None):
+        return coupled.solve_step(Solid(), coupled.Coupling(None, 0.0, np.empty((2, 0))),
+                                  np.zeros(2), np.zeros(2), np.zeros(2), 1e-3, 1.0, chord=chord)
+
+    exact = np.linalg.solve(A, b)
+    fresh = step()
+    near = step(chord=lambda r: np.linalg.solve(1.05 * A, r))
+    wild = step(chord=lambda r: 1e3 * np.linalg.solve(A, r))
+    for result in (fresh, near, wild):
+        np.testing.assert_allclose(result.y, exact, rtol=1e-9)
+    assert near.iterations > fresh.iterations  # the chord converges linearly, and it did
+    assert wild.iterations == fresh.iterations + 1  # one wasted iteration, then fresh factors

@@ -31,6 +31,7 @@ Jacobian and a sparse direct solve of the whole coupled system.
 from __future__ import annotations
 
 import math
+from collections.abc import Callable
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -117,11 +118,13 @@ class NewtonResult:
     pressure: np.ndarray | None  # (m,) fluid pressure at the vertices
     iterations: int
     dissipation: float  # mu v^T A v (meridian): the power the fluid dissipates
+    solve: Callable[[np.ndarray], np.ndarray] | None = None  # the last factors (a chord)
 
 
 def solve_step(solid, coupling: Coupling, u_n: np.ndarray, v_n: np.ndarray, y0: np.ndarray,
                dt: float, scale: float, fluid0: np.ndarray | None = None,
-               reuse_analysis: bool = False) -> NewtonResult:
+               reuse_analysis: bool = False,
+               chord: Callable[[np.ndarray], np.ndarray] | None = None) -> NewtonResult:
     """Newton's method on the coupled system of one step, from the guess ``y0``.
 
     A chord method: the factors of the Jacobian are reused while the increments shrink by
@@ -129,8 +132,10 @@ def solve_step(solid, coupling: Coupling, u_n: np.ndarray, v_n: np.ndarray, y0: 
     little within a step; the fluid is linear). A renewal keeps PARDISO's analysis of the
     first factorization (one mesh, one sparsity pattern; :func:`.linear.factorize`), and
     with ``reuse_analysis`` the first one may keep the last solve's (the coupling's mesh is
-    the last solve's, moved). ``fluid0``: a guess of the fluid's [v_free, p_kept] (default
-    zero).
+    the last solve's, moved). ``chord``: the last solve's factors (``NewtonResult.solve``)
+    to begin with, on a moved mesh (same unknowns, a Jacobian a few per cent away); they are
+    renewed by the same rule, and at once if their first increment diverges. ``fluid0``: a
+    guess of the fluid's [v_free, p_kept] (default zero).
     """
     n_s = solid.n_unknowns
     fixed = np.asarray(solid.fixed_dofs, dtype=np.int64)
@@ -145,7 +150,8 @@ def solve_step(solid, coupling: Coupling, u_n: np.ndarray, v_n: np.ndarray, y0: 
                         np.zeros(n_f) if fluid0 is None or fluid0.size != n_f else fluid0])
     y = np.asarray(y0, dtype=float).copy()
     moving = np.flatnonzero(keep < solid.n_displacement)  # displacements among the unknowns
-    iteration, solve, previous, factored = 0, None, math.inf, reuse_analysis
+    iteration, previous, factored = 0, math.inf, reuse_analysis
+    solve, carried = chord, chord is not None
     while iteration < MAX_NEWTON:
         iteration += 1
         y[keep] = z[: keep.size]
@@ -162,10 +168,13 @@ def solve_step(solid, coupling: Coupling, u_n: np.ndarray, v_n: np.ndarray, y0: 
             raise
         except SolverError as problem:  # an unsolvable system: retry the step smaller
             raise StepError(f"the linear solve failed: {problem}") from problem
-        z += dz
         step = float(np.max(np.abs(dz[moving]), initial=0.0))
+        if carried and not (np.isfinite(step) and step <= 10.0 * scale):
+            solve, carried = None, False  # the earlier factors do not serve: fresh ones
+            continue
+        z += dz
         if step > REFACTOR * previous:
-            solve = None
+            solve, carried = None, False
         previous = step
         if not np.isfinite(step) or step > 10.0 * scale:
             raise StepError(f"Newton diverged (increment {step:.2g})")
@@ -177,11 +186,10 @@ def solve_step(solid, coupling: Coupling, u_n: np.ndarray, v_n: np.ndarray, y0: 
     y[keep] = z[: keep.size]
     if fluid is None:
         return NewtonResult(y=y, velocity=None, pressure=None, iterations=iteration,
-                            dissipation=0.0)
+                            dissipation=0.0, solve=solve)
     v, p = _fluid_fields(coupling, u_n, y, z[keep.size:], dt)
     return NewtonResult(y=y, velocity=v, pressure=p, iterations=iteration,
-                        dissipation=coupling.mu * float(v @ (fluid.A @ v)),
-                        )
+                        dissipation=coupling.mu * float(v @ (fluid.A @ v)), solve=solve)
 
 
 def _fluid_fields(coupling: Coupling, u_n, y, zf, dt):

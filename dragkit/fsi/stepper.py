@@ -140,7 +140,7 @@ class CoupledStepper:
         y = state.y.copy()
         y[: self.n] = predicted
         guess = predicted
-        passes, meshes, relax, previous, coupling = 0, 0, RELAXATION, None, None
+        passes, meshes, relax, previous, coupling, result = 0, 0, RELAXATION, None, None, None
         while True:
             passes += 1
             coupling = self._coupling(0.5 * (u_n + guess), seconds, state, dt,
@@ -148,7 +148,8 @@ class CoupledStepper:
             meshes += coupling.fluid is not None and not coupling.moved
             t0 = time.perf_counter()
             result = solve_step(self.solid, coupling, u_n, state.v, y, dt, self.radius,
-                                reuse_analysis=coupling.moved)
+                                reuse_analysis=coupling.moved,
+                                chord=result.solve if coupling.moved else None)
             seconds["solve"] += time.perf_counter() - t0
             y = result.y
             mismatch = self._mismatch(0.5 * (u_n + guess), 0.5 * (u_n + y[: self.n]))
