@@ -66,3 +66,12 @@ def test_nearly_incompressible_law_approaches_the_incompressible_one():
     nearly = modes(Solid(mesh, NeoHooke(G, 0.499), RHO), 1)[0][0]
     assert nearly == pytest.approx(constrained, rel=1e-2)
     assert nearly != pytest.approx(constrained, rel=1e-6)
+
+
+def test_the_modes_are_the_same_bits_every_time(solid):
+    # ARPACK starts from a random vector unless told otherwise: the frequencies then
+    # scattered by ~1e-10 from call to call, the full model's first step (a fraction of the
+    # period) with them, and two runs of one scene ended 1 % apart in h_min
+    first, again = modes(solid, 4), modes(solid, 4)
+    np.testing.assert_array_equal(first[0], again[0])
+    np.testing.assert_array_equal(first[1], again[1])

@@ -49,7 +49,12 @@ def modes(solid: Solid, k: int = 6) -> tuple[np.ndarray, np.ndarray]:
     area = float(np.sum(solid.basis.dx))
     unit = solid.material.shear_modulus / (solid.rho * area)
     extra = 3
-    values, vectors = sla.eigsh(A, k=k + extra, M=M, sigma=-SHIFT * unit, which="LM")
+    # a fixed start vector: ARPACK's default is random, and its ~1e-10 scatter in the
+    # frequencies made the full model's first step (0.05 of the period) and so every run
+    # differ from process to process
+    start = np.random.default_rng(0).standard_normal(A.shape[0])
+    values, vectors = sla.eigsh(A, k=k + extra, M=M, sigma=-SHIFT * unit, which="LM",
+                                v0=start)
     order = np.argsort(values)
     values, vectors = values[order], vectors[:, order]
     elastic = values > RIGID * unit
