@@ -14,8 +14,12 @@ Writes benchmarks/results/fsi_convergence.{csv,json}.
 
 --restitution runs each level on to t = 2, stopping once the ball is back at the initial gap
 moving up (as the sweep's scenes do), so that the restitution is measured at every level.
+--within-level also runs the first two levels with other frame times (SNAPSHOT_SETS: they
+change only where the steps land) and reports the spread of each quantity within a level:
+an order observed across levels means something only if that spread is smaller.
 
-    python benchmarks/bench_fsi_convergence.py [--t-end 1.2 | --restitution] [--mu 0.1] [--dim 2]
+    python benchmarks/bench_fsi_convergence.py [--t-end 1.2 | --restitution] [--within-level]
+                                               [--mu 0.1] [--dim 2]
 """
 
 from __future__ import annotations
@@ -32,12 +36,37 @@ from dragkit.fsi.records import FSIParameters
 OUT = Path(__file__).parent / "results"
 
 
+SNAPSHOT_SETS = ((0.3, 0.5, 0.65, 0.7), (0.25, 0.45, 0.61, 0.69, 0.73))
+QUANTITIES = ("h_min", "t_min", "restitution", "w_end")
+
+
 def paper(resolution: int, t_end: float, mu: float, dim: int,
-          restitution: bool = False) -> FSIParameters:
+          restitution: bool = False, snapshot_times: tuple = ()) -> FSIParameters:
     return FSIParameters(dim=dim, radius=0.2, rho_s=1001.0, G=5e4, nu=None, mu=mu, rho_f=1.0,
                          container="box", width=0.8, height=0.8, gap0=0.3, velocity0=-0.5,
                          t_end=t_end, resolution=resolution,
-                         stop_after_restitution=restitution)
+                         stop_after_restitution=restitution, snapshot_times=snapshot_times)
+
+
+def measure(params: FSIParameters, checkpoint: Path) -> dict:
+    """One (resumable) run and its row."""
+    cpu = time.process_time()
+    r = run(params, checkpoint=checkpoint, resume=True)
+    return dict(resolution=params.resolution, status=r.status, h_min=r.h_min, t_min=r.t_min,
+                restitution=r.restitution,
+                w_end=None if r.restitution is not None else r.samples[-1].w_c / 0.5,
+                energy_residual=r.energy_residual, steps=r.steps,
+                unknowns=max(s.unknowns for s in r.samples),
+                cpu_seconds_this_process=time.process_time() - cpu, wall_seconds=r.seconds)
+
+
+def spreads(rows: list[dict]) -> dict:
+    """max - min of each quantity over ``rows`` (None where one is missing)."""
+    out = {}
+    for key in QUANTITIES:
+        values = [row[key] for row in rows]
+        out[key] = None if any(v is None for v in values) else max(values) - min(values)
+    return out
 
 
 def order(q0: float, q1: float, q2: float) -> tuple[float, float]:
@@ -59,34 +88,36 @@ def main() -> None:
     parser.add_argument("--levels", type=int, nargs=3, default=[0, 1, 2])
     parser.add_argument("--restitution", action="store_true",
                         help="run to t = 2, stopping back at the initial gap (sets --t-end 2)")
+    parser.add_argument("--within-level", action="store_true",
+                        help="also run the first two levels with other frame times")
     args = parser.parse_args()
     if args.restitution:
         args.t_end = 2.0
+    tag = "_restitution" if args.restitution else ""
     runs = []
     for level in args.levels:
-        cpu = time.process_time()
-        name = f"fsi_convergence_{level}{'_restitution' if args.restitution else ''}.ckpt"
-        r = run(paper(level, args.t_end, args.mu, args.dim, args.restitution),
-                checkpoint=OUT / name, resume=True)
-        last = r.samples[-1]
-        runs.append(dict(resolution=level, status=r.status, h_min=r.h_min, t_min=r.t_min,
-                         restitution=r.restitution,
-                         w_end=None if r.restitution is not None else last.w_c / 0.5,
-                         energy_residual=r.energy_residual, steps=r.steps,
-                         unknowns=max(s.unknowns for s in r.samples),
-                         cpu_seconds_this_process=time.process_time() - cpu,
-                         wall_seconds=r.seconds))
+        runs.append(measure(paper(level, args.t_end, args.mu, args.dim, args.restitution),
+                            OUT / f"fsi_convergence_{level}{tag}.ckpt"))
         print(runs[-1], flush=True)
     summary = {}
-    for key in ("h_min", "t_min", "restitution", "w_end"):
+    for key in QUANTITIES:
         values = [run_[key] for run_ in runs]
         if any(v is None for v in values):
             continue
         p, error = order(*values)
         summary[key] = {"values": values, "order": p, "error_estimate": error,
                         "spread": max(values) - min(values)}
+    within = {}
+    for level, first in zip(args.levels[:2] if args.within_level else [], runs):
+        rows = [first] + [
+            measure(paper(level, args.t_end, args.mu, args.dim, args.restitution, times),
+                    OUT / f"fsi_convergence_{level}{tag}_frames{k}.ckpt") | {
+                "snapshot_times": list(times)}
+            for k, times in enumerate(SNAPSHOT_SETS)]
+        within[str(level)] = {"runs": rows, "spread": spreads(rows)}
+        print(f"within level {level}: {within[str(level)]['spread']}", flush=True)
     write_json(OUT / "fsi_convergence.json", {"args": vars(args), "runs": runs,
-                                              "summary": summary})
+                                              "summary": summary, "within_level": within})
     header = list(runs[0])
     lines = [",".join(header)] + [",".join(str(r[k]) for k in header) for r in runs]
     write_text(OUT / "fsi_convergence.csv", "\n".join(lines) + "\n")
