@@ -1,0 +1,48 @@
+"""benchmarks/fsi_sweep.py --finished-only: the table accumulates over sessions.
+
+The run folders are not kept in the repository, so a run that has not ended here keeps its
+row from the previous table (marked carried); a run that has ended here replaces it. Runs
+with the stand-in driver of tests/fsi_fake.py (not physics), which writes its table into
+the --out folder.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import importlib.util
+import json
+from pathlib import Path
+
+from dragkit.fsi.runs import simulate
+from dragkit.fsi.scene import load_scene
+
+ROOT = Path(__file__).resolve().parents[1]
+
+
+def _sweep_module():
+    path = ROOT / "benchmarks" / "fsi_sweep.py"
+    spec = importlib.util.spec_from_file_location("fsi_sweep", path)
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    return module
+
+
+def test_rows_of_runs_not_here_are_carried_and_runs_here_replace_them(tmp_path):
+    sweep = _sweep_module()
+    scene = load_scene(ROOT / "scenes" / "fsi-sweep.toml")
+    old = {name: 1.0 for name in sweep.COLUMNS} | {
+        "scene": "fsi-sweep", "dim": 2, "status": "ok", "passed_minimum": True,
+        "bottom_contact": False, "steps": 10}
+    previous = {"machine": "an older machine", "runs": [
+        old | {"mu": 0.1, "label": "fsi-sweep_mu0.1"},
+        old | {"mu": 0.03, "label": "fsi-sweep_mu0.03"}]}
+    (tmp_path / "fsi_sweep.json").write_text(json.dumps(previous))
+    here = dataclasses.replace(scene, parameters=scene.parameters[:1])  # mu = 0.1 ends here
+    simulate(here, tmp_path, driver="fsi_fake:run")
+    sweep.main(["--finished-only", "--dims", "2", "--out", str(tmp_path),
+                "--driver", "fsi_fake:run"])
+    rows = {r["mu"]: r for r in json.loads((tmp_path / "fsi_sweep.json").read_text())["runs"]}
+    assert set(rows) == {0.1, 0.03}  # the others neither ended here nor were in the table
+    assert rows[0.1]["carried"] is False and rows[0.1]["h_min"] != 1.0  # the run of here
+    assert rows[0.03]["carried"] is True and rows[0.03]["h_min"] == 1.0
+    assert rows[0.03]["machine"] == "an older machine"
