@@ -178,3 +178,15 @@ def test_newton_starts_from_an_earlier_pass_factors_and_drops_them_when_they_div
         np.testing.assert_allclose(result.y, exact, rtol=1e-9)
     assert near.iterations > fresh.iterations  # the chord converges linearly, and it did
     assert wild.iterations == fresh.iterations + 1  # one wasted iteration, then fresh factors
+
+
+def test_an_older_solve_refactorizes_once_the_solver_has_moved_on(real_pardiso):
+    # one PARDISO solver per process holds one matrix's factors: a solve function of an
+    # earlier matrix must not use a later matrix's factors
+    K, L = saddle(seed=6), saddle(seed=7)
+    b = np.ones(K.shape[0])
+    solve_K = linear.factorize(K)
+    solve_K(b)  # the checked first solve
+    linear.factorize(L)(b)
+    x = solve_K(b)
+    assert np.abs(K @ x - b).max() <= 1e-10

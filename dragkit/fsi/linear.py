@@ -56,10 +56,12 @@ class _Phases:
     def __init__(self, solver):
         self.solver = solver
         self.pattern = None  # (indptr, indices) of the analysed matrix; None: nothing held
+        self.held = None  # the matrix whose factors PARDISO holds
 
     def factor(self, A: sp.csr_matrix, reuse_analysis: bool) -> bool:
         """Factorize A; reuse the held analysis if asked and A has its pattern. Returns
         whether it was reused."""
+        self.held = None
         self.solver._check_A(A)
         reuse = reuse_analysis and self.pattern is not None and _same_pattern(self.pattern, A)
         if not reuse and self.pattern is not None:
@@ -69,10 +71,14 @@ class _Phases:
             self.pattern = None
             self._call(0, A)
         self._call(22 if reuse else 12, A)
-        self.pattern = (A.indptr.copy(), A.indices.copy())
+        self.pattern, self.held = (A.indptr.copy(), A.indices.copy()), A
         return reuse
 
     def solve(self, A: sp.csr_matrix, b: np.ndarray) -> np.ndarray:
+        """A^-1 b with A's factors: refactorized first if the one solver has moved on to
+        another matrix since (an older solve function stays correct, as pypardiso's was)."""
+        if self.held is not A:
+            self.factor(A, reuse_analysis=True)
         return self._call(33, A, b)
 
     def _call(self, phase: int, A: sp.csr_matrix, b: np.ndarray | None = None) -> np.ndarray:
