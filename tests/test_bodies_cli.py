@@ -52,7 +52,8 @@ BAD_FILES = {
     "unsorted": (["0,0", "0.9,0.3", "0.3,0.02", "1,1", "0,2"], "not single-valued near the wall"),
     "self-intersecting": (["0,0", "1,0.2", "1.2,1", "0.2,0.5", "1.5,0.6", "0,2"],
                           "intersects itself"),
-    "below the wall": (["0,0", "0.5,-0.1", "1,1", "0.5,1.5", "0,2"], "below the wall"),
+    "below off the lower surface": (["0,0", "0.5,0.2", "1,1", "0.9,-0.1", "0,2"],
+                                    "not on the lower surface"),
     "not a number": (["0,0", "0.5,oops", "1,1", "0,2"], "expected two numbers"),
 }
 

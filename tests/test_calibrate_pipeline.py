@@ -103,7 +103,7 @@ def test_an_empty_snapshot_set_is_refused(reduction):
         snapshot_family(reduction, [])
 
 
-def test_snapshots_are_labelled_by_xi_and_twins_and_dimples_dropped(reduction):
+def test_snapshots_are_labelled_by_xi_twins_dropped_and_dimples_kept(reduction):
     from dragkit.calibrate.family import Snapshot
 
     mode = reduction.mode
@@ -113,10 +113,15 @@ def test_snapshots_are_labelled_by_xi_and_twins_and_dimples_dropped(reduction):
         z = z + dimple * (np.exp(-(x / 0.01) ** 2) - 1.0)  # a dimple: lowest point off the axis
         return Snapshot(mu=0.1, t=t, xi_b=xi_b, x=x, z=z)
 
-    snaps = [snap(0.1, 0.0), snap(0.2, 1e-9), snap(0.6, 4e-3), snap(0.65, 8e-3, dimple=1e-3)]
+    broken = snap(0.7, 1.2e-2)
+    broken.z[3] = np.nan  # no valid profile: dropped with a note
+    snaps = [snap(0.1, 0.0), snap(0.2, 1e-9), snap(0.6, 4e-3), snap(0.65, 8e-3, dimple=1e-3),
+             broken]
     family, notes = snapshot_family(reduction, snaps)
-    assert [xi for xi, _ in family] == pytest.approx([0.0, reduction.xi_per_xi_b * 4e-3])
-    assert len(notes) == 1 and "fsi_mu0.1_t0.65" in notes[0]
+    assert [xi for xi, _ in family] == pytest.approx(
+        [0.0, reduction.xi_per_xi_b * 4e-3, reduction.xi_per_xi_b * 8e-3])
+    assert [body.lowest_x > 0 for _, body in family] == [False, False, True]
+    assert len(notes) == 1 and "fsi_mu0.1_t0.7" in notes[0] and "not finite" in notes[0]
 
 
 def _scene(tmp_path, old="", new=""):

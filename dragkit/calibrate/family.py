@@ -6,7 +6,8 @@ xi_b, the decrease of the bottom point's distance to the centre of mass):
 
 ``mode``
     The ball's surface displaced by xi_b times its lowest bottom-moving mode (the
-    linear mode shape, :meth:`BallMode.profile`), lowest point on the axis.
+    linear mode shape, :meth:`BallMode.profile`); lowest point on the axis, up to the
+    discretisation (a dimple where the mode's nodes say so).
 ``snapshots``
     The full model's own interfaces at chosen times, each labelled by its measured
     xi_b = R - (z_c - h) (z_c the centre-of-mass height, h the gap, at that time).
@@ -89,8 +90,9 @@ def snapshot_family(reduction: Reduction, snapshots: list[Snapshot],
     Snapshots are taken in order of xi; one whose xi lies within ``spacing`` times the
     visited xi range of the last one kept is dropped (before the impact every interface
     is the undeformed circle to ~1e-9: a spline in xi through such twins would be
-    ill-conditioned), and so is one that is no valid profile body (an interface whose
-    lowest point has left the axis, a dimple). Returns (members, notes on the dropped).
+    ill-conditioned), and so is one that is no valid profile body. An interface whose
+    lowest point has left the axis (a dimple) is a valid body, its gap measured at that
+    lowest point. Returns (members, notes on the dropped).
     Raises InputError when no snapshot is left.
     """
     from ..geometry import Profile

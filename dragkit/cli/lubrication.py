@@ -149,6 +149,8 @@ def _body_rows(dim: int, hs: list[float], body: Body) -> list[dict]:
     shared = {"gap": f"{body.kind} ({body.label()}), to r = {body.lower_width:.6g}"}
     if body.contact_radius > 0:  # a flat bottom: Stefan's squeeze film of the disk
         shared |= _stefan_fields(dim, body.contact_radius)
+    elif body.lowest_x > 0:  # a dimple: the ring law of its off-axis lowest point
+        shared |= _ring_fields(dim, body.lowest_x, body.local_law[1])
     else:
         shared |= _law_fields(dim, *body.local_law)
     shared |= {"body": body.params()}
@@ -169,6 +171,15 @@ def _stefan_fields(dim: int, a: float) -> dict:
             "reaches_wall_in_finite_time": False}
 
 
+def _ring_fields(dim: int, x0: float, gamma: float) -> dict:
+    from .. import lubrication as lub  # scipy: only when the command runs
+
+    return {"dim": dim, "alpha": 1.0, "gamma": gamma, "x0": x0,
+            "exponent": lub.RING_EXPONENT, "prefactor": lub.ring_drag(1.0, x0, gamma, dim),
+            "closed_form": "ring", "theory_kind": "power",
+            "theory_exponent": lub.RING_EXPONENT, "reaches_wall_in_finite_time": False}
+
+
 def _quadrature_fields(result: lub.LubricationResult, closed_form: float) -> dict:
     return {
         "D_lub": result.value, "error_estimate": result.error, "method": "quadrature",
@@ -180,12 +191,16 @@ def _quadrature_fields(result: lub.LubricationResult, closed_form: float) -> dic
 def _echo_readable(rows: list[dict]) -> None:
     first = rows[0]  # the law and the theory are the same for every h
     click.echo(f"N = {first['dim']}, gap: {first['gap']}; {first['method']}.")
-    law = ("Stefan, flat bottom" if first.get("closed_form") == "Stefan"
-           else f"alpha = {first['alpha']:g}, gamma = {first['gamma']:g}")
+    law = {"Stefan": "Stefan, flat bottom",
+           "ring": f"ring: lowest point at x0 = {first.get('x0', 0):g}, "
+                   f"gamma = {first['gamma']:g}"}.get(
+        first.get("closed_form"), f"alpha = {first['alpha']:g}, gamma = {first['gamma']:g}")
     click.echo(f"Closed form ({law}): "
                f"D_lub = {first['prefactor']:.10g} h^{first['exponent']:.10g}")
     # kind is always "power" here: the log and bounded cases have no Reynolds drag (exit 2)
-    click.echo(f"Theory (Theorems 2.3-2.4): D ~ h^{first['theory_exponent']:.6g} "
+    theory = ("the ring law (the theorems take the lowest point on the axis)"
+              if first.get("closed_form") == "ring" else "Theorems 2.3-2.4")
+    click.echo(f"Theory ({theory}): D ~ h^{first['theory_exponent']:.6g} "
                f"({first['theory_kind']}); reaches the wall in finite "
                f"time: {'yes' if first['reaches_wall_in_finite_time'] else 'no'}.")
     columns = _COLUMNS + (_BODY_COLUMNS if "rel_diff" in first else [])

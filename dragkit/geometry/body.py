@@ -1,11 +1,12 @@
 """The interface every body provides, and what all bodies share (pure numpy).
 
-A body is described at h = 0 with its lowest point at the origin, on the
-axis x = 0. Its lower surface is the graph z = psi(x), 0 <= x <= lower_width
-(paper §2.3, eq:drag1); the gap is g(x; h) = h + psi(x) (eq. gh+). Its outline
-is a tuple of pieces (:mod:`.pieces`) from the lowest point to the top point
-on the axis; the first pieces carry the lower surface, changing at the
-abscissae ``lower_joints``.
+A body is described at h = 0 with its lowest point at z = 0: at the origin,
+on the axis x = 0, except for a dimpled ``profile`` (lowest point at
+x = ``lowest_x`` > 0, psi(0) > 0). Its lower surface is the graph z = psi(x),
+0 <= x <= lower_width (paper §2.3, eq:drag1); the gap is g(x; h) = h + psi(x)
+(eq. gh+). Its outline is a tuple of pieces (:mod:`.pieces`) from the bottom
+point on the axis to the top point on the axis; the first pieces carry the
+lower surface, changing at the abscissae ``lower_joints``.
 """
 
 from __future__ import annotations
@@ -66,6 +67,11 @@ class Body:
     def lower_extent(self) -> float:
         """The largest x at which the meshing's gap block may end (below the widest point)."""
         return 0.9 * self.half_width
+
+    @property
+    def lowest_x(self) -> float:
+        """Where psi = 0, the lowest point: 0 (the axis) but for a dimple."""
+        return 0.0
 
     @property
     def contact_radius(self) -> float:

@@ -5,23 +5,27 @@ at h_min in it):
 
     # any number of comment lines starting with '#'
     x,z
-    0,0                    <- the lowest point, on the axis, at the origin
+    0,0                    <- the bottom point, on the axis (usually the lowest point)
     0.0998,0.0050
     ...                    <- the outline in order, x >= 0
     0,2.0                  <- the top point, on the axis
 
 A CSV file with the header ``x,z`` (other columns are ignored), the points in
-order from the lowest point (0, 0) to the top point on the axis, in the body's
-own length unit; the body is placed with its lowest point at height h. N = 3:
-the meridian of an axisymmetric body; N = 2: the right half of a body
+order from the bottom point on the axis to the top point on the axis, in the
+body's own length unit; the body is placed with its lowest point at height h.
+That lowest point is usually the bottom point; when points of the lower surface
+lie below it (a dimple: the lowest point is off the axis, a ring in N = 3), the
+body's lowest point is the spline's minimum there (:mod:`.profile`). N = 3: the
+meridian of an axisymmetric body; N = 2: the right half of a body
 mirror-symmetric about x = 0.
 
 The validator refuses, naming the offending point (numbered from 0, the
-first data row): too few points, a non-finite value, x < 0, a first point
-other than (0, 0), a last point off the axis, coinciding neighbours, a point
-below the wall (lower than the lowest point), a lower surface that is not a
-graph z = psi(x) (x must increase from the axis until the outline turns
-upwards at the body's side), and a self-intersecting outline.
+first data row): too few points, a non-finite value, x < 0, a first or last
+point off the axis, a top point not above the bottom point, coinciding
+neighbours, a point below the bottom point that is not on the lower surface,
+a lower surface that is not a graph z = psi(x) (x must increase from the axis
+until the outline turns upwards at the body's side), and a self-intersecting
+outline.
 """
 
 from __future__ import annotations
@@ -96,10 +100,6 @@ def check_points(x, z) -> tuple[np.ndarray, np.ndarray, int]:
     negative = np.flatnonzero(x < -tol)
     if negative.size:
         raise InputError(f"{_where(negative[0], x, z)} has x < 0; give the half outline x >= 0.")
-    below = np.flatnonzero(z < -tol)
-    if below.size:
-        raise InputError(f"{_where(below[0], x, z)} lies below the lowest point (0, 0), i.e. "
-                         "below the wall: the lowest point must be the first point, on the axis.")
     short = np.flatnonzero(np.hypot(np.diff(x), np.diff(z)) <= tol)
     if short.size:
         raise InputError(f"points {short[0]} and {short[0] + 1} coincide; remove one.")
@@ -108,17 +108,22 @@ def check_points(x, z) -> tuple[np.ndarray, np.ndarray, int]:
         raise InputError(f"{_where(on_axis[0] + 1, x, z)} lies on the axis; only the first and "
                          "the last point may (the points must run in order along the outline).")
     turn = _lower_surface_end(x, z)
+    below = np.flatnonzero(z[turn + 1:] < z[0] - tol)
+    if below.size:
+        raise InputError(f"{_where(turn + 1 + below[0], x, z)} lies below the bottom point but "
+                         "not on the lower surface: the lowest point must be on the lower "
+                         "surface (the graph z = psi(x) from the axis to the body's side).")
     check_no_crossing(x, z)
     return x, z, turn
 
 
 def _check_ends(x, z, tol: float) -> None:
-    if abs(x[0]) > tol or abs(z[0]) > tol:
-        raise InputError(f"the first point must be the lowest point, on the axis at (0, 0); got "
-                         f"{_where(0, x, z)}. Shift the profile so that it starts at (0, 0).")
-    if abs(x[-1]) > tol or z[-1] <= tol:
-        raise InputError(f"the last point must be the top point, on the axis (x = 0, z > 0); "
-                         f"got {_where(x.size - 1, x, z)}.")
+    if abs(x[0]) > tol:
+        raise InputError(f"the first point must be the bottom point, on the axis (x = 0); got "
+                         f"{_where(0, x, z)}. Start the outline on the axis, below the body.")
+    if abs(x[-1]) > tol or z[-1] <= z[0] + tol:
+        raise InputError(f"the last point must be the top point, on the axis (x = 0) above the "
+                         f"first point; got {_where(x.size - 1, x, z)}.")
 
 
 def _lower_surface_end(x: np.ndarray, z: np.ndarray) -> int:

@@ -4,6 +4,15 @@ The points are read and validated by :mod:`.points` (the profile format is
 documented there); the spline (:mod:`.spline`) through them IS the body: C^2
 where the data allow, else C^1 (Akima), even about the axis, and validated
 again (it must not dip below the wall, cross the axis or itself).
+
+Usually the bottom point on the axis is the lowest point. When points of the
+lower surface lie below it (a dimple, as the full model's interfaces show near
+contact), the body's lowest point is the spline's minimum there, at x = x_0 > 0:
+the body is shifted so that this minimum is at z = 0, the gap h is measured
+there, and psi(0) > 0. Its near-contact law is that of a ring (N = 3) or of two
+ridges (N = 2) at x_0, psi ~ gamma (x - x_0)^2, which traps the fluid inside:
+D_lub ~ c_N x_0^k (3 pi / 8) gamma^(-1/2) h^(-5/2)
+(:func:`dragkit.lubrication.ring_drag`).
 :meth:`Profile.sampling_error` estimates how far its drag is from that of the
 shape the points were taken from.
 """
@@ -29,13 +38,17 @@ SAMPLING_SAFETY = 2.0  # multiplies the half-spline estimate of the sampling err
 _SENSITIVITY = 3.0  # D_lub ~ int r^k g^-3: a relative change of g changes D 3x as much
 
 
-def fit_spline(x: np.ndarray, z: np.ndarray) -> SplineShape:
-    """The C^2 spline if it keeps the profile valid, else the C^1 (Akima) one; or refuse."""
+def fit_spline(x: np.ndarray, z: np.ndarray, floor: float | None = 0.0) -> SplineShape:
+    """The C^2 spline if it keeps the profile valid, else the C^1 (Akima) one; or refuse.
+
+    ``floor``: the spline may not dip below it (None: no such check, for a dimple,
+    whose lowest point is the spline's own minimum).
+    """
     first = None
     for smoothness in ("C2", "C1"):
         shape = SplineShape(x, z, smoothness)
         try:
-            _check_spline(shape)
+            _check_spline(shape, floor)
             return shape
         except InputError as problem:
             first = first or problem
@@ -43,16 +56,18 @@ def fit_spline(x: np.ndarray, z: np.ndarray) -> SplineShape:
                      "bends sharply, or smooth the data.")
 
 
-def _check_spline(shape: SplineShape) -> None:
+def _check_spline(shape: SplineShape, floor: float | None) -> None:
     xs, zs = shape.dense
     knot = np.searchsorted(shape.knots, shape.t_dense[1:-1], side="right") - 1
     size = max(np.ptp(xs), np.ptp(zs))
-    bad = np.flatnonzero((zs[1:-1] < 0) | (xs[1:-1] <= AXIS_TOL * size))
+    low = np.zeros(zs.size - 2, bool) if floor is None else zs[1:-1] < floor
+    bad = np.flatnonzero(low | (xs[1:-1] <= AXIS_TOL * size))
     if bad.size:
         k = int(knot[bad[0]])
-        where = "below the wall" if zs[1:-1][bad[0]] < 0 else "across the axis"
+        where = "below the wall" if low[bad[0]] else "across the axis"
         raise InputError(f"the spline through the points runs {where} between points {k} and "
-                         f"{k + 1}: the lowest point must be the first point, on the axis")
+                         f"{k + 1}: where no point lies below the bottom point, the lowest "
+                         "point must be the first point, on the axis")
     check_no_crossing(xs, zs, what="spline pieces")
 
 
@@ -72,9 +87,18 @@ class Profile(Body):
     kind: str = field(init=False, default="profile")
 
     def __post_init__(self):
-        x, z, _ = check_points(self.x, self.z)
+        x, z, turn = check_points(self.x, self.z)
         x, z = np.maximum(x, 0.0), z.copy()
-        x[0] = x[-1] = z[0] = 0.0  # on the axis and at the origin exactly (checked to 1e-12)
+        x[0] = x[-1] = 0.0  # on the axis exactly (checked to 1e-12)
+        tol = AXIS_TOL * max(np.ptp(x), np.ptp(z))
+        if z[1:turn + 1].min() < z[0] - tol:  # a dimple: the lowest point is the spline's
+            low = _spline_minimum(fit_spline(x, z, floor=None))[1]  # minimum (a shift commutes
+            if abs(low) > tol:  # with the spline: fitted once more below, to the same curve)
+                z -= low
+        elif abs(z[0]) <= tol:
+            z[0] = 0.0  # at the origin exactly
+        else:
+            z -= z[0]
         object.__setattr__(self, "x", tuple(float(v) for v in x))
         object.__setattr__(self, "z", tuple(float(v) for v in z))
         _ = self.shape  # fit (and validate) now: a bad profile fails at construction
@@ -89,7 +113,26 @@ class Profile(Body):
 
     @cached_property
     def shape(self) -> SplineShape:
-        return fit_spline(np.array(self.x), np.array(self.z))
+        shape = fit_spline(np.array(self.x), np.array(self.z),
+                           floor=None if self._dimple else 0.0)
+        if self._dimple:
+            shape.lowest = _spline_minimum(shape)[0]
+        return shape
+
+    @cached_property
+    def _dimple(self) -> bool:
+        """True if the bottom point is not the lowest (psi(0) > 0, set by __post_init__)."""
+        return self.z[0] > 0.0
+
+    @cached_property
+    def _lowest(self) -> tuple[float, float]:
+        """(t, x) of the lowest point: (0, 0) on the axis, else the spline's minimum."""
+        t = self.shape.lowest
+        return (t, float(self.shape.x(t))) if self._dimple else (0.0, 0.0)
+
+    @property
+    def lowest_x(self) -> float:
+        return self._lowest[1]
 
     @cached_property
     def _t_lower(self) -> float:
@@ -136,10 +179,14 @@ class Profile(Body):
         interval. Where c2 x_1^2 carries most of psi(x_1) (x_1 the first point off
         the axis), alpha = 1 and gamma = c2; otherwise (data like gamma x^3) alpha
         and gamma come from the first two points off the axis, the law they were
-        sampled from. A flat start (z_1 = 0) has no power law: (inf, 0).
+        sampled from. A flat start (z_1 = 0) has no power law: (inf, 0). A dimple has
+        the law of its ring at x_0 = ``lowest_x``, psi ~ gamma (x - x_0)^2: (1, gamma).
         """
         if self.contact_radius > 0:
             return (float("inf"), 0.0)
+        if self._dimple:
+            t, shape = self._lowest[0], self.shape
+            return (1.0, float(shape.ddz(t) / (2.0 * shape.dx(t) ** 2)))
         shape, (x1, x2), (z1, z2) = self.shape, self.x[1:3], self.z[1:3]
         c2 = float(shape.ddz(0.0) / (2.0 * shape.dx(0.0) ** 2))
         if c2 * x1 * x1 >= QUADRATIC_SHARE * z1:
@@ -157,10 +204,11 @@ class Profile(Body):
         return self.local_feature_size(x, z, 0.0)
 
     def column_scale(self, x: np.ndarray, x_h: float, h: float) -> np.ndarray:
-        """max(x, x_h), capped by 2 g/|g'|: dense columns where the gap opens fast."""
+        """max(|x - x_0|, x_h), capped by 2 g/|g'|: dense columns where the gap opens fast."""
         g, dg = h + self.profile(x), np.abs(self.slope(x))
         with np.errstate(divide="ignore"):
-            return np.minimum(np.maximum(x, x_h), np.where(dg > 0, 2.0 * g / dg, np.inf))
+            return np.minimum(np.maximum(np.abs(x - self.lowest_x), x_h),
+                              np.where(dg > 0, 2.0 * g / dg, np.inf))
 
     def sampling_error(self, h: float, dim: int) -> float:
         """Estimated |D(spline) - D(sampled shape)| / D, from the spline of every other point.
@@ -186,6 +234,9 @@ class Profile(Body):
             return np.linspace(0, self.lower_width, 3), np.full(3, np.inf), np.inf
         half = SplineShape(np.array(self.x)[keep], np.array(self.z)[keep], self.shape.smoothness)
         x = np.concatenate([[0.0], np.geomspace(1e-6 * self.lower_width, self.lower_extent, 400)])
+        if self._dimple:  # graded about the lowest point too
+            x = np.unique(np.clip(np.concatenate([x, self.lowest_x - x, self.lowest_x + x]),
+                                  0.0, self.lower_extent))
         t_half = half.invert_x(np.minimum(x, half.x(half.lower_end())), 0.0, half.lower_end())
         lower = np.abs(half.z(t_half) - self.profile(x))
         upper = polyline_distance(self.shape.dense.T, half.dense, half.tree).max()
@@ -195,7 +246,24 @@ class Profile(Body):
         return {"name": self.name or "points", "points": len(self.x)}
 
     def label(self) -> str:
-        return f"{self.name or 'points'} ({len(self.x)} points, {self.shape.smoothness} spline)"
+        dimple = f", lowest point at x = {self.lowest_x:.4g}" if self._dimple else ""
+        return f"{self.name or 'points'} ({len(self.x)} points, {self.shape.smoothness} spline{dimple})"
 
     def params(self) -> dict:
         return {"kind": "profile", "name": self.name, "x": list(self.x), "z": list(self.z)}
+
+
+def _spline_minimum(shape: SplineShape) -> tuple[float, float]:
+    """(t, z) of the spline's lowest point on the lower surface: dense samples, then Brent."""
+    from scipy.optimize import minimize_scalar
+
+    t_end = shape.lower_end()
+    inside = shape.t_dense <= t_end
+    k = int(np.argmin(shape.dense[1][inside]))
+    lo, hi = shape.t_dense[max(k - 1, 0)], shape.t_dense[min(k + 1, int(inside.sum()) - 1)]
+    if hi <= lo:
+        return float(lo), float(shape.z(lo))
+    best = minimize_scalar(lambda t: float(shape.z(t)), bounds=(lo, hi), method="bounded",
+                           options={"xatol": 1e-14 * shape.T})
+    t = float(best.x) if best.fun <= shape.dense[1][k] else float(shape.t_dense[k])
+    return t, float(shape.z(t))

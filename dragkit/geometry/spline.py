@@ -65,6 +65,7 @@ class SplineShape:
                                        [self.T]])
         self.dense = np.vstack([self.x(self.t_dense), self.z(self.t_dense)])
         self.tree = cKDTree(self.dense.T)
+        self.lowest = 0.0  # parameter of the lowest point: the bottom point, or a dimple's
 
     def point(self, t):
         return self.x(t), self.z(t)
@@ -175,14 +176,31 @@ class SplineCurve:
         _, index = self.shape.tree.query([x, z - self.z0])
         return float(self.shape.curvature_radius(self.shape.t_dense[index]))
 
-    def guide_points(self, first_step: float) -> np.ndarray:
-        """Points (2, m) for gmsh's guiding spline: from t0 in steps growing 15 % from
-        ``first_step`` up to a cap (1/40 of the piece, or the median data spacing)."""
+    def lowest_parameter(self) -> float:
+        """The parameter of the shape's lowest point if this piece holds it, else t0."""
+        t = self.shape.lowest
+        return t if self.t0 < t < self.t1 else self.t0
+
+    def guide_points(self, first_step: float, around: float | None = None) -> np.ndarray:
+        """Points (2, m) for gmsh's guiding spline: from ``around`` (default t0) in steps
+        growing 15 % from ``first_step`` up to a cap (1/40 of the piece, or the median data
+        spacing), both ways."""
         length = self.t1 - self.t0
         cap = min(length / 40, float(np.median(np.diff(self.shape.knots))))
-        ts, step = [self.t0], min(max(first_step, 1e-12 * length), cap)
-        while ts[-1] + step < self.t1 - 0.5 * step:
-            ts.append(ts[-1] + step)
-            step = min(1.15 * step, cap)
-        ts.append(self.t1)
-        return np.vstack(self.point(np.array(ts)))
+        first = min(max(first_step, 1e-12 * length), cap)
+        start = self.t0 if around is None else around
+        ts = _growing(start, self.t1, first, cap)
+        if start > self.t0:
+            ts = np.concatenate([_growing(start, self.t0, first, cap)[::-1], ts[1:]])
+        return np.vstack(self.point(ts))
+
+
+def _growing(start: float, stop: float, step: float, cap: float) -> np.ndarray:
+    """start, then steps growing 15 % up to cap towards stop, and stop (either direction)."""
+    sign = 1.0 if stop >= start else -1.0
+    ts = [start]
+    while sign * (stop - ts[-1]) > 1.5 * step:
+        ts.append(ts[-1] + sign * step)
+        step = min(1.15 * step, cap)
+    ts.append(stop)
+    return np.array(ts)

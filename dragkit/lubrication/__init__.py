@@ -36,7 +36,7 @@ alpha > 1/3, |log h| at alpha = 1/3 and bounded below it. The body reaches the
 wall in finite time iff int_0 D dh < inf, i.e. iff the exponent exceeds -1.
 """
 
-from .bodies import body_theory_exponent, near_contact_drag, stefan_drag
+from .bodies import RING_EXPONENT, body_theory_exponent, near_contact_drag, ring_drag, stefan_drag
 from .closed_forms import (
     PowerLawDrag,
     drag_exponent_grid,
@@ -49,8 +49,9 @@ from .exponents import TheoryExponent, log10_theory_estimate, lubrication_expone
 from .quadrature import LubricationResult, body_lubrication_drag, lubrication_drag
 
 __all__ = [
-    "LubricationResult", "PowerLawDrag", "TheoryExponent", "body_lubrication_drag",
-    "body_theory_exponent", "near_contact_drag", "stefan_drag",
+    "RING_EXPONENT", "LubricationResult", "PowerLawDrag", "TheoryExponent",
+    "body_lubrication_drag", "body_theory_exponent", "near_contact_drag", "ring_drag",
+    "stefan_drag",
     "drag_exponent_grid", "log10_power_law_drag", "log10_theory_estimate", "lubrication_drag",
     "lubrication_exponent", "power_law_drag", "power_law_lubrication", "power_law_prefactor",
     "theory_exponent",

@@ -1,6 +1,7 @@
 """The Reynolds drag D_lub = c_N int_0^R r^k / g(r)^3 dr by adaptive quadrature, any gap g.
 
-Breakpoints at r_h 2^j (g(r_h) = 2 h); on (0, inf) the tail is summed in octaves and
+Breakpoints at r_h 2^j (g(r_h) = 2 h) from where the gap is smallest (the axis, or
+a dimple's lowest point, both ways); on (0, inf) the tail is summed in octaves and
 closed by a geometric series (see :func:`lubrication_drag`).
 """
 
@@ -135,7 +136,7 @@ def _octave_tail(integrand: Callable, start: float, head: float, rtol: float) ->
 
 def lubrication_drag(
     gap: Callable, dim: int, r_max: float = math.inf, h: float | None = None, *,
-    rtol: float = _QUAD_RTOL, points: Sequence[float] = (),
+    rtol: float = _QUAD_RTOL, points: Sequence[float] = (), at: float = 0.0,
 ) -> LubricationResult:
     """D_lub = c_N int_0^r_max r^k / g(r)^3 dr by adaptive quadrature (eq. (eq-reynolds-drag)).
 
@@ -156,6 +157,9 @@ def lubrication_drag(
         Relative tolerance of each quad call (and of the tail extrapolation).
     points : sequence of float
         Extra breakpoints, e.g. where the profile changes formula.
+    at : float
+        Where the gap is smallest, g(at) = h: 0 (the axis) but for a dimple, whose
+        breakpoints are graded both ways about it.
 
     Returns
     -------
@@ -175,14 +179,20 @@ def lubrication_drag(
     r_max = float(r_max)
     if not r_max > 0.0:
         raise InputError(f"`r_max` must be > 0 (the edge of the body, or inf); got {r_max!r}.")
-    h = check_positive("h", float(gap(0.0)) if h is None else h, "The minimal gap g(0) > 0.")
+    at = float(at)
+    if not 0.0 <= at < r_max:
+        raise InputError(f"`at`, where the gap is smallest, must lie in [0, r_max); got {at!r}.")
+    h = check_positive("h", float(gap(at)) if h is None else h, "The minimal gap g(at) > 0.")
     c_N, k = KERNEL[dim]
 
     def integrand(r: float) -> float:
         return (r ** (k / 3.0) / float(gap(r))) ** 3  # r^k / g^3, cubed last: no underflow of g^3
 
-    r_h = _doubling_radius(gap, h, r_max)
-    edges = sorted({0.0, *(p for p in points if 0.0 < p < r_max)} | set(_octaves(r_h, r_max)))
+    r_h = _doubling_radius(lambda s: gap(at + s), h, r_max - at)
+    octaves = [at + r for r in _octaves(r_h, r_max - at)]
+    inner = [at - r for r in _octaves(r_h, at)] if at > 0.0 else []  # a dimple's inner side
+    edges = sorted({0.0, *(p for p in points if 0.0 < p < r_max)} | set(octaves)
+                   | {r for r in inner if r > 0.0})
     tally = _Tally()
     for a, b in zip(edges[:-1], edges[1:]):
         tally.add(*_piece(integrand, a, b, rtol))
@@ -223,4 +233,4 @@ def body_lubrication_drag(body, h: float, dim: int, *, rtol: float = _QUAD_RTOL)
     h = check_positive("h", h, "The gap h is the distance from the wall, h > 0.")
     # breakpoints where the lower surface changes formula (a PowerBody's width, a flat edge)
     return lubrication_drag(lambda r: body.gap(r, h), dim, r_max=body.lower_width, h=h,
-                            rtol=rtol, points=body.lower_joints)
+                            rtol=rtol, points=body.lower_joints, at=body.lowest_x)

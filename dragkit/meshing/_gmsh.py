@@ -110,7 +110,8 @@ def _add_geometry(gmsh, body: Body, h: float, L: float, symmetry_name: str, gap_
     corner_axis = geo.addPoint(0, L, 0)
     outer = geo.addCircleArc(corner_wall, origin, corner_axis)
     if gap_end is None:
-        wall_start, start, pieces = origin, geo.addPoint(0, h, 0), body.placed(h)
+        bottom_z = h + float(body.profile(0.0))  # h but for a dimple
+        wall_start, start, pieces = origin, geo.addPoint(0, bottom_z, 0), body.placed(h)
     else:
         x_end, layers = gap_end
         wall_start = geo.addPoint(x_end, 0, 0)
@@ -162,9 +163,10 @@ def _add_piece(geo, piece, h: float, start: int):
         return
     if isinstance(piece, SplineCurve):
         # The guide's first step: an eighth of the gap scale where the curve starts (h
-        # above the lowest point at the axis; the piece's own start next to the gap block).
+        # above the lowest point at the axis; the piece's own start next to the gap block),
+        # or about a dimple's lowest point when the piece holds it.
         first = h / 8 if piece.t0 == 0.0 else (piece.t1 - piece.t0) / 400
-        xs, zs = piece.guide_points(first)
+        xs, zs = piece.guide_points(first, around=piece.lowest_parameter())
         tags = [start] + [geo.addPoint(float(x), float(z), 0) for x, z in zip(xs[1:], zs[1:])]
         yield geo.addSpline(tags), tags[-1]
         return

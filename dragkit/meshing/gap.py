@@ -9,6 +9,8 @@ instead maps a lattice of the rectangle [0, X] x [0, 1] by (x, eta) ->
 (x, eta g(x)):
 
     columns   x_0 = 0, x_(i+1) = x_i + c_x max(x_i, x_h), up to X   (c_x = COLUMNS c)
+              (a dimpled profile, lowest at x_m: max(|x_i - x_m|, x_h), the body's
+              ``column_scale``)
     layers    eta uniform, max(2, ceil(1/c)) layers
 
 so the number of cells grows only like log(X/x_h). The P2 nodes are images of
@@ -69,10 +71,16 @@ def plan_gap_block(body: Body, h: float, c: float) -> GapBlock | None:
         return (float(body.profile(x)) <= RISE * body.scale
                 and float(body.slope(x)) <= SLOPE)
 
-    x_end = last_true(inside, 0.0, body.lower_extent)
+    x_0 = body.lowest_x  # the lowest point: 0 (the axis) but for a dimple, whose inner part
+    if x_0 > 0.0:  # [0, x_0] the block must span too (its columns start on the axis)
+        inner = np.linspace(0.0, x_0, 101)
+        if (np.any(body.profile(inner) > RISE * body.scale)
+                or np.any(np.abs(body.slope(inner)) > SLOPE)):
+            return None
+    x_end = last_true(inside, x_0, body.lower_extent)
     if float(body.profile(x_end)) < THIN * h:
         return None
-    x_h = last_true(lambda x: float(body.profile(x)) <= h, 0.0, x_end)
+    x_h = last_true(lambda x: float(body.profile(x)) <= h, x_0, x_end) - x_0
     block = _columns(body, h, x_end, x_h, c)
     # The block pays off where isotropic cells would be many: about ISO_CELLS int dx/g / c^2
     # triangles in the gap against 2 layers (columns - 1) for the block (both at level 0).
@@ -84,7 +92,11 @@ def plan_gap_block(body: Body, h: float, c: float) -> GapBlock | None:
 
 def _inverse_gap_integral(body: Body, h: float, x_end: float, x_h: float) -> float:
     """int_0^X dx / g(x) by the trapezoid rule on a grid graded like the block's columns."""
-    x = np.concatenate([np.linspace(0.0, x_h, 50), np.geomspace(x_h, x_end, 200)[1:]])
+    x_0 = body.lowest_x
+    x = np.concatenate([np.linspace(0.0, x_h, 50), np.geomspace(x_h, x_end - x_0, 200)[1:]])
+    if x_0 > 0.0:  # a dimple: graded about its lowest point, both ways
+        x = np.unique(np.clip(np.concatenate([x_0 - x, x_0 + x, np.linspace(0.0, x_end, 50)]),
+                              0.0, x_end))
     return float(np.trapezoid(1.0 / (h + body.profile(x)), x))
 
 
