@@ -10,6 +10,21 @@ fixed dofs are removed. Solved by shift-invert Lanczos (scipy ``eigsh``) at a sm
 negative shift, where the singular M is allowed. Rigid modes (the vertical translation
 of the free ball; rotations are excluded by the symmetry line) have omega^2 below
 RIGID * G / (rho L^2), L^2 the meridian area, and are dropped.
+
+The Ritz vectors are then purified: one application of a shift-invert operator
+(A - sigma M)^-1 M to all of them, and a Rayleigh-Ritz step on that subspace (the
+standard remedy for a singular M, Nour-Omid, Parlett, Ericsson & Jensen 1987).
+Lanczos converges in the M-norm, which hardly weighs the dofs next to the axis of an
+axisymmetric ball (the mass carries the factor r): there the bare vectors of
+``eigsh`` were off by 0.4 % of the mode over the first element at the bottom point
+(N = 3, ball meshes of 4e-4 and 8e-4 at the axis), which the normalisation u_z = 1
+there turned into 0.8 % in the modal mass. Measured (the paper's ball, N = 3):
+m_b = 10.894 -> 10.9805 (4e-4 at the axis) and 10.920 -> 10.9805 (8e-4), against
+10.9801 and 10.9806 on the meshes where Lanczos had been right (2e-4; the default,
+resolution 1), which purification leaves as they were (to 4e-8). The pointwise
+values at the axis stay uncertain by ~1e-5 of the mode (more purification steps
+wander by up to 5e-4 there, at a fixed frequency): one step, at a shift far from
+the rigid mode.
 """
 
 from __future__ import annotations
@@ -23,6 +38,8 @@ from .solid import Solid
 
 RIGID = 1e-8  # omega^2 below RIGID * G / (rho L^2) counts as a rigid mode
 SHIFT = 1e-3  # shift-invert at -SHIFT * G / (rho L^2)
+PURIFY_SHIFT = 1.0  # the purification's shift, -PURIFY_SHIFT * G / (rho L^2): farther from the
+#                     rigid mode (omega = 0) than SHIFT, so that its solve loses fewer digits
 
 
 def modes(solid: Solid, k: int = 6) -> tuple[np.ndarray, np.ndarray]:
@@ -55,8 +72,7 @@ def modes(solid: Solid, k: int = 6) -> tuple[np.ndarray, np.ndarray]:
     start = np.random.default_rng(0).standard_normal(A.shape[0])
     values, vectors = sla.eigsh(A, k=k + extra, M=M, sigma=-SHIFT * unit, which="LM",
                                 v0=start)
-    order = np.argsort(values)
-    values, vectors = values[order], vectors[:, order]
+    values, vectors = _purified(A, M, -PURIFY_SHIFT * unit, vectors)
     elastic = values > RIGID * unit
     if np.count_nonzero(elastic) < k:
         raise SolverError(f"found only {np.count_nonzero(elastic)} elastic modes of {k}")
@@ -65,6 +81,16 @@ def modes(solid: Solid, k: int = 6) -> tuple[np.ndarray, np.ndarray]:
     shapes = shapes[:n]
     shapes /= np.sqrt(np.einsum("ik,ik->k", shapes, solid.mass @ shapes))
     return np.sqrt(values[elastic][:k]), shapes
+
+
+def _purified(A, M, sigma: float, vectors: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Rayleigh-Ritz on (A - sigma M)^-1 M V: eigenvalues ascending, M-orthonormal vectors."""
+    import scipy.linalg as la
+
+    W = sla.splu((A - sigma * M).tocsc()).solve(np.asarray(M @ vectors))
+    reduced_A, reduced_M = W.T @ (A @ W), W.T @ (M @ W)
+    values, C = la.eigh(0.5 * (reduced_A + reduced_A.T), 0.5 * (reduced_M + reduced_M.T))
+    return values, W @ C
 
 
 def bottom_mode(solid: Solid, omega: np.ndarray, shapes: np.ndarray, *, threshold: float = 0.1):
