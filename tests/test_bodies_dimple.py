@@ -7,13 +7,13 @@ drag against the Reynolds drag of the same gap as h -> 0.
 """
 
 import json
-import math
 
 import numpy as np
 import pytest
 
 from dragkit.cli import main
 from dragkit.controller import drag
+from dragkit.errors import InputError
 from dragkit.geometry import Profile, make_body
 from dragkit.lubrication import (
     RING_EXPONENT,
@@ -23,7 +23,6 @@ from dragkit.lubrication import (
     near_contact_drag,
     ring_drag,
 )
-from dragkit.errors import InputError
 from dragkit.meshing.gap import plan_gap_block
 
 DEPTH, WIDTH = 0.01, 0.05  # the bump on the axis of the unit ball that makes the dimple

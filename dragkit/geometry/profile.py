@@ -247,7 +247,8 @@ class Profile(Body):
 
     def label(self) -> str:
         dimple = f", lowest point at x = {self.lowest_x:.4g}" if self._dimple else ""
-        return f"{self.name or 'points'} ({len(self.x)} points, {self.shape.smoothness} spline{dimple})"
+        spline = f"{self.shape.smoothness} spline{dimple}"
+        return f"{self.name or 'points'} ({len(self.x)} points, {spline})"
 
     def params(self) -> dict:
         return {"kind": "profile", "name": self.name, "x": list(self.x), "z": list(self.z)}
