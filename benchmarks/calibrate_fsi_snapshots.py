@@ -3,7 +3,7 @@
 Reads a full-model checkpoint (``OUT/checkpoints/RUN.ckpt`` of ``dragkit simulate``; its
 samples and the interfaces at the frame times and at h_min so far), labels every interface
 by its measured xi_b = R - (z_c - h), keeps the valid ``profile`` bodies (an interface with
-a dimple, lowest point off the axis, is dropped with a note), computes D(h, xi) with the
+a dimple, lowest point off the axis, is one), computes D(h, xi) with the
 table machinery (rtol 1e-3, 6 gaps in [2.5e-4, 0.45]) and writes the fits and the local
 c2(h) = -(d log D / d xi) / log h between consecutive interfaces to
 benchmarks/results/calibrate-fsi-snapshots.json.
