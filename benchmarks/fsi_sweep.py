@@ -47,7 +47,7 @@ from _fsi import SCENES, parser, publish, results_dir, row  # noqa: E402
 
 SCENES_OF_DIM = {2: ("fsi-sweep.toml", "fsi-sweep-low.toml", "fsi-sweep-lowest.toml"),
                  3: ("fsi-sweep-3d.toml", "fsi-sweep-3d-rim.toml", "fsi-sweep-3d-rim-fine.toml",
-                     "fsi-sweep-3d-finest.toml")}
+                     "fsi-sweep-3d-finest.toml", "fsi-sweep-3d-lowest.toml")}
 SOFT_EHL_Q = 0.4
 COLUMNS = ["dim", "mu", "h_min", "t_min", "restitution", "energy_lost", "a_at_h_min",
            "contact", "bottom_contact", "rebound", "steps", "remeshes", "seconds",
