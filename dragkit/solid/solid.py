@@ -161,10 +161,10 @@ class Solid:
         cells = np.zeros((q.B.shape[0], size, size))
         if self.incompressible:
             C = C - pq * jacobian_discrete_tangent(Fa, Fb)
-            BDJ = np.einsum("eqcj,ceq,eq->eqj", q.B, DJ, q.weights)
-            BdJ = np.einsum("eqcj,ceq,eq->eqj", q.B, jacobian_gradient(Fb), q.weights)
-            cells[:, :12, 12:] = -np.einsum("eqj,eqk->ejk", BDJ, q.psi)
-            cells[:, 12:, :12] = -scale * np.einsum("eqk,eqj->ekj", q.psi, BdJ)
+            BDJ = assembly.point_rows(q, DJ)  # (nt, nq, 12)
+            BdJ = assembly.point_rows(q, jacobian_gradient(Fb))
+            cells[:, :12, 12:] = -np.matmul(np.swapaxes(BDJ, 1, 2), q.psi)
+            cells[:, 12:, :12] = -scale * np.matmul(np.swapaxes(q.psi, 1, 2), BdJ)
         cells[:, :12, :12] = tangent_factor * assembly.cell_matrices(q, C)
         if mass_factor:
             cells[:, :12, :12] += mass_factor * self._mass_cells
