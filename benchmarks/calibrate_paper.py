@@ -32,6 +32,7 @@ import time
 from pathlib import Path
 
 from dragkit.calibrate import calibrate
+from dragkit.errors import InputError
 from dragkit.fileio import jsonable, write_json
 from dragkit.fsi.runs import ended
 from dragkit.fsi.scene import load_scene
@@ -112,4 +113,7 @@ def _share_fsi_runs(scene: Path, out: Path, finished_only: bool) -> Path:
 
 
 if __name__ == "__main__":
-    sys.exit(main())
+    try:
+        sys.exit(main())
+    except InputError as problem:  # a scene or body the calibration refuses: one line
+        sys.exit(f"calibrate_paper.py: {problem}")
