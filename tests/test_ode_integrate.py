@@ -108,6 +108,11 @@ def test_weak_singularity_reaches_contact_and_says_so(law):
     result = solve(problem)
     assert result.status == -1
     assert "reaches the wall" in result.message and "alpha >= 1" in result.message
+    # the accepted steps up to there are kept (replayed by hand: solve_ivp keeps none of a
+    # run whose right-hand side raised), for the figures and the files
+    h = np.exp(result.y[0])
+    assert result.sol is not None and result.t.size > 10 and h[-1] < 1e-12 * H0
+    assert np.all(np.diff(result.t) > 0) and result.h_min is None
 
 
 @pytest.mark.parametrize("method", ["Radau", "BDF"])

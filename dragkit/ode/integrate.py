@@ -9,6 +9,8 @@ others are located after the run, with the same sign-change rule, on the
 accepted steps and the dense output: solve_ivp's per-step event check costs
 ~18 µs a step, more than half of a paper run with LSODA, while the vectorised
 search costs a fraction of a millisecond.
+
+A run that reaches the wall keeps its accepted steps (:func:`_until_contact`).
 """
 
 from __future__ import annotations
@@ -21,7 +23,7 @@ from scipy.integrate import solve_ivp
 from scipy.optimize import brentq
 
 from ..errors import check_choice
-from .assembly import CONTACT_S, RunError, System, contact_message
+from .assembly import CONTACT_S, ContactError, RunError, System, contact_message
 from .model import METHODS
 
 __all__ = ["METHODS", "Crossing", "Trajectory", "integrate", "locate"]
@@ -91,12 +93,19 @@ def integrate(system: System, t_end: float, rtol: float, method: str = "LSODA",
                         rtol=solver_rtol, atol=solver_rtol * system.scale, jac=system.jac,
                         dense_output=True, events=terminal or None)
     except (RunError, OverflowError, ZeroDivisionError) as problem:
-        seconds = time.perf_counter() - start
         message = str(problem) if isinstance(problem, RunError) else (
             f"{type(problem).__name__} in the right-hand side or the drag law: {problem}")
-        return Trajectory(t=np.array([0.0]), y=system.y0[:, None], sol=None, status=-1,
-                          message=f"integration stopped: {message}", method=method,
-                          solver_rtol=solver_rtol, seconds=seconds)
+        kept = _until_contact(system, t_end, strategy, solver_rtol) \
+            if isinstance(problem, ContactError) else None
+        seconds = time.perf_counter() - start
+        if kept is None:
+            return Trajectory(t=np.array([0.0]), y=system.y0[:, None], sol=None, status=-1,
+                              message=f"integration stopped: {message}", method=method,
+                              solver_rtol=solver_rtol, seconds=seconds)
+        t, y, sol, counts = kept
+        return Trajectory(t=t, y=y, sol=sol, status=-1, message=f"integration stopped: "
+                          f"{message}", method=method, solver_rtol=solver_rtol,
+                          seconds=seconds, counts=counts)
     seconds = time.perf_counter() - start
     status, message = out.status, out.message
     if not np.all(np.isfinite(out.y)):
@@ -111,6 +120,37 @@ def integrate(system: System, t_end: float, rtol: float, method: str = "LSODA",
                       method=method, solver_rtol=solver_rtol, seconds=seconds,
                       counts={name: int(getattr(out, name)) for name in COUNTERS},
                       terminal=found)
+
+
+def _until_contact(system: System, t_end: float, strategy, solver_rtol: float):
+    """The accepted steps of a run that reached the wall, up to its last one.
+
+    solve_ivp keeps nothing of a run whose right-hand side raises; this replays it with
+    the same solver stepped by hand (solve_ivp's own loop, without events: the same
+    steps) and keeps the accepted steps and their dense output. Only a run that has
+    reached the wall pays for it, its integration twice. None if no step was accepted.
+    """
+    import scipy.integrate as si
+
+    solver = getattr(si, strategy.method)(system.fun, 0.0, system.y0, t_end, rtol=solver_rtol,
+                                          atol=solver_rtol * system.scale, jac=system.jac)
+    times, states, pieces = [0.0], [system.y0.copy()], []
+    while solver.status == "running":
+        try:
+            solver.step()
+        except (RunError, OverflowError, ZeroDivisionError):
+            break
+        if solver.status == "failed" or not np.all(np.isfinite(solver.y)):
+            break
+        if solver.t <= times[-1]:  # LSODA can report a step of zero length
+            continue
+        times.append(solver.t)
+        states.append(solver.y.copy())
+        pieces.append(solver.dense_output())
+    if not pieces:
+        return None
+    counts = {name: int(getattr(solver, name, 0)) for name in COUNTERS}
+    return np.array(times), np.array(states).T, si.OdeSolution(times, pieces), counts
 
 
 def _failure_message(message: str, out, system: System) -> str:
