@@ -1,6 +1,7 @@
 """Plotting of reduced-model runs: files appear, are PNG, stay small; drawn from the CSV files."""
 
 import numpy as np
+import pytest
 
 from dragkit.ode import paper_problem, simulate
 from dragkit.ode.exact import hit_and_stick
@@ -35,3 +36,25 @@ def test_the_files_carry_what_the_figure_needs(tmp_path):
     first = read_runs(files)[0]
     assert first.mu == 0.1 and first.h0 == 0.3 and first.t_rebound is not None
     assert first.t[0] == 0.0 and first.h[0] == 0.3  # the accepted steps from t = 0
+
+
+def test_fig2_three_models_floors_a_run_that_reached_the_wall(tmp_path, monkeypatch):
+    # a derived model that reached the wall (h -> 1e-300) must not squash the panel to 1e-300
+    from dragkit.fileio import write_csv_table
+    from dragkit.plots import calibration
+
+    t = np.linspace(0.0, 1.0, 51)
+    write_csv_table(tmp_path / "fsi_mu0.1.csv", {"t": t, "h": 0.3 - 0.29 * np.sin(np.pi * t)},
+                    {"model": "fsi"})
+    wall = np.linspace(0.0, 0.6, 50)
+    write_csv_table(tmp_path / "derived_mu0.1.csv",
+                    {"t": wall, "h": 0.3 * np.exp(-wall * 1150.0)},  # down to ~1e-300
+                    {"model": "derived", "outcome": "failed"})
+    drawn = {}
+    monkeypatch.setattr(calibration, "save_png",
+                        lambda figure, path: drawn.setdefault("figure", figure) and path)
+    calibration.plot_three_models(tmp_path, tmp_path / "fig.png")
+    ax = drawn["figure"].axes[0]
+    assert ax.get_ylim()[0] == pytest.approx(0.01 / calibration.FLOOR_BELOW, rel=1e-9)
+    assert ax.get_xlim() == (0.0, 1.0)  # the full model's end, not the contact's
+    assert "reaches the wall" in ax.get_legend().get_texts()[1].get_text()

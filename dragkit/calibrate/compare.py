@@ -82,7 +82,7 @@ def model_row(mu: float, model: str, result, series: tuple | None, gap0: float) 
            "sup_distance": None, "t_at_sup": None, "rms_distance": None,
            "energy_residual": result.energy_residual,
            "status": "ok" if result.success else result.message}
-    if series is not None and result.sol is not None:
+    if series is not None and result.success:  # a run that reached the wall: no distance
         d = distance(series[0], series[1], result, gap0)
         row.update(sup_distance=d["sup_distance"], t_at_sup=d["t_at_sup"],
                    rms_distance=d["rms_distance"])

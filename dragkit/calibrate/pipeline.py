@@ -268,10 +268,10 @@ def _write_curves(folder: Path, fsi: dict, reduced: dict, reduced_curve) -> None
         write_csv_table(folder / f"fsi_mu{mu:g}.csv", columns, {"model": "fsi", "mu": repr(mu)})
     for model, results in reduced.items():
         for result in results:
-            if result.sol is None:  # a run that failed (or reached the wall) keeps no curve
-                continue
+            if result.sol is None:  # a run that failed at its start keeps no curve (one
+                continue  # that reached the wall keeps its approach)
             write_csv_table(folder / f"{model}_mu{result.mu:g}.csv", reduced_curve(result),
-                            {"model": model, "mu": repr(result.mu)})
+                            {"model": model, "mu": repr(result.mu), "outcome": result.outcome})
 
 
 def _write_comparison(out: Path, rows: list[dict]) -> None:

@@ -60,6 +60,7 @@ def distance(t: np.ndarray, h: np.ndarray, result, gap0: float) -> dict:
     return {"mu": result.mu, "sup_distance": float(gap[worst]), "t_at_sup": float(t[worst]),
             "rms_distance": float(np.sqrt(np.mean(gap ** 2))),
             "sup_over_gap0": float(gap[worst] / gap0), "h_min_fsi": float(h[lowest]),
-            "t_min_fsi": float(t[lowest]), "h_min_reduced": float(result.h_min),
+            "t_min_fsi": float(t[lowest]),
+            "h_min_reduced": float(result.h_min if result.h_min is not None else np.nan),
             "t_min_reduced": float(result.t_min if result.t_min is not None else np.nan),
             "t_common": float(min(t[-1], curve["t"][-1]))}

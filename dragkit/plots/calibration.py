@@ -4,7 +4,8 @@ Reads only the curves written by :mod:`dragkit.calibrate` (``OUT/curves/MODEL_mu
 columns t, h): the full model (solid), the reduced models derived from its ball with the
 drag table of the mode shapes (dashed) and of the full model's own interfaces
 (dash-dotted), and the paper's hand-picked reduced model (dotted); one panel per
-viscosity, log h.
+viscosity, log h. A run that reached the wall is drawn down to the panel's floor and
+its end marked there.
 """
 
 from __future__ import annotations
@@ -21,6 +22,8 @@ MODELS = {"fsi": ("full model (FSI)", "-", "k"),
           "derived": ("reduced, derived (mode shapes)", "--", "tab:blue"),
           "derived-shapes": ("reduced, derived (FSI shapes)", "-.", "tab:green"),
           "paper": ("reduced, paper §4.1", ":", "tab:red")}
+WALL_H = 1e-200  # a curve ending below this reached the wall (the ODE stops at h < 1e-300)
+FLOOR_BELOW = 30.0  # the panel's floor: the lowest gap of the curves that did not, / this
 _NAME = re.compile(r"^(?P<model>[a-z-]+)_mu(?P<mu>[-+.0-9e]+)\.csv$")
 
 
@@ -42,13 +45,26 @@ def plot_three_models(folder: str | Path, png_path: str | Path, title: str = "")
     mus = sorted(curves, reverse=True)
     fig, axes = new_figure(3.6 * len(mus), 3.4, 1, len(mus))
     for ax, mu in zip(axes[0], mus):
-        t_end = []
+        ends, lows, highs, walls = [], [], [], []
         for model, (label, style, color) in MODELS.items():
             if model in curves[mu]:
-                data = read_csv_table(curves[mu][model])[0]
-                ax.semilogy(data["t"], data["h"], style, color=color, lw=1.3, label=label)
-                t_end.append((model != "paper", float(data["t"][-1])))
-        ax.set_xlim(0.0, max(t_end)[1])  # the full model's (and the derived scene's) t_end
+                data, meta = read_csv_table(curves[mu][model])
+                reaches = meta.get("outcome") == "failed" or float(data["h"][-1]) < WALL_H
+                ax.semilogy(data["t"], data["h"], style, color=color, lw=1.3,
+                            label=label + (" (reaches the wall)" if reaches else ""))
+                highs.append(float(data["h"].max()))
+                if reaches:  # a run stopped as contact: drawn to the floor, its end marked
+                    walls.append((float(data["t"][-1]), color))
+                else:
+                    lows.append(float(data["h"].min()))
+                    ends.append((model != "paper", float(data["t"][-1])))
+        # the full model's (or the derived scene's) t_end; the paper scene's if none else
+        ax.set_xlim(0.0, max(ends)[1] if ends else max(t for t, _ in walls))
+        if lows:
+            floor = min(lows) / FLOOR_BELOW
+            ax.set_ylim(floor, 3.0 * max(highs))
+            for t_wall, color in walls:
+                ax.plot([t_wall], [floor], "v", color=color, ms=6, clip_on=False)
         ax.set_title(rf"$\mu$ = {mu:g}")
         ax.set_xlabel("t")
         ax.grid(True, which="both", alpha=0.3)
