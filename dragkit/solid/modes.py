@@ -22,9 +22,10 @@ there turned into 0.8 % in the modal mass. Measured (the paper's ball, N = 3):
 m_b = 10.894 -> 10.9805 (4e-4 at the axis) and 10.920 -> 10.9805 (8e-4), against
 10.9801 and 10.9806 on the meshes where Lanczos had been right (2e-4; the default,
 resolution 1), which purification leaves as they were (to 4e-8). The pointwise
-values at the axis stay uncertain by ~1e-5 of the mode (more purification steps
-wander by up to 5e-4 there, at a fixed frequency): one step, at a shift far from
-the rigid mode.
+values next to the axis stay uncertain at ~1e-5 to 1e-4 of the mode: they move with
+rounding (more purification steps wander by up to 5e-4 there at a fixed frequency; a
+change of the assembly's summation order moved m_b by 3e-5 on the 4e-4 mesh). One
+step, at a shift far from the rigid mode.
 """
 
 from __future__ import annotations
