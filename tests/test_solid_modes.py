@@ -78,13 +78,16 @@ def test_the_modes_are_the_same_bits_every_time(solid):
 
 
 def test_purified_modes_are_smooth_at_the_axis():
-    # N = 3, a ball mesh of 8e-4 at the axis: the bare Lanczos vector was off by 0.15 % at the
-    # node next to the bottom point (1 -> 0.99848) and its modal mass by 0.5 % (10.920; the
-    # mesh of 2e-4 at the axis, where Lanczos was right, gives 10.9801). Purified, both agree
-    # to 4e-5 (measured 10.98048 and 10.98013), and the mode is flat over the first element.
+    # N = 3, ball meshes of 8e-4 and 4e-4 at the axis: the bare Lanczos vectors were off by
+    # 0.15 % and 0.2 % at the node next to the bottom point and their modal masses by 0.5 %
+    # and 0.8 % (10.920, 10.894; the mesh of 2e-4, where Lanczos was right, gives 10.9801).
+    # Purified with a diagonally scaled solve: measured 10.98022, 10.97999 against 10.98013,
+    # and the mode flat over the first element to 1e-5 (unscaled, its values there moved by
+    # up to 5e-4 with rounding).
     from dragkit.calibrate import ball_mode
 
-    coarse, fine = (ball_mode(3, 0.2, 1001.0, 5e4, resolution=0, size_bottom=size, growth=0.015)
-                    for size in (8e-4, 2e-4))
-    assert coarse.m_b == pytest.approx(fine.m_b, rel=1e-4)
-    assert np.abs(coarse.shape[1][:3] - 1.0).max() < 1e-4
+    fine = ball_mode(3, 0.2, 1001.0, 5e4, resolution=0, size_bottom=2e-4, growth=0.015)
+    for size in (8e-4, 4e-4):
+        coarse = ball_mode(3, 0.2, 1001.0, 5e4, resolution=0, size_bottom=size, growth=0.015)
+        assert coarse.m_b == pytest.approx(fine.m_b, rel=3e-5)
+        assert np.abs(coarse.shape[1][:3] - 1.0).max() < 2e-5

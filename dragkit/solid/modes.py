@@ -21,11 +21,12 @@ axisymmetric ball (the mass carries the factor r): there the bare vectors of
 there turned into 0.8 % in the modal mass. Measured (the paper's ball, N = 3):
 m_b = 10.894 -> 10.9805 (4e-4 at the axis) and 10.920 -> 10.9805 (8e-4), against
 10.9801 and 10.9806 on the meshes where Lanczos had been right (2e-4; the default,
-resolution 1), which purification leaves as they were (to 4e-8). The pointwise
-values next to the axis stay uncertain at ~1e-5 to 1e-4 of the mode: they move with
-rounding (more purification steps wander by up to 5e-4 there at a fixed frequency; a
-change of the assembly's summation order moved m_b by 3e-5 on the 4e-4 mesh). One
-step, at a shift far from the rigid mode.
+resolution 1), which purification leaves as they were (to 4e-8). The purifying solve
+is diagonally scaled (S K S, S = |diag K|^-1/2): unscaled, the values next to the axis,
+whose rows are small by the factor r, moved with rounding by up to 5e-4 of the mode
+(from one more purification step, or a change of the assembly's summation order: 3e-5
+in m_b and 1.5 % in the slope d log D / d xi of the calibration's mode table); scaled,
+repeated steps agree to 3e-6 there. One step, at a shift far from the rigid mode.
 """
 
 from __future__ import annotations
@@ -88,7 +89,12 @@ def _purified(A, M, sigma: float, vectors: np.ndarray) -> tuple[np.ndarray, np.n
     """Rayleigh-Ritz on (A - sigma M)^-1 M V: eigenvalues ascending, M-orthonormal vectors."""
     import scipy.linalg as la
 
-    W = sla.splu((A - sigma * M).tocsc()).solve(np.asarray(M @ vectors))
+    K = (A - sigma * M).tocsc()
+    diagonal = np.abs(K.diagonal())
+    d = np.ones_like(diagonal)  # symmetric diagonal scaling: the axis rows carry the factor r
+    d[diagonal > 0] = 1.0 / np.sqrt(diagonal[diagonal > 0])  # (pressure rows: zero, kept)
+    S = sp.diags(d)
+    W = S @ sla.splu((S @ K @ S).tocsc()).solve(S @ np.asarray(M @ vectors))
     reduced_A, reduced_M = W.T @ (A @ W), W.T @ (M @ W)
     values, C = la.eigh(0.5 * (reduced_A + reduced_A.T), 0.5 * (reduced_M + reduced_M.T))
     return values, W @ C
