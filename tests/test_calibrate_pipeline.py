@@ -60,6 +60,26 @@ def test_paper_law_fit_recovers_its_constants_and_residuals():
     assert (fit.c1, fit.c2, fit.c3) == pytest.approx((0.1, 20.0, 7.4), rel=1e-8)
     assert fit.rel_residual_max < 1e-10
     assert fit_law(h, xi, D, 1e-6 * D, "analogue-N3").rel_residual_max > 0.1
+    relative = fit_law(h, xi, D, 1e-6 * D, "paper-N2", weighting="relative")
+    assert (relative.c1, relative.c2, relative.c3) == pytest.approx((0.1, 20.0, 7.4), rel=1e-8)
+
+
+def test_law_fit_standard_errors_cover_the_scatter_of_a_misfit():
+    # a law that misfits (a prefactor change, not an exponent): c2's standard error, scaled by
+    # chi2_dof, covers c2's scatter under a 5 % noise on the FEM weights (measured: c2 = 5.50,
+    # se 0.39, scatter 0.016) and stays a fraction of c2. (On a real mode table the FEM
+    # estimates changed more than this and c2 moved by 4 se: the README reports both
+    # weightings for that reason.)
+    h, xi = _grid(9)
+    D = (1 + 30 * xi) ** 1.5 * 3.0 * h**-1.5 + 10.0
+    rng = np.random.default_rng(0)
+    c2 = [fit_law(h, xi, D, 1e-5 * D * rng.uniform(0.95, 1.05, D.size), "paper-N2").c2
+          for _ in range(8)]
+    fit = fit_law(h, xi, D, 1e-5 * D, "paper-N2")
+    assert fit.chi2_dof > 1e3 and 0 < fit.c2_se < 0.1 * fit.c2
+    assert np.std(c2) < fit.c2_se
+    with pytest.raises(InputError, match="weighting"):
+        fit_law(h, xi, D, 1e-5 * D, "paper-N2", weighting="sigma")
 
 
 def test_linearity_separates_an_exponent_law_from_a_prefactor_law():

@@ -5,8 +5,12 @@ The paper's §4.1 law is 𝒟(h, xi) = c1 h^(-c2 xi - 3/2) + c3 (N = 2: the expo
 d1); its N = 3 analogue has the sphere's exponent 1. Both are fitted to every
 converged point of a table by weighted least squares on the relative residual
 (model - D)/sigma, sigma = the point's FEM error estimate (as the table fits do),
-and reported with their residuals (relative, and in units of sigma). A third fit
-frees the base exponent p0.
+and reported with their residuals (relative, and in units of sigma) and the standard
+error of c2 (and of a free p0), from the fit's covariance scaled by chi2 per degree of
+freedom: the law's misfit, far above the FEM errors, is what limits them. A third fit
+frees the base exponent p0. Every fit is made twice: weighted by the FEM errors, and by
+the relative residual alone (``weighting``); where they differ by more than their
+standard errors, the law does not describe the table and c2 is a matter of weights.
 
 Whether log D is linear in xi at fixed h (the law's form) is tested per gap: the
 rms residual of a linear and of a quadratic polynomial in xi, in log D, against
@@ -22,7 +26,7 @@ import numpy as np
 
 from ..errors import InputError
 
-__all__ = ["LAWS", "LawFit", "fit_law", "linearity", "verdict"]
+__all__ = ["LAWS", "WEIGHTINGS", "LawFit", "fit_law", "linearity", "verdict"]
 
 LAWS = {"paper-N2": 1.5, "analogue-N3": 1.0, "free-p0": None}  # name -> base exponent p0
 PAPER = {"c1": 0.1, "c2": 20.0, "c3": 7.4}  # §4.1
@@ -34,6 +38,7 @@ class LawFit:
     """c1 h^(-c2 xi - p0) + c3 fitted to a table; residuals relative and in sigma units."""
 
     law: str
+    weighting: str
     p0: float
     c1: float
     c2: float
@@ -42,6 +47,8 @@ class LawFit:
     rel_residual_max: float
     rel_residual_rms: float
     chi2_dof: float  # mean square of (model - D)/sigma per degree of freedom
+    c2_se: float = float("nan")  # standard error of c2: the fit's covariance scaled by chi2_dof
+    p0_se: float = float("nan")  # ... of p0 (free-p0 only; 0 where p0 is fixed)
 
     def as_dict(self) -> dict:
         return asdict(self)
@@ -53,8 +60,21 @@ def _model(params, h, xi, p0):
     return np.exp(log_c1 - (c2 * xi + p) * np.log(h)) + c3
 
 
-def fit_law(h, xi, D, error, law: str = "paper-N2") -> LawFit:
-    """Fit one of LAWS to the points (h, xi, D, error); failed points (NaN) are left out."""
+WEIGHTINGS = ("fem", "relative")
+
+
+def fit_law(h, xi, D, error, law: str = "paper-N2", weighting: str = "fem") -> LawFit:
+    """Fit one of LAWS to the points (h, xi, D, error); failed points (NaN) are left out.
+
+    ``weighting``: "fem", residuals in units of each point's FEM error (the table fits'
+    rule); "relative", every point's relative residual alike, the rule that suits a law
+    whose misfit is far above the FEM errors (chi2_dof >> 1), where the FEM weights let a
+    few points decide (measured: c2 of the paper's law on a mode table moved by 8 % when
+    the FEM estimates changed in their second digit; relative weights moved it 0.5 %).
+    """
+    if weighting not in WEIGHTINGS:
+        raise InputError(f"`weighting` must be one of {', '.join(WEIGHTINGS)}; got "
+                         f"{weighting!r}.")
     from scipy.optimize import least_squares
 
     if law not in LAWS:
@@ -72,7 +92,7 @@ def fit_law(h, xi, D, error, law: str = "paper-N2") -> LawFit:
                          f"points; the table has {h.size}.")
     start = [np.log(np.median(D * h ** (p0 or 1.5))), 0.0, 0.5 * D.min()] + (
         [] if p0 is not None else [1.5])
-    weight = 1.0 / error
+    weight = 1.0 / (error if weighting == "fem" else D)
 
     def residual(params):
         return (_model(params, h, xi, p0) - D) * weight
@@ -82,11 +102,29 @@ def fit_law(h, xi, D, error, law: str = "paper-N2") -> LawFit:
                                  [np.inf] * n_params))
     relative = _model(best.x, h, xi, p0) / D - 1.0
     dof = max(h.size - n_params, 1)
-    return LawFit(law=law, p0=float(p0 if p0 is not None else best.x[3]),
+    chi2_dof = float(np.sum(best.fun**2) / dof)
+    se = _standard_errors(best.jac, chi2_dof)
+    return LawFit(law=law, weighting=weighting, p0=float(p0 if p0 is not None else best.x[3]),
                   c1=float(np.exp(best.x[0])), c2=float(best.x[1]), c3=float(best.x[2]),
                   points=int(h.size), rel_residual_max=float(np.abs(relative).max()),
                   rel_residual_rms=float(np.sqrt(np.mean(relative**2))),
-                  chi2_dof=float(np.sum(best.fun**2) / dof))
+                  chi2_dof=chi2_dof, c2_se=float(se[1]),
+                  p0_se=float(se[3]) if p0 is None else 0.0)
+
+
+def _standard_errors(jac: np.ndarray, chi2_dof: float) -> np.ndarray:
+    """sqrt(diag((J^T J)^-1) chi2_dof): the parameters' standard errors, the misfit included.
+
+    The weights are the FEM errors, far below the law's misfit (chi2_dof >> 1), so the
+    covariance is scaled by chi2_dof: the errors say how well the points pin a parameter
+    given how badly the law fits them (NaN where J^T J is singular).
+    """
+    J = np.asarray(jac, float)
+    try:
+        covariance = np.linalg.pinv(J.T @ J) * chi2_dof
+    except np.linalg.LinAlgError:
+        return np.full(J.shape[1], np.nan)
+    return np.sqrt(np.clip(np.diag(covariance), 0.0, None))
 
 
 def linearity(h, xi, D, error) -> list[dict]:
@@ -115,9 +153,10 @@ def verdict(columns: dict) -> dict:
     """All fits and the linearity test of a table's columns (h, xi, D, error_estimate)."""
     args = (columns["h"], columns["xi"], columns["D"], columns["error_estimate"])
     fits = []
-    for name in LAWS:
-        try:
-            fits.append(fit_law(*args, law=name).as_dict())
-        except InputError as problem:
-            fits.append({"law": name, "error": str(problem)})
+    for weighting in WEIGHTINGS:
+        for name in LAWS:
+            try:
+                fits.append(fit_law(*args, law=name, weighting=weighting).as_dict())
+            except InputError as problem:
+                fits.append({"law": name, "weighting": weighting, "error": str(problem)})
     return {"fits": fits, "linearity": linearity(*args), "paper": dict(PAPER)}
