@@ -91,9 +91,12 @@ class Profile(Body):
         x, z = np.maximum(x, 0.0), z.copy()
         x[0] = x[-1] = 0.0  # on the axis exactly (checked to 1e-12)
         tol = AXIS_TOL * max(np.ptp(x), np.ptp(z))
-        if z[1:turn + 1].min() < z[0] - tol:  # a dimple: the lowest point is the spline's
-            low = _spline_minimum(fit_spline(x, z, floor=None))[1]  # minimum (a shift commutes
-            if abs(low) > tol:  # with the spline: fitted once more below, to the same curve)
+        if z[1:turn + 1].min() < z[0] - tol:
+            # a dimple: the lowest point is the spline's minimum, shifted to z = 0; a shift
+            # commutes with the spline, so the curve fitted again from these points is the
+            # same (and already shifted points are left alone: the same bits)
+            low = _spline_minimum(fit_spline(x, z, floor=None))[1]
+            if abs(low) > tol:
                 z -= low
         elif abs(z[0]) <= tol:
             z[0] = 0.0  # at the origin exactly
