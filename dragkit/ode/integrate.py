@@ -103,9 +103,11 @@ def integrate(system: System, t_end: float, rtol: float, method: str = "LSODA",
                               message=f"integration stopped: {message}", method=method,
                               solver_rtol=solver_rtol, seconds=seconds)
         t, y, sol, counts = kept
+        last = float(np.exp(y[system.layout.index("s"), -1]))  # the raise came at a trial point
         return Trajectory(t=t, y=y, sol=sol, status=-1, message=f"integration stopped: "
-                          f"{message}", method=method, solver_rtol=solver_rtol,
-                          seconds=seconds, counts=counts)
+                          f"{message}; last accepted step: t = {t[-1]:.6g}, h = {last:.3g}",
+                          method=method, solver_rtol=solver_rtol, seconds=seconds,
+                          counts=counts)
     seconds = time.perf_counter() - start
     status, message = out.status, out.message
     if not np.all(np.isfinite(out.y)):
