@@ -43,7 +43,7 @@ def plot_three_models(folder: str | Path, png_path: str | Path, title: str = "")
     if not curves:
         raise ValueError(f"no curves MODEL_muMU.csv in {folder}")
     mus = sorted(curves, reverse=True)
-    fig, axes = new_figure(3.6 * len(mus), 3.4, 1, len(mus))
+    fig, axes = new_figure(max(3.6 * len(mus), 5.6), 3.4, 1, len(mus))  # one panel: the legend
     for ax, mu in zip(axes[0], mus):
         ends, lows, highs, walls = [], [], [], []
         for model, (label, style, color) in MODELS.items():
