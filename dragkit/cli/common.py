@@ -5,6 +5,7 @@ from __future__ import annotations
 import functools
 import json
 import math
+import sys
 from collections.abc import Callable, Sequence
 from pathlib import Path
 
@@ -201,7 +202,7 @@ class ProgressBar:
             from tqdm import tqdm
 
             self._bar = tqdm(total=total, initial=done, desc=self._name, unit=self._unit,
-                             file=click.get_text_stream("stderr"), dynamic_ncols=True,
+                             file=sys.stderr, dynamic_ncols=True,
                              disable=self._disable, bar_format=self._format)
         self._bar.update(min(done, total) - self._bar.n)
 
