@@ -1,13 +1,14 @@
 """Bodies near a plane wall: lower-surface profiles, gap functions, outlines (numpy, scipy).
 
 Every body is symmetric about the axis x = 0 (N = 2: the plane of symmetry;
-N = 3: the axis of rotation) and its lowest point lies on that axis.
+N = 3: the axis of rotation) and its lowest point lies on that axis, except a
+``profile`` with a dimple (lowest point at x = ``lowest_x`` > 0, a ring in N = 3).
 Coordinates are (x, z) in the meridian half-plane x >= 0, with the wall at
 z = 0. A body is described at height h = 0; ``gap(x, h)`` shifts it.
 
 Profile and gap (paper §2.3, eqs. eq:drag1 and gh+):
 
-    psi(x)    = height of the lower surface above the lowest point,
+    psi(x)    = height of the lower surface above the lowest point (psi >= 0),
     g(x; h)   = h + psi(x)   for 0 <= x <= lower_width.
 
 Bodies (``make_body(kind, **params)``)

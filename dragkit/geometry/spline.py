@@ -1,6 +1,6 @@
 """The parametric spline through a profile's points, and its outline piece (numpy, scipy).
 
-Through points P_0 ... P_(n-1) (P_0 = the lowest point on the axis, P_(n-1)
+Through points P_0 ... P_(n-1) (P_0 = the bottom point on the axis, P_(n-1)
 the top point on the axis) with chord-length parameters t_i, the outline is
 (x(t), z(t)), 0 <= t <= T, each component a cubic spline:
 
