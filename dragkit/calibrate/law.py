@@ -116,9 +116,10 @@ def fit_law(h, xi, D, error, law: str = "paper-N2", weighting: str = "fem") -> L
 def _standard_errors(jac: np.ndarray, chi2_dof: float) -> np.ndarray:
     """sqrt(diag((J^T J)^-1) chi2_dof): the parameters' standard errors, the misfit included.
 
-    The weights are the FEM errors, far below the law's misfit (chi2_dof >> 1), so the
-    covariance is scaled by chi2_dof: the errors say how well the points pin a parameter
-    given how badly the law fits them (NaN where J^T J is singular).
+    The covariance of the weighted residuals is scaled by chi2_dof, which for a law that
+    misfits far above the weights (chi2_dof >> 1) is the misfit: the errors say how well
+    the points pin a parameter given how badly the law fits them (NaN where the
+    pseudo-inverse fails).
     """
     J = np.asarray(jac, float)
     try:

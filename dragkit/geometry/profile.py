@@ -116,11 +116,7 @@ class Profile(Body):
 
     @cached_property
     def shape(self) -> SplineShape:
-        shape = fit_spline(np.array(self.x), np.array(self.z),
-                           floor=None if self._dimple else 0.0)
-        if self._dimple:
-            shape.lowest = _spline_minimum(shape)[0]
-        return shape
+        return fit_spline(np.array(self.x), np.array(self.z), floor=None if self._dimple else 0.0)
 
     @cached_property
     def _dimple(self) -> bool:
@@ -130,8 +126,10 @@ class Profile(Body):
     @cached_property
     def _lowest(self) -> tuple[float, float]:
         """(t, x) of the lowest point: (0, 0) on the axis, else the spline's minimum."""
-        t = self.shape.lowest
-        return (t, float(self.shape.x(t))) if self._dimple else (0.0, 0.0)
+        if not self._dimple:
+            return 0.0, 0.0
+        t = _spline_minimum(self.shape)[0]
+        return t, float(self.shape.x(t))
 
     @property
     def lowest_x(self) -> float:
@@ -154,7 +152,7 @@ class Profile(Body):
 
     @cached_property
     def outline(self):
-        return (SplineCurve(self.shape, 0.0, self.shape.T),)
+        return (SplineCurve(self.shape, 0.0, self.shape.T, lowest=self._lowest[0]),)
 
     @cached_property
     def half_width(self) -> float:

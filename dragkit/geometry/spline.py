@@ -65,7 +65,6 @@ class SplineShape:
                                        [self.T]])
         self.dense = np.vstack([self.x(self.t_dense), self.z(self.t_dense)])
         self.tree = cKDTree(self.dense.T)
-        self.lowest = 0.0  # parameter of the lowest point: the bottom point, or a dimple's
 
     def point(self, t):
         return self.x(t), self.z(t)
@@ -148,6 +147,7 @@ class SplineCurve:
     t0: float
     t1: float
     z0: float = 0.0
+    lowest: float = 0.0  # the shape's parameter at the body's lowest point (a dimple's, or 0)
 
     def lifted(self, h: float) -> SplineCurve:
         return replace(self, z0=self.z0 + h)
@@ -177,9 +177,8 @@ class SplineCurve:
         return float(self.shape.curvature_radius(self.shape.t_dense[index]))
 
     def lowest_parameter(self) -> float:
-        """The parameter of the shape's lowest point if this piece holds it, else t0."""
-        t = self.shape.lowest
-        return t if self.t0 < t < self.t1 else self.t0
+        """The parameter of the body's lowest point if this piece holds it, else t0."""
+        return self.lowest if self.t0 < self.lowest < self.t1 else self.t0
 
     def guide_points(self, first_step: float, around: float | None = None) -> np.ndarray:
         """Points (2, m) for gmsh's guiding spline: from ``around`` (default t0) in steps

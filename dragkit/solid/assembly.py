@@ -89,14 +89,18 @@ def cell_vectors(q: Quadrature, T: np.ndarray) -> np.ndarray:
     with its three operands (measured, 2e3 cells).
     """
     nt = q.B.shape[0]
-    Tw = np.moveaxis(T, 0, 2) * q.weights[:, :, None]  # (nt, nq, 5)
-    return np.matmul(Tw.reshape(nt, 1, -1), q.B.reshape(nt, -1, q.B.shape[-1]))[:, 0, :]
+    return np.matmul(_weighted(q, T).reshape(nt, 1, -1),
+                     q.B.reshape(nt, -1, q.B.shape[-1]))[:, 0, :]
 
 
 def point_rows(q: Quadrature, T: np.ndarray) -> np.ndarray:
     """w B^T T at every point, as (nt, nq, 12); T is (5, nt, nq)."""
-    Tw = np.moveaxis(T, 0, 2) * q.weights[:, :, None]
-    return np.matmul(Tw[:, :, None, :], q.B)[:, :, 0, :]
+    return np.matmul(_weighted(q, T)[:, :, None, :], q.B)[:, :, 0, :]
+
+
+def _weighted(q: Quadrature, T: np.ndarray) -> np.ndarray:
+    """w T with the components last, as (nt, nq, 5)."""
+    return np.moveaxis(T, 0, 2) * q.weights[:, :, None]
 
 
 def cell_matrices(q: Quadrature, C: np.ndarray) -> np.ndarray:

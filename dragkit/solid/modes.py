@@ -18,15 +18,15 @@ Lanczos converges in the M-norm, which hardly weighs the dofs next to the axis o
 axisymmetric ball (the mass carries the factor r): there the bare vectors of
 ``eigsh`` were off by 0.4 % of the mode over the first element at the bottom point
 (N = 3, ball meshes of 4e-4 and 8e-4 at the axis), which the normalisation u_z = 1
-there turned into 0.8 % in the modal mass. Measured (the paper's ball, N = 3):
-m_b = 10.894 -> 10.9805 (4e-4 at the axis) and 10.920 -> 10.9805 (8e-4), against
-10.9801 and 10.9806 on the meshes where Lanczos had been right (2e-4; the default,
-resolution 1), which purification leaves as they were (to 4e-8). The purifying solve
-is diagonally scaled (S K S, S = |diag K|^-1/2): unscaled, the values next to the axis,
-whose rows are small by the factor r, moved with rounding by up to 5e-4 of the mode
-(from one more purification step, or a change of the assembly's summation order: 3e-5
-in m_b and 1.5 % in the slope d log D / d xi of the calibration's mode table); scaled,
-repeated steps agree to 3e-6 there. One step, at a shift far from the rigid mode.
+there turned into 0.8 % in the modal mass. The purifying solve is diagonally scaled
+(S K S, S = |diag K|^-1/2): unscaled, the values next to the axis, whose rows are small
+by the factor r, moved with rounding by up to 5e-4 of the mode (one more purification
+step, or a change of the assembly's summation order, moved the slope d log D / d xi of
+the calibration's mode table by 1.5 %); scaled, repeated steps agree to 3e-6 there.
+One step, at a shift far from the rigid mode. Measured (the paper's ball, N = 3):
+m_b = 10.894 -> 10.97999 (4e-4 at the axis) and 10.920 -> 10.98022 (8e-4), against
+10.98013 and 10.98056 on the meshes where Lanczos had been right (2e-4; the default,
+resolution 1), which purification leaves as they were (to 4e-8).
 """
 
 from __future__ import annotations
