@@ -17,9 +17,11 @@ moving up (as the sweep's scenes do), so that the restitution is measured at eve
 --within-level also runs the first two levels with other frame times (SNAPSHOT_SETS: they
 change only where the steps land) and reports the spread of each quantity within a level:
 an order observed across levels means something only if that spread is smaller.
+--damping alpha runs the damped midpoint rule (``run.damping``; results in
+fsi_convergence_damped<alpha>.{csv,json}, its energy "damped" in the rows).
 
     python benchmarks/bench_fsi_convergence.py [--t-end 1.2 | --restitution] [--within-level]
-                                               [--mu 0.1] [--dim 2]
+                                               [--mu 0.1] [--dim 2] [--damping 0.05]
 """
 
 from __future__ import annotations
@@ -41,11 +43,13 @@ QUANTITIES = ("h_min", "t_min", "restitution", "w_end")
 
 
 def paper(resolution: int, t_end: float, mu: float, dim: int,
-          restitution: bool = False, snapshot_times: tuple = ()) -> FSIParameters:
+          restitution: bool = False, snapshot_times: tuple = (),
+          damping: float = 0.0) -> FSIParameters:
     return FSIParameters(dim=dim, radius=0.2, rho_s=1001.0, G=5e4, nu=None, mu=mu, rho_f=1.0,
                          container="box", width=0.8, height=0.8, gap0=0.3, velocity0=-0.5,
                          t_end=t_end, resolution=resolution,
-                         stop_after_restitution=restitution, snapshot_times=snapshot_times)
+                         stop_after_restitution=restitution, snapshot_times=snapshot_times,
+                         damping=damping)
 
 
 def measure(params: FSIParameters, checkpoint: Path) -> dict:
@@ -55,7 +59,8 @@ def measure(params: FSIParameters, checkpoint: Path) -> dict:
     return dict(resolution=params.resolution, status=r.status, h_min=r.h_min, t_min=r.t_min,
                 restitution=r.restitution,
                 w_end=None if r.restitution is not None else r.samples[-1].w_c / 0.5,
-                energy_residual=r.energy_residual, steps=r.steps,
+                energy_residual=r.energy_residual, steps=r.steps, rejected=r.cost.get("rejected"),
+                damped=r.energy.get("damped", 0.0), dissipated=r.energy["dissipated"],
                 unknowns=max(s.unknowns for s in r.samples),
                 cpu_seconds_this_process=time.process_time() - cpu, wall_seconds=r.seconds)
 
@@ -90,13 +95,18 @@ def main() -> None:
                         help="run to t = 2, stopping back at the initial gap (sets --t-end 2)")
     parser.add_argument("--within-level", action="store_true",
                         help="also run the first two levels with other frame times")
+    parser.add_argument("--damping", type=float, default=0.0,
+                        help="alpha of the damped midpoint rule (default 0: energy-conserving)")
     args = parser.parse_args()
     if args.restitution:
         args.t_end = 2.0
-    tag = "_restitution" if args.restitution else ""
+    tag = ("_restitution" if args.restitution else "") + \
+        (f"_damped{args.damping:g}" if args.damping else "")
+    name = "fsi_convergence" + (f"_damped{args.damping:g}" if args.damping else "")
     runs = []
     for level in args.levels:
-        runs.append(measure(paper(level, args.t_end, args.mu, args.dim, args.restitution),
+        runs.append(measure(paper(level, args.t_end, args.mu, args.dim, args.restitution,
+                                  damping=args.damping),
                             OUT / f"fsi_convergence_{level}{tag}.ckpt"))
         print(runs[-1], flush=True)
     summary = {}
@@ -110,17 +120,18 @@ def main() -> None:
     within = {}
     for level, first in zip(args.levels[:2] if args.within_level else [], runs):
         rows = [first] + [
-            measure(paper(level, args.t_end, args.mu, args.dim, args.restitution, times),
+            measure(paper(level, args.t_end, args.mu, args.dim, args.restitution, times,
+                          args.damping),
                     OUT / f"fsi_convergence_{level}{tag}_frames{k}.ckpt") | {
                 "snapshot_times": list(times)}
             for k, times in enumerate(SNAPSHOT_SETS)]
         within[str(level)] = {"runs": rows, "spread": spreads(rows)}
         print(f"within level {level}: {within[str(level)]['spread']}", flush=True)
-    write_json(OUT / "fsi_convergence.json", {"args": vars(args), "runs": runs,
-                                              "summary": summary, "within_level": within})
+    write_json(OUT / f"{name}.json", {"args": vars(args), "runs": runs,
+                                      "summary": summary, "within_level": within})
     header = list(runs[0])
     lines = [",".join(header)] + [",".join(str(r[k]) for k in header) for r in runs]
-    write_text(OUT / "fsi_convergence.csv", "\n".join(lines) + "\n")
+    write_text(OUT / f"{name}.csv", "\n".join(lines) + "\n")
     print(summary)
 
 

@@ -263,3 +263,8 @@ def ball_size_max(radius: float, resolution: int) -> float:
     not in :mod:`dragkit.meshing.ball`, so that scene validation stays free of gmsh.
     """
     return BALL_SIZE_MAX * 2.0 ** (1 - int(resolution)) * radius
+
+
+# the full model's integrator: the high-frequency damping alpha of the damped midpoint rule
+# (dragkit.solid.solid), stable for variable steps up to here (tests/test_solid_damping.py)
+MAX_DAMPING = 0.25

@@ -108,6 +108,21 @@ def test_shape_fit_of_the_undeformed_ball():
     assert shape_fit(flat, R) == pytest.approx((4.0, 0.1), rel=1e-6)
 
 
+def test_the_damped_rule_keeps_the_balance_and_resumes_bit_identically(tmp_path, monkeypatch):
+    # run.damping > 0: the integrator's own loss is the energy "damped", one more sink, and
+    # the balance closes with it; its state (the last velocity increment) is checkpointed
+    params = dataclasses.replace(PAPER, damping=0.1, t_end=0.02)
+    result = driver.run(params)
+    assert result.status == "ok" and result.steps >= 3
+    assert max(s.energy_residual for s in result.samples) < 1e-11
+    damped, dissipated = result.energy["damped"], result.energy["dissipated"]
+    assert damped != 0.0 and abs(damped) < 1e-3 * dissipated  # the smooth approach: tiny
+    monkeypatch.setattr(driver, "CHECKPOINT_STEPS", 2)
+    resumed = killed_then_resumed(params, tmp_path / "run.ckpt")
+    assert [dataclasses.astuple(s) for s in resumed.samples] == \
+        [dataclasses.astuple(s) for s in result.samples]
+
+
 @pytest.mark.parametrize("dim, nu", [(3, None), (2, 0.45)])
 def test_axisymmetric_and_compressible_runs_keep_the_energy_identity(dim, nu):
     # N = 3 (weight r, hoop strain) and the compressible law (no pinned fluid pressure:

@@ -144,7 +144,7 @@ def test_a_failed_linear_solve_is_a_retried_step(monkeypatch):
     class Solid:  # the least solve_step needs before its first linear solve
         n_unknowns, n_displacement, fixed_dofs = 2, 2, []
 
-        def step_system(self, u_n, v_n, y, dt, jacobian=True):
+        def step_system(self, u_n, v_n, y, dt, jacobian=True, lag=None):
             return np.ones(2), sp.identity(2, format="csr")
 
     with pytest.raises(coupled.StepError, match="linear solve failed.*6.2e-09"):
@@ -163,7 +163,7 @@ def test_newton_starts_from_an_earlier_pass_factors_and_drops_them_when_they_div
     class Solid:  # a linear residual A y - b
         n_unknowns, n_displacement, fixed_dofs = 2, 2, []
 
-        def step_system(self, u_n, v_n, y, dt, jacobian=True):
+        def step_system(self, u_n, v_n, y, dt, jacobian=True, lag=None):
             return A @ y - b, sp.csr_matrix(A) if jacobian else None
 
     def step(chord=None):

@@ -78,8 +78,10 @@ def test_run_options_reach_the_parameters():
     data = changed("run", "surface_growth", 0.03)
     data["run"]["stop_after_restitution"] = True
     data["run"]["surface_size"] = 2e-4
+    data["run"]["damping"] = 0.05
     (p,) = parse(data)
     assert (p.stop_after_restitution, p.surface_growth, p.surface_size) == (True, 0.03, 2e-4)
+    assert p.damping == 0.05 and parse(BASE)[0].damping == 0.0
 
 
 def test_half_space_and_compressible_variant():
@@ -118,6 +120,9 @@ BAD = [  # (section, key, value, dotted key in the message, a fragment of the me
     ("run", "surface_growth", 2.0, "run.surface_growth", "must be <= 1"),
     ("run", "surface_size", 0.0, "run.surface_size", "must be > 0"),
     ("run", "surface_size", 0.1, "run.surface_size", "at most the ball mesh's largest edge"),
+    ("run", "damping", -0.1, "run.damping", "must be >= 0"),
+    ("run", "damping", 0.3, "run.damping", "must be <= 0.25"),
+    ("run", "damping", "a lot", "run.damping", "number"),
     ("run", "stop_after_restitution", "yes", "run.stop_after_restitution", "true or false"),
     ("run", "t_end", 0.0, "run.t_end", "must be > 0"),
     ("run", "frames", [0.5, 2.0], "run.frames", "after run.t_end"),

@@ -24,7 +24,8 @@ from .records import FSIParameters
 from .stepper import State
 from .transfer import FluidField
 
-VERSION = 2  # 2: the predictor state (w, last_dt) and the fluid_inertia state
+VERSION = 2  # 2: the predictor state (w, last_dt) and the fluid_inertia state (the damped
+#              rule's dv and damped, added later, default to None and 0 when absent)
 
 
 @dataclass
@@ -47,7 +48,7 @@ def save(path: str | Path, checkpoint: Checkpoint) -> None:
         "version": checkpoint.version, "parameters": asdict(checkpoint.parameters),
         "t": state.t, "dissipated": state.dissipated, "dt": checkpoint.dt,
         "last_dt": state.last_dt, "fluid_kinetic": state.fluid_kinetic,
-        "transfer": state.transfer, "numerical": state.numerical,
+        "transfer": state.transfer, "numerical": state.numerical, "damped": state.damped,
         "frames_done": checkpoint.frames_done,
         "ceiling": None if math.isinf(checkpoint.ceiling) else checkpoint.ceiling,
         "history": {k: getattr(history, k) for k in (
@@ -58,6 +59,8 @@ def save(path: str | Path, checkpoint: Checkpoint) -> None:
     arrays = {"y": state.y, "v": state.v, "a": state.a, "samples": history.table()}
     if state.w is not None:
         arrays["w"] = state.w
+    if state.dv is not None:
+        arrays["dv"] = state.dv
     if state.fluid is not None:
         arrays |= {"fluid_points": state.fluid.points, "fluid_cells": state.fluid.cells,
                    "fluid_velocity": state.fluid.velocity}
@@ -102,7 +105,9 @@ def load(path: str | Path, parameters: FSIParameters) -> Checkpoint:
                                         velocity=data["fluid_velocity"].copy())
                              if "fluid_points" in data else None),
                       fluid_kinetic=meta.get("fluid_kinetic", 0.0),
-                      transfer=meta.get("transfer", 0.0), numerical=meta.get("numerical", 0.0))
+                      transfer=meta.get("transfer", 0.0), numerical=meta.get("numerical", 0.0),
+                      dv=data["dv"].copy() if "dv" in data else None,
+                      damped=meta.get("damped", 0.0))
     return Checkpoint(parameters=parameters, state=state, dt=meta["dt"], history=history,
                       frames_done=meta["frames_done"],
                       ceiling=math.inf if meta.get("ceiling") is None else meta["ceiling"])

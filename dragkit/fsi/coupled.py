@@ -124,7 +124,8 @@ class NewtonResult:
 def solve_step(solid, coupling: Coupling, u_n: np.ndarray, v_n: np.ndarray, y0: np.ndarray,
                dt: float, scale: float, fluid0: np.ndarray | None = None,
                reuse_analysis: bool = False,
-               chord: Callable[[np.ndarray], np.ndarray] | None = None) -> NewtonResult:
+               chord: Callable[[np.ndarray], np.ndarray] | None = None,
+               lag: np.ndarray | None = None) -> NewtonResult:
     """Newton's method on the coupled system of one step, from the guess ``y0``.
 
     A chord method: the factors of the Jacobian are reused while the increments shrink by
@@ -135,7 +136,8 @@ def solve_step(solid, coupling: Coupling, u_n: np.ndarray, v_n: np.ndarray, y0: 
     the last solve's, moved). ``chord``: the last solve's factors (``NewtonResult.solve``)
     to begin with, on a moved mesh (same unknowns, a Jacobian a few per cent away); they are
     renewed by the same rule, and at once if their first increment diverges. ``fluid0``: a
-    guess of the fluid's [v_free, p_kept] (default zero).
+    guess of the fluid's [v_free, p_kept] (default zero). ``lag``: the damped rule's last
+    velocity increment, scaled (:meth:`dragkit.solid.Solid.step_system`).
     """
     n_s = solid.n_unknowns
     fixed = np.asarray(solid.fixed_dofs, dtype=np.int64)
@@ -156,7 +158,7 @@ def solve_step(solid, coupling: Coupling, u_n: np.ndarray, v_n: np.ndarray, y0: 
         iteration += 1
         y[keep] = z[: keep.size]
         r, K = _system(solid, coupling, S, u_n, v_n, y, z[keep.size:], dt, keep,
-                       jacobian=solve is None)
+                       jacobian=solve is None, lag=lag)
         if not np.all(np.isfinite(r)):
             raise StepError("the coupled residual is not finite")
         try:
@@ -204,9 +206,10 @@ def _fluid_fields(coupling: Coupling, u_n, y, zf, dt):
     return v, p
 
 
-def _system(solid, coupling: Coupling, S, u_n, v_n, y, zf, dt, keep, jacobian=True):
+def _system(solid, coupling: Coupling, S, u_n, v_n, y, zf, dt, keep, jacobian=True,
+            lag=None):
     """The condensed residual and (if ``jacobian``) Jacobian at (y, fluid unknowns zf)."""
-    r_s, J_s = solid.step_system(u_n, v_n, y, dt, jacobian=jacobian)
+    r_s, J_s = solid.step_system(u_n, v_n, y, dt, jacobian=jacobian, lag=lag)
     r_s = np.asarray(r_s, dtype=float)
     fluid = coupling.fluid
     if fluid is None:

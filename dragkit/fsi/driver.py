@@ -77,7 +77,8 @@ class Setup:
                     size_bottom=params.surface_size)
         material = (IncompressibleNeoHooke(params.G) if params.nu is None
                     else NeoHooke(params.G, params.nu))
-        self.solid = Solid(mesh, material, params.rho_s, body_force=(0.0, -params.body_force))
+        self.solid = Solid(mesh, material, params.rho_s, body_force=(0.0, -params.body_force),
+                           damping=params.damping)
         self.container = container(params)
         self.stepper = CoupledStepper(self.solid, params.mu, self.container, radius=R,
                                       sizing=MeshSizing(c=SIZE_FACTOR[k]),
@@ -103,6 +104,7 @@ class Setup:
         fluid kinetic energy, a sink of the balance besides ``dissipated``) and ``transfer``
         (the kinetic energy the carrying of the fluid velocity between meshes added, the
         balance's one defect: the energy residual is |transfer| / E0 up to Newton's tolerance).
+        With run.damping > 0, ``damped`` is the integrator's own loss, another sink.
         """
         s, f = self.solid, self.factor
         energy = {"kinetic": f * (s.kinetic_energy(state.v) + state.fluid_kinetic),
@@ -112,6 +114,8 @@ class Setup:
         if self.params.fluid_inertia:
             energy |= {"fluid_kinetic": f * state.fluid_kinetic,
                        "numerical": f * state.numerical, "transfer": f * state.transfer}
+        if self.params.damping:
+            energy["damped"] = f * state.damped
         return energy
 
     def sample(self, state: State, dt: float, unknowns: int, energy0: float) -> Sample:
@@ -121,7 +125,7 @@ class Setup:
                                   state.v)
         a, d1 = shape_fit(interface, self.params.radius)
         total = e["kinetic"] + e["elastic"] + e["potential"] + e["dissipated"] \
-            + e.get("numerical", 0.0)
+            + e.get("numerical", 0.0) + e.get("damped", 0.0)
         return Sample(t=state.t, h=gap(interface), z_c=z_c, w_c=w_c, kinetic=e["kinetic"],
                       elastic=e["elastic"], dissipated=e["dissipated"],
                       energy_residual=abs(total - energy0) / max(abs(energy0), 1e-300),

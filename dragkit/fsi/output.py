@@ -56,8 +56,8 @@ def summary(result: RunResult) -> dict:
             "restitution": result.restitution,
             "energy_residual": result.energy_residual,
             "energy": {k: result.energy.get(k) for k in ("kinetic", "elastic", "dissipated")}
-            | {k: result.energy[k] for k in ("fluid_kinetic", "numerical", "transfer")
-               if k in result.energy},  # with fluid_inertia
+            | {k: result.energy[k] for k in ("fluid_kinetic", "numerical", "transfer", "damped")
+               if k in result.energy},  # with fluid_inertia; with run.damping
             "energy_lost": lost, "a_at_h_min": lowest.shape_a if lowest else None,
             "steps": result.steps, "remeshes": result.remeshes, "seconds": result.seconds,
             "cost": dict(result.cost)}

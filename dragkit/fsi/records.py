@@ -43,6 +43,9 @@ class FSIParameters:
     # the ball's surface edge length at the bottom point (None: the resolution's,
     # 2e-3 R 2^(1 - resolution)); the N = 3 ball's flattened bottom needs it finer near the axis
     surface_size: float | None = None
+    # alpha of the damped midpoint rule (dragkit.solid.solid): 0 conserves energy exactly;
+    # > 0 damps the highest frequencies and reports its own loss as the energy "damped"
+    damping: float = 0.0
 
 
 @dataclass(frozen=True)

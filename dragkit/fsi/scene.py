@@ -28,6 +28,7 @@ The format (paper §4.2; every key is checked, unknown keys and effects are erro
     stop_after_restitution = false  # true: stop once the ball is back at the initial gap
     surface_growth = 0.1      # ball's surface edges: growth away from the bottom (resolution's)
     surface_size = 4e-4       # ball's surface edge at the bottom point, m (resolution's)
+    damping = 0.0             # the integrator's high-frequency damping alpha in [0, 0.25]
     [effects]                 # undeclared effects are off
     fluid_inertia = false     # rho_f dv/dt in the fluid
     body_force = 0.0          # net force per unit mass towards the wall (gravity - buoyancy)
@@ -56,7 +57,7 @@ from typing import Annotated, Literal
 from pydantic import Field, StrictBool, field_validator
 
 from ..errors import SpecError
-from ..limits import ball_size_max
+from ..limits import MAX_DAMPING, ball_size_max
 from ..specfile import NonNegative, Number, Positive, Section, number_list, read_toml, validate
 from .records import FSIParameters
 
@@ -131,6 +132,7 @@ class RunSpec(_Section):
     stop_after_restitution: StrictBool = False
     surface_growth: Annotated[float, Field(strict=False, gt=0, le=1)] | None = None
     surface_size: Annotated[float, Field(strict=False, gt=0)] | None = None
+    damping: Annotated[float, Field(strict=False, ge=0, le=MAX_DAMPING)] = 0.0
 
 
 class EffectsSpec(_Section):
@@ -256,7 +258,8 @@ def _parameters(spec: SceneSpec, mu: float) -> FSIParameters:
         fluid_inertia=spec.effects.fluid_inertia, body_force=spec.effects.body_force,
         snapshot_times=tuple(spec.run.frames) or default_frames(spec.run.t_end),
         stop_after_restitution=spec.run.stop_after_restitution,
-        surface_growth=spec.run.surface_growth, surface_size=spec.run.surface_size)
+        surface_growth=spec.run.surface_growth, surface_size=spec.run.surface_size,
+        damping=spec.run.damping)
 
 
 def default_frames(t_end: float) -> tuple[float, ...]:
@@ -290,8 +293,10 @@ def explain_terms(scene: FSIScene) -> list[dict]:
          else "off (effects.body_force = 0 or not declared)"),
         ("container", True, "container.kind", container),
         ("numerics", True, "run.resolution", "sharp interface: the fluid mesh conforms to the "
-         "ball and is regenerated (gmsh, gap-graded); implicit midpoint rule (energy-"
-         "conserving), monolithic Newton; dt from the gap, the local error and the elastic "
+         "ball and is regenerated (gmsh, gap-graded); implicit midpoint rule ("
+         + ("energy-conserving" if not p.damping else
+            f"damped, alpha = {p.damping:g}: its own dissipation reported as 'damped'")
+         + "), monolithic Newton; dt from the gap, the local error and the elastic "
          "period (dragkit.fsi.driver)"),
         ("run", True, "run.t_end", f"t in (0, {p.t_end:g}); resolution {p.resolution} = "
          f"{RESOLUTIONS[p.resolution]}; gap0 = {p.gap0:g}, velocity0 = {p.velocity0:g}; "

@@ -2,7 +2,9 @@
 
 The integrator is the solid's energy-conserving implicit midpoint rule with a discrete
 gradient (:mod:`dragkit.solid.solid`): it dissipates nothing itself, so the energy the
-run loses is the fluid's, 2 mu int |D v|^2 over time (:mod:`.coupled`). The fluid is
+run loses is the fluid's, 2 mu int |D v|^2 over time (:mod:`.coupled`). With the solid's
+``damping`` > 0 it is the damped rule of that module, whose own loss of each step is
+computed exactly and accumulated apart (``State.damped``). The fluid is
 quasi-static Stokes on a mesh that conforms to the interface at the step's midpoint
 configuration X + (u_n + u_(n+1))/2 (second order in dt, like the rule itself):
 
@@ -71,6 +73,14 @@ class State:
     fluid_kinetic: float = 0.0  # its kinetic energy (meridian)
     transfer: float = 0.0  # sum of the kinetic-energy defects of carrying it between meshes
     numerical: float = 0.0  # backward Euler's dissipation of the fluid's kinetic energy
+    dv: np.ndarray | None = None  # v_n - v_(n-1), the damped rule's lag (solid damping > 0)
+    damped: float = 0.0  # the damped rule's own dissipation so far (meridian)
+
+    def lag(self, dt: float) -> np.ndarray | None:
+        """dv_n dt / dt_n, the damped rule's lag for a step of size dt (None: the first)."""
+        if self.dv is None or not self.last_dt:
+            return None
+        return self.dv * (dt / self.last_dt)
 
     def predict(self, dt: float, n: int) -> np.ndarray:
         """The predicted displacement dt after t (quadratic extrapolation, see module)."""
@@ -80,17 +90,20 @@ class State:
         return u + dt * self.w + 0.5 * dt * (dt + self.last_dt) * self.a
 
     def advanced(self, dt: float, y: np.ndarray, v: np.ndarray, dissipation: float,
-                 **fluid) -> State:
+                 damped: float | None = None, **fluid) -> State:
         """The state after an accepted step of size dt to displacement y[:n].
 
+        ``damped``: the step's numerical dissipation (the damped rule; then dv is kept;
+        None without damping).
         ``fluid``: the new ``fluid``, ``fluid_kinetic``, ``transfer`` and ``numerical``
         (fluid_inertia).
         """
         n = v.size
         w = (y[:n] - self.y[:n]) / dt
         a = 2.0 * (w - (self.v if self.w is None else self.w)) / (dt + self.last_dt)
+        kept = {} if damped is None else {"dv": v - self.v, "damped": self.damped + damped}
         return State(t=self.t + dt, y=y, v=v, a=a, dissipated=self.dissipated + dissipation,
-                     w=w, last_dt=dt, **fluid)
+                     w=w, last_dt=dt, **kept, **fluid)
 
 
 @dataclass
@@ -143,6 +156,7 @@ class CoupledStepper:
         y = state.y.copy()
         y[: self.n] = predicted
         guess = predicted
+        lag = state.lag(dt) if self.solid.damping else None
         passes, meshes, relax, previous, coupling, result = 0, 0, RELAXATION, None, None, None
         while True:
             passes += 1
@@ -152,7 +166,7 @@ class CoupledStepper:
             t0 = time.perf_counter()
             result = solve_step(self.solid, coupling, u_n, state.v, y, dt, self.radius,
                                 reuse_analysis=coupling.moved,
-                                chord=result.solve if coupling.moved else None)
+                                chord=result.solve if coupling.moved else None, lag=lag)
             seconds["solve"] += time.perf_counter() - t0
             y = result.y
             mismatch = self._mismatch(0.5 * (u_n + guess), 0.5 * (u_n + y[: self.n]))
@@ -171,7 +185,7 @@ class CoupledStepper:
                 relax = min(max(relax, 0.05), 1.0)
             guess, previous = guess + relax * residual, residual
         u_new = y[: self.n]
-        v_new = self.solid.velocity_after(u_n, state.v, u_new, dt)
+        v_new = self.solid.velocity_after(u_n, state.v, u_new, dt, lag)
         error = u_new - predicted
         gap = self.local_gap(self.interface(0.5 * (u_n + u_new)))
         info = StepInfo(
@@ -182,6 +196,8 @@ class CoupledStepper:
             predictor_shape=self.rms(error) / self.radius, seconds=seconds,
             fluid=coupling.fluid, velocity=result.velocity, pressure=result.pressure)
         new = state.advanced(dt, y, v_new, dt * result.dissipation,
+                             self.solid.numerical_dissipation(state.v, v_new, lag)
+                             if self.solid.damping else None,
                              **self._fluid_state(state, coupling, result.velocity))
         return new, info
 

@@ -27,10 +27,13 @@ Materials (:mod:`.materials`)
     ``pressure_dofs``; ``node_dofs(nodes)`` -> (2, len) numbers of u_x, u_z;
     ``interface_dofs``; ``fixed_dofs`` (u_x = 0 on the axis; clamps), ``free_dofs``;
     ``reference_points``, ``current_points(u)``; ``mass`` (consistent, sparse, 2n x 2n);
-    ``step_system(u_n, v_n, y, dt) -> (r, J)``, one energy-conserving midpoint step
-    (:mod:`.solid`), rows in force units (virtual displacements, then the constraint
-    rows -G int q (J - 1) [r]); the caller adds the fluid's interface forces to the rows
-    ``interface_dofs`` and condenses ``fixed_dofs``; ``velocity_after(u_n, v_n, u_new, dt)``;
+    ``step_system(u_n, v_n, y, dt, lag=None) -> (r, J)``, one energy-conserving midpoint
+    step (:mod:`.solid`; with ``damping`` > 0 the damped rule, whose ``lag`` is the last
+    velocity increment scaled by dt / dt_n), rows in force units (virtual displacements,
+    then the constraint rows -G int q (J - 1) [r]); the caller adds the fluid's interface
+    forces to the rows ``interface_dofs`` and condenses ``fixed_dofs``;
+    ``velocity_after(u_n, v_n, u_new, dt, lag=None)``; ``numerical_dissipation(v_n, v_new,
+    lag=None)`` (the damped rule's loss of the step);
     ``kinetic_energy(v)``, ``elastic_energy(u)``, ``potential_energy(u)``, ``energy(u, v)``;
     ``static_system(y, load)``; ``min_jacobian(u)`` (<= 0: an inverted cell, reject the
     step); ``modes(k)``.

@@ -17,6 +17,27 @@ Energy: (u_{n+1} - u_n) . r_u = 0 gives K_{n+1} - K_n + W_{n+1} - W_n - int p (J
 both J_n and J_{n+1} satisfy the constraint. So K + W + potential is conserved exactly
 (to the Newton tolerance and rounding) in vacuum; backward Euler would damp the elastic
 modes and blur the energy balance that decides the rebound.
+
+Optional damping of the highest frequencies (``damping`` = alpha > 0; 0 is the rule
+above, bit for bit). The midpoint rule leaves a velocity that alternates from step to step
+undamped; a thin fluid film, which nearly pins the interface, makes such modes of the
+bottom surface nodes (the classical midpoint oscillation of a constrained system). The
+position update gains the second difference of the velocity,
+
+    (u_{n+1} - u_n) / dt = (v_n + v_{n+1}) / 2 + alpha (dv_{n+1} - lag),
+    dv_{n+1} = v_{n+1} - v_n,    lag = dv_n dt_{n+1} / dt_n,
+
+O(dt^2) for a smooth motion, so the rule stays second order (a two-step rule; the first
+step has lag = 0). Taking the momentum rows against u_{n+1} - u_n now gives
+
+    Delta(K + W + potential) + (work of the other forces) = -alpha dv_{n+1} . M (dv_{n+1} - lag),
+
+the integrator's own dissipation, computed exactly (:meth:`Solid.numerical_dissipation`)
+and reported apart from the fluid's, so the balance still closes. On the linear oscillator
+(constant dt) the amplitude factor per step is 1 - 1.2e-6 at omega dt = 0.1, 0.992 at 1 and
+0.87 at 4 for alpha = 0.05 (the loss falls like (omega dt)^4), and a velocity alternating
+against a stiff damper decays by 0.57 per step; for a very stiff spring (omega dt -> inf)
+it tends to 1 again (``tests/test_solid_damping.py``).
 """
 
 from __future__ import annotations
@@ -25,6 +46,7 @@ import numpy as np
 import scipy.sparse as sp
 
 from ..errors import InputError
+from ..limits import MAX_DAMPING
 from . import assembly
 from .materials import (
     deformation,
@@ -52,6 +74,9 @@ class Solid:
     fixed
         Boundary name -> constrained components ("x", "z", "xz"); default ``mesh.fixed``
         (u_x = 0 on the axis for the ball).
+    damping
+        alpha in [0, MAX_DAMPING] of the step's high-frequency damping (module notes);
+        0: the energy-conserving midpoint rule.
 
     Notes
     -----
@@ -63,9 +88,13 @@ class Solid:
     """
 
     def __init__(self, mesh: SolidMesh, material, rho: float, *, body_force=(0.0, 0.0),
-                 fixed: dict[str, str] | None = None):
+                 fixed: dict[str, str] | None = None, damping: float = 0.0):
         if not (np.isfinite(rho) and rho > 0):
             raise InputError(f"`rho` must be a positive density; got {rho!r}.")
+        if not (isinstance(damping, (int, float)) and 0.0 <= damping <= MAX_DAMPING):
+            raise InputError(f"`damping` must be a number in [0, {MAX_DAMPING:g}] (0: the "
+                             f"energy-conserving midpoint rule); got {damping!r}.")
+        self.damping = float(damping)
         b = np.asarray(body_force, dtype=float)
         if b.shape != (2,) or not np.all(np.isfinite(b)) or (mesh.dim == 3 and b[0] != 0):
             raise InputError(f"`body_force` must be two finite numbers (b_x, b_z), b_x = 0 for "
@@ -176,7 +205,7 @@ class Solid:
             raise InputError(f"`y` must have {self.n_unknowns} entries; got shape {y.shape}.")
         return y[: self.n_displacement], y[self.n_displacement:]
 
-    def step_system(self, u_n, v_n, y, dt: float, jacobian: bool = True
+    def step_system(self, u_n, v_n, y, dt: float, jacobian: bool = True, lag=None
                     ) -> tuple[np.ndarray, sp.csr_matrix | None]:
         """Residual r(y) and Jacobian dr/dy of one midpoint step from (u_n, v_n) over dt.
 
@@ -184,16 +213,25 @@ class Solid:
         -G int q (J - 1) [r]. The body force is the only external force; add the
         fluid's forces to the rows ``interface_dofs`` and condense ``fixed_dofs``.
         ``jacobian=False`` skips the tangent (None is returned): a chord iteration's
-        residual.
+        residual. ``lag``: dv_n dt / dt_n of the damped rule (None: zero; ignored without
+        damping). With beta = 1/2 + alpha the inertial rows are
+        M (u_{n+1} - u_n - dt (v_n - alpha lag)) / (beta dt^2).
         """
         ub, p = self._split(y)
         if not dt > 0:
             raise InputError(f"`dt` must be a positive time step; got {dt!r}.")
         u_n, v_n = np.asarray(u_n, float), np.asarray(v_n, float)
-        r, J = self._assemble(u_n, ub, p, 2.0 / dt**2, 1.0, jacobian)
-        r[: self.n_displacement] += (2.0 / dt**2) * (self.mass @ (ub - u_n - dt * v_n)) \
-            - self.f_ext
+        factor = 1.0 / ((0.5 + self.damping) * dt**2)  # 2 / dt^2 bit for bit when alpha = 0
+        r, J = self._assemble(u_n, ub, p, factor, 1.0, jacobian)
+        inertia = self.mass @ (ub - u_n - dt * self._start(v_n, lag))
+        r[: self.n_displacement] += factor * inertia - self.f_ext
         return r, J
+
+    def _start(self, v_n, lag):
+        """v_n - alpha lag, the velocity the damped rule's inertia starts from."""
+        if not self.damping or lag is None:
+            return v_n
+        return v_n - self.damping * np.asarray(lag, dtype=float)
 
     def static_system(self, y, load: float = 1.0) -> tuple[np.ndarray, sp.csr_matrix]:
         """Residual f_int(u) - load f_ext (and the constraint rows) and its Jacobian."""
@@ -202,11 +240,26 @@ class Solid:
         r[: self.n_displacement] -= load * self.f_ext
         return r, J
 
-    @staticmethod
-    def velocity_after(u_n, v_n, u_new, dt: float) -> np.ndarray:
-        """v_{n+1} = 2 (u_{n+1} - u_n) / dt - v_n (displacement parts of y are accepted)."""
+    def velocity_after(self, u_n, v_n, u_new, dt: float, lag=None) -> np.ndarray:
+        """v_{n+1} = 2 (u_{n+1} - u_n) / dt - v_n (displacement parts of y are accepted).
+
+        With damping: v_n + ((u_{n+1} - u_n) / dt - v_n + alpha lag) / beta.
+        """
         n = len(v_n)
-        return 2.0 * (np.asarray(u_new)[:n] - np.asarray(u_n)[:n]) / dt - np.asarray(v_n)
+        v_n = np.asarray(v_n)
+        w = (np.asarray(u_new)[:n] - np.asarray(u_n)[:n]) / dt
+        if not self.damping:
+            return 2.0 * w - v_n
+        return v_n + (w - self._start(v_n, lag)) / (0.5 + self.damping)
+
+    def numerical_dissipation(self, v_n, v_new, lag=None) -> float:
+        """alpha dv . M (dv - lag), dv = v_{n+1} - v_n: the damped rule's own loss in one
+        step (meridian; zero without damping)."""
+        if not self.damping:
+            return 0.0
+        dv = np.asarray(v_new) - np.asarray(v_n)
+        rest = dv if lag is None else dv - np.asarray(lag)
+        return self.damping * float(dv @ (self.mass @ rest))
 
     def modes(self, k: int = 6) -> tuple[np.ndarray, np.ndarray]:
         """The lowest k eigenfrequencies and mass-normalised shapes (:func:`.modes.modes`)."""

@@ -72,6 +72,7 @@ class Trajectory:
     iterations: np.ndarray
     u: np.ndarray  # final displacement (with pressures for incompressible laws)
     v: np.ndarray  # final velocity
+    damped: np.ndarray  # the damped rule's own dissipation so far (zeros without damping)
 
 
 def integrate(solid: Solid, u0: np.ndarray, v0: np.ndarray, dt: float, steps: int, *,
@@ -80,7 +81,8 @@ def integrate(solid: Solid, u0: np.ndarray, v0: np.ndarray, dt: float, steps: in
 
     ``u0`` may be a displacement or a full y (then its pressures start Newton).
     ``u_scale``: the displacement scale of Newton's stopping test (default: 1e-3 of the
-    body's extent).
+    body's extent). With ``solid.damping`` the steps are the damped rule's (lag = the last
+    velocity increment; none before the first step), and energy + damped is conserved.
     """
     n = solid.n_displacement
     y = np.zeros(solid.n_unknowns)
@@ -88,20 +90,23 @@ def integrate(solid: Solid, u0: np.ndarray, v0: np.ndarray, dt: float, steps: in
     v = np.array(v0, dtype=float)
     track = np.asarray(track, dtype=np.int64)
     rows = [_sample(solid, y, v, track)]
-    iterations = []
+    iterations, damped, lag = [], [0.0], None
     for _ in range(steps):
         u_n = y[:n].copy()
         y[:n] += dt * v  # predictor: the constant-velocity guess
-        y, its = newton(lambda z, u_n=u_n, v_n=v: solid.step_system(u_n, v_n, z, dt), y,
-                        solid.free_dofs, **_scales(solid, u_scale))
-        v = solid.velocity_after(u_n, v, y, dt)
+        y, its = newton(lambda z, u_n=u_n, v_n=v, lag=lag: solid.step_system(
+            u_n, v_n, z, dt, lag=lag), y, solid.free_dofs, **_scales(solid, u_scale))
+        v_new = solid.velocity_after(u_n, v, y, dt, lag)
+        damped.append(damped[-1] + solid.numerical_dissipation(v, v_new, lag))
+        lag = v_new - v if solid.damping else None
+        v = v_new
         rows.append(_sample(solid, y, v, track))
         iterations.append(its)
     data = np.array([r[:3] for r in rows])
     return Trajectory(t=dt * np.arange(steps + 1), energy=data.sum(axis=1),
                       kinetic=data[:, 0], elastic=data[:, 1],
                       tracked=np.array([r[3] for r in rows]), iterations=np.array(iterations),
-                      u=y, v=v)
+                      u=y, v=v, damped=np.array(damped))
 
 
 def _scales(solid: Solid, u_scale: float | None) -> dict:
