@@ -18,7 +18,9 @@ moving up (as the sweep's scenes do), so that the restitution is measured at eve
 change only where the steps land) and reports the spread of each quantity within a level:
 an order observed across levels means something only if that spread is smaller.
 --damping alpha runs the damped midpoint rule (``run.damping``; results in
-fsi_convergence_damped<alpha>.{csv,json}, its energy "damped" in the rows).
+fsi_convergence_damped<alpha>.{csv,json}, its energy "damped" in the rows); --gap-fraction f
+fixes the step rule's gap fraction at every level (``run.gap_fraction``), so that only the
+meshes, the local error tolerance and the fluid's size factor are refined (suffix _gap<f>).
 
     python benchmarks/bench_fsi_convergence.py [--t-end 1.2 | --restitution] [--within-level]
                                                [--mu 0.1] [--dim 2] [--damping 0.05]
@@ -44,12 +46,12 @@ QUANTITIES = ("h_min", "t_min", "restitution", "w_end")
 
 def paper(resolution: int, t_end: float, mu: float, dim: int,
           restitution: bool = False, snapshot_times: tuple = (),
-          damping: float = 0.0) -> FSIParameters:
+          damping: float = 0.0, gap_fraction: float | None = None) -> FSIParameters:
     return FSIParameters(dim=dim, radius=0.2, rho_s=1001.0, G=5e4, nu=None, mu=mu, rho_f=1.0,
                          container="box", width=0.8, height=0.8, gap0=0.3, velocity0=-0.5,
                          t_end=t_end, resolution=resolution,
                          stop_after_restitution=restitution, snapshot_times=snapshot_times,
-                         damping=damping)
+                         damping=damping, gap_fraction=gap_fraction)
 
 
 def measure(params: FSIParameters, checkpoint: Path) -> dict:
@@ -97,16 +99,20 @@ def main() -> None:
                         help="also run the first two levels with other frame times")
     parser.add_argument("--damping", type=float, default=0.0,
                         help="alpha of the damped midpoint rule (default 0: energy-conserving)")
+    parser.add_argument("--gap-fraction", type=float, default=None,
+                        help="the step rule's gap fraction at every level (default: the "
+                             "levels' own, 0.2, 0.1, 0.05): the mesh refined at a fixed step rule")
     args = parser.parse_args()
     if args.restitution:
         args.t_end = 2.0
-    tag = ("_restitution" if args.restitution else "") + \
-        (f"_damped{args.damping:g}" if args.damping else "")
-    name = "fsi_convergence" + (f"_damped{args.damping:g}" if args.damping else "")
+    variant = (f"_damped{args.damping:g}" if args.damping else "") + \
+        (f"_gap{args.gap_fraction:g}" if args.gap_fraction else "")
+    tag = ("_restitution" if args.restitution else "") + variant
+    name = "fsi_convergence" + variant
     runs = []
     for level in args.levels:
         runs.append(measure(paper(level, args.t_end, args.mu, args.dim, args.restitution,
-                                  damping=args.damping),
+                                  damping=args.damping, gap_fraction=args.gap_fraction),
                             OUT / f"fsi_convergence_{level}{tag}.ckpt"))
         print(runs[-1], flush=True)
     summary = {}
@@ -121,7 +127,7 @@ def main() -> None:
     for level, first in zip(args.levels[:2] if args.within_level else [], runs):
         rows = [first] + [
             measure(paper(level, args.t_end, args.mu, args.dim, args.restitution, times,
-                          args.damping),
+                          args.damping, args.gap_fraction),
                     OUT / f"fsi_convergence_{level}{tag}_frames{k}.ckpt") | {
                 "snapshot_times": list(times)}
             for k, times in enumerate(SNAPSHOT_SETS)]

@@ -92,6 +92,11 @@ def test_bad_input_is_refused():
         driver.run(dataclasses.replace(PAPER, mu=-1.0))
     with pytest.raises(InputError, match="G"):
         driver.run(dataclasses.replace(PAPER, G=0.0))
+    for bad in (0.0, 0.7, float("nan")):
+        with pytest.raises(InputError, match="gap_fraction"):
+            driver.run(dataclasses.replace(PAPER, gap_fraction=bad))
+    with pytest.raises(InputError, match="damping"):
+        driver.run(dataclasses.replace(PAPER, damping=0.5))
 
 
 def test_shape_fit_of_the_undeformed_ball():

@@ -71,7 +71,9 @@ class Setup:
         _check(params)
         self.params = params
         k = min(params.resolution, len(GAP_FRACTION) - 1)
-        self.gap_fraction, self.shape_tol = GAP_FRACTION[k], SHAPE_TOL[k]
+        self.gap_fraction = GAP_FRACTION[k] if params.gap_fraction is None \
+            else params.gap_fraction
+        self.shape_tol = SHAPE_TOL[k]
         R = params.radius
         mesh = ball(R, params.dim, resolution=params.resolution, growth=params.surface_growth,
                     size_bottom=params.surface_size)
@@ -177,6 +179,10 @@ def _check(params: FSIParameters) -> None:
         raise InputError(f"`mu` must be >= 0 (0: vacuum); got {params.mu!r}.")
     if params.dim not in (2, 3):
         raise InputError(f"`dim` must be 2 or 3; got {params.dim!r}.")
+    f = params.gap_fraction
+    if f is not None and not (isinstance(f, (int, float)) and 0 < f <= 0.5):
+        raise InputError(f"`gap_fraction` must be in (0, 0.5] (the step rule |dh| <= f h; "
+                         f"None: the resolution's); got {f!r}.")
 
 
 def run(params: FSIParameters, *, checkpoint: Path | None = None, resume: bool = False,

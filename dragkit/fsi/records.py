@@ -46,6 +46,8 @@ class FSIParameters:
     # alpha of the damped midpoint rule (dragkit.solid.solid): 0 conserves energy exactly;
     # > 0 damps the highest frequencies and reports its own loss as the energy "damped"
     damping: float = 0.0
+    # the step rule's gap fraction f, |Delta h| <= f h (None: the resolution's, 0.2 ... 0.025)
+    gap_fraction: float | None = None
 
 
 @dataclass(frozen=True)

@@ -29,6 +29,7 @@ The format (paper §4.2; every key is checked, unknown keys and effects are erro
     surface_growth = 0.1      # ball's surface edges: growth away from the bottom (resolution's)
     surface_size = 4e-4       # ball's surface edge at the bottom point, m (resolution's)
     damping = 0.0             # the integrator's high-frequency damping alpha in [0, 0.25]
+    gap_fraction = 0.05       # step rule |Delta h| <= f h, 0 < f <= 0.5 (resolution's)
     [effects]                 # undeclared effects are off
     fluid_inertia = false     # rho_f dv/dt in the fluid
     body_force = 0.0          # net force per unit mass towards the wall (gravity - buoyancy)
@@ -133,6 +134,7 @@ class RunSpec(_Section):
     surface_growth: Annotated[float, Field(strict=False, gt=0, le=1)] | None = None
     surface_size: Annotated[float, Field(strict=False, gt=0)] | None = None
     damping: Annotated[float, Field(strict=False, ge=0, le=MAX_DAMPING)] = 0.0
+    gap_fraction: Annotated[float, Field(strict=False, gt=0, le=0.5)] | None = None
 
 
 class EffectsSpec(_Section):
@@ -259,7 +261,7 @@ def _parameters(spec: SceneSpec, mu: float) -> FSIParameters:
         snapshot_times=tuple(spec.run.frames) or default_frames(spec.run.t_end),
         stop_after_restitution=spec.run.stop_after_restitution,
         surface_growth=spec.run.surface_growth, surface_size=spec.run.surface_size,
-        damping=spec.run.damping)
+        damping=spec.run.damping, gap_fraction=spec.run.gap_fraction)
 
 
 def default_frames(t_end: float) -> tuple[float, ...]:
