@@ -303,7 +303,9 @@ def explain_terms(scene: FSIScene) -> list[dict]:
         ("run", True, "run.t_end", f"t in (0, {p.t_end:g}); resolution {p.resolution} = "
          f"{RESOLUTIONS[p.resolution]}; gap0 = {p.gap0:g}, velocity0 = {p.velocity0:g}; "
          f"frames at t = {', '.join(f'{t:g}' for t in p.snapshot_times)}, t_min and t_end"
-         + ("; stops once back at gap0 moving up" if p.stop_after_restitution else "")),
+         + ("; stops once back at gap0 moving up" if p.stop_after_restitution else "")
+         + (f"; step rule |dh| <= {p.gap_fraction:g} h (run.gap_fraction)"
+            if p.gap_fraction is not None else "")),
     ]
     return [{"term": term, "state": "on" if on else "off", "declared": key in declared,
              "detail": detail} for term, on, key, detail in rows]
