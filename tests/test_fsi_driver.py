@@ -47,6 +47,7 @@ def test_energy_identity_holds_to_the_newton_tolerance(paper_run):
     assert result.status == "ok" and result.steps >= 3
     assert max(s.energy_residual for s in result.samples) < 1e-11
     assert result.energy["dissipated"] > 0
+    assert "damped" not in result.energy and all(s.damped == 0.0 for s in result.samples)
     # the fluid decelerates the ball: w_c rises from -0.5
     assert -0.5 < result.samples[-1].w_c < -0.49
 
@@ -122,10 +123,21 @@ def test_the_damped_rule_keeps_the_balance_and_resumes_bit_identically(tmp_path,
     assert max(s.energy_residual for s in result.samples) < 1e-11
     damped, dissipated = result.energy["damped"], result.energy["dissipated"]
     assert damped != 0.0 and abs(damped) < 1e-3 * dissipated  # the smooth approach: tiny
+    assert result.samples[-1].damped == damped  # the series' column
     monkeypatch.setattr(driver, "CHECKPOINT_STEPS", 2)
     resumed = killed_then_resumed(params, tmp_path / "run.ckpt")
     assert [dataclasses.astuple(s) for s in resumed.samples] == \
         [dataclasses.astuple(s) for s in result.samples]
+
+
+def test_samples_of_a_checkpoint_without_the_damped_column_load(paper_run):
+    # checkpoints written before the series gained its last column (damped) still resume
+    from dragkit.fsi.history import History
+
+    result, _ = paper_run
+    table = History(gap0=0.3, speed0=0.5, energy0=1.0, samples=result.samples).table()
+    old = History.samples_from(table[:, :-1])
+    assert old == result.samples  # damped = 0 by default, as the undamped run has it
 
 
 @pytest.mark.parametrize("dim, nu", [(3, None), (2, 0.45)])

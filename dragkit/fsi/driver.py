@@ -131,7 +131,8 @@ class Setup:
         return Sample(t=state.t, h=gap(interface), z_c=z_c, w_c=w_c, kinetic=e["kinetic"],
                       elastic=e["elastic"], dissipated=e["dissipated"],
                       energy_residual=abs(total - energy0) / max(abs(energy0), 1e-300),
-                      shape_a=a, shape_d1=d1, dt=dt, unknowns=int(unknowns))
+                      shape_a=a, shape_d1=d1, dt=dt, unknowns=int(unknowns),
+                      damped=e.get("damped", 0.0))
 
     def frame(self, state: State, info) -> Frame:
         s = self.solid

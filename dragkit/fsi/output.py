@@ -39,7 +39,7 @@ __all__ = ["SERIES_COLUMNS", "FrameWriter", "summary", "write_profile", "write_p
            "write_run", "write_series"]
 
 SERIES_COLUMNS = ["t", "h", "z_c", "w_c", "kinetic", "elastic", "dissipated",
-                  "energy_residual", "shape_a", "shape_d1", "dt", "unknowns"]
+                  "energy_residual", "shape_a", "shape_d1", "dt", "unknowns", "damped"]
 _SAME_TIME = 1e-12  # relative: two frames at the same time are one
 
 

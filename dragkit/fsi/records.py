@@ -66,6 +66,9 @@ class Sample:
     shape_d1: float
     dt: float  # the step that led to t
     unknowns: int  # unknowns of the coupled system in that step
+    # the damped rule's own dissipation so far (run.damping; 0 for the midpoint rule, and
+    # in checkpoints written before the column existed)
+    damped: float = 0.0
 
 
 @dataclass(frozen=True)
