@@ -183,6 +183,10 @@ def test_explain_lists_every_term_with_state_and_declaration():
     assert {r["term"]: r for r in parse_scene(data).explain()}["body force"]["declared"]
     vacuum = {r["term"]: r for r in parse_scene(changed("fluid", "mu", 0.0)).explain()}
     assert vacuum["fluid viscosity"]["state"] == "off"
+    assert rows["integrator damping"]["state"] == "off"
+    damped = {r["term"]: r for r in parse_scene(changed("run", "damping", 0.05)).explain()}
+    assert damped["integrator damping"] | {"detail": ""} == {
+        "term": "integrator damping", "state": "on", "declared": True, "detail": ""}
 
 
 def test_shipped_scene_files_are_valid_toml_with_the_issues_keys():

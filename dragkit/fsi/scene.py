@@ -295,11 +295,12 @@ def explain_terms(scene: FSIScene) -> list[dict]:
          else "off (effects.body_force = 0 or not declared)"),
         ("container", True, "container.kind", container),
         ("numerics", True, "run.resolution", "sharp interface: the fluid mesh conforms to the "
-         "ball and is regenerated (gmsh, gap-graded); implicit midpoint rule ("
-         + ("energy-conserving" if not p.damping else
-            f"damped, alpha = {p.damping:g}: its own dissipation reported as 'damped'")
-         + "), monolithic Newton; dt from the gap, the local error and the elastic "
-         "period (dragkit.fsi.driver)"),
+         "ball and is regenerated (gmsh, gap-graded); monolithic Newton; dt from the gap, "
+         "the local error and the elastic period (dragkit.fsi.driver)"),
+        ("integrator damping", p.damping > 0, "run.damping",
+         f"alpha = {p.damping:g}: the damped midpoint rule, its own loss reported as "
+         "'damped'" if p.damping else "off: the implicit midpoint rule with a discrete "
+         "gradient (energy-conserving; run.damping > 0 damps the highest frequencies)"),
         ("run", True, "run.t_end", f"t in (0, {p.t_end:g}); resolution {p.resolution} = "
          f"{RESOLUTIONS[p.resolution]}; gap0 = {p.gap0:g}, velocity0 = {p.velocity0:g}; "
          f"frames at t = {', '.join(f'{t:g}' for t in p.snapshot_times)}, t_min and t_end"
