@@ -21,6 +21,9 @@ an order observed across levels means something only if that spread is smaller.
 fsi_convergence_damped<alpha>.{csv,json}, its energy "damped" in the rows); --gap-fraction f
 fixes the step rule's gap fraction at every level (``run.gap_fraction``), so that only the
 meshes, the local error tolerance and the fluid's size factor are refined (suffix _gap<f>).
+--surface-ladder runs the middle level again with the ball's bottom surface mesh (its edge
+at the bottom point and its growth) of SURFACE_LADDER, level 1's halved once and twice,
+nothing else changed (suffix _surface<k> of the checkpoints; "surface_ladder" in the JSON).
 
     python benchmarks/bench_fsi_convergence.py [--t-end 1.2 | --restitution] [--within-level]
                                                [--mu 0.1] [--dim 2] [--damping 0.05]
@@ -29,6 +32,7 @@ meshes, the local error tolerance and the fluid's size factor are refined (suffi
 from __future__ import annotations
 
 import argparse
+import dataclasses
 import math
 import time
 from pathlib import Path
@@ -41,6 +45,9 @@ OUT = Path(__file__).parent / "results"
 
 
 SNAPSHOT_SETS = ((0.3, 0.5, 0.65, 0.7), (0.25, 0.45, 0.61, 0.69, 0.73))
+# the ball's bottom surface (edge at the bottom point, growth) halved once and twice from level
+# 1's own (2e-3 R = 4e-4 and 0.1, R = 0.2; dragkit.meshing.ball): those of levels 2 and 3
+SURFACE_LADDER = ((2e-4, 0.05), (1e-4, 0.025))
 QUANTITIES = ("h_min", "t_min", "restitution", "w_end")
 
 
@@ -87,6 +94,22 @@ def order(q0: float, q1: float, q2: float) -> tuple[float, float]:
     return p, abs(d12) / (2.0**nominal - 1.0)
 
 
+def surface_ladder(args, tag: str, first: dict) -> list[dict]:
+    """The middle level with the ball's bottom surface mesh of SURFACE_LADDER (the edge at
+    the bottom point and its growth; the level's own mesh is the run ``first``): what the
+    bottom surface mesh alone does to h_min."""
+    level = args.levels[1]
+    rows = [first | {"surface_size": None, "surface_growth": None}]
+    for k, (size, growth) in enumerate(SURFACE_LADDER, start=1):
+        params = dataclasses.replace(
+            paper(level, args.t_end, args.mu, args.dim, args.restitution, (), args.damping,
+                  args.gap_fraction), surface_size=size, surface_growth=growth)
+        rows.append(measure(params, OUT / f"fsi_convergence_{level}{tag}_surface{k}.ckpt")
+                    | {"surface_size": size, "surface_growth": growth})
+        print(rows[-1], flush=True)
+    return rows
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--t-end", type=float, default=1.2)
@@ -102,6 +125,9 @@ def main() -> None:
     parser.add_argument("--gap-fraction", type=float, default=None,
                         help="the step rule's gap fraction at every level (default: the "
                              "levels' own, 0.2, 0.1, 0.05): the mesh refined at a fixed step rule")
+    parser.add_argument("--surface-ladder", action="store_true",
+                        help="also run the middle level with its ball's bottom surface mesh "
+                             "halved once and twice (edge at the bottom and growth)")
     args = parser.parse_args()
     if args.restitution:
         args.t_end = 2.0
@@ -133,8 +159,10 @@ def main() -> None:
             for k, times in enumerate(SNAPSHOT_SETS)]
         within[str(level)] = {"runs": rows, "spread": spreads(rows)}
         print(f"within level {level}: {within[str(level)]['spread']}", flush=True)
+    ladder = surface_ladder(args, tag, runs[1]) if args.surface_ladder else []
     write_json(OUT / f"{name}.json", {"args": vars(args), "runs": runs,
-                                      "summary": summary, "within_level": within})
+                                      "summary": summary, "within_level": within,
+                                      "surface_ladder": ladder})
     header = list(runs[0])
     lines = [",".join(header)] + [",".join(str(r[k]) for k in header) for r in runs]
     write_text(OUT / f"{name}.csv", "\n".join(lines) + "\n")
