@@ -27,6 +27,7 @@ nothing else changed (suffix _surface<k> of the checkpoints; "surface_ladder" in
 
     python benchmarks/bench_fsi_convergence.py [--t-end 1.2 | --restitution] [--within-level]
                                                [--mu 0.1] [--dim 2] [--damping 0.05]
+                                               [--gap-fraction 0.05] [--surface-ladder]
 """
 
 from __future__ import annotations
@@ -59,6 +60,13 @@ def paper(resolution: int, t_end: float, mu: float, dim: int,
                          t_end=t_end, resolution=resolution,
                          stop_after_restitution=restitution, snapshot_times=snapshot_times,
                          damping=damping, gap_fraction=gap_fraction)
+
+
+def study(args, level: int, snapshot_times: tuple = (), **mesh) -> FSIParameters:
+    """The paper's run at ``level`` with the command line's options (``mesh``: the ball's
+    surface_size and surface_growth)."""
+    return dataclasses.replace(paper(level, args.t_end, args.mu, args.dim, args.restitution,
+                                     snapshot_times, args.damping, args.gap_fraction), **mesh)
 
 
 def measure(params: FSIParameters, checkpoint: Path) -> dict:
@@ -101,9 +109,7 @@ def surface_ladder(args, tag: str, first: dict) -> list[dict]:
     level = args.levels[1]
     rows = [first | {"surface_size": None, "surface_growth": None}]
     for k, (size, growth) in enumerate(SURFACE_LADDER, start=1):
-        params = dataclasses.replace(
-            paper(level, args.t_end, args.mu, args.dim, args.restitution, (), args.damping,
-                  args.gap_fraction), surface_size=size, surface_growth=growth)
+        params = study(args, level, surface_size=size, surface_growth=growth)
         rows.append(measure(params, OUT / f"fsi_convergence_{level}{tag}_surface{k}.ckpt")
                     | {"surface_size": size, "surface_growth": growth})
         print(rows[-1], flush=True)
@@ -137,9 +143,7 @@ def main() -> None:
     name = "fsi_convergence" + variant
     runs = []
     for level in args.levels:
-        runs.append(measure(paper(level, args.t_end, args.mu, args.dim, args.restitution,
-                                  damping=args.damping, gap_fraction=args.gap_fraction),
-                            OUT / f"fsi_convergence_{level}{tag}.ckpt"))
+        runs.append(measure(study(args, level), OUT / f"fsi_convergence_{level}{tag}.ckpt"))
         print(runs[-1], flush=True)
     summary = {}
     for key in QUANTITIES:
@@ -152,8 +156,7 @@ def main() -> None:
     within = {}
     for level, first in zip(args.levels[:2] if args.within_level else [], runs):
         rows = [first] + [
-            measure(paper(level, args.t_end, args.mu, args.dim, args.restitution, times,
-                          args.damping, args.gap_fraction),
+            measure(study(args, level, times),
                     OUT / f"fsi_convergence_{level}{tag}_frames{k}.ckpt") | {
                 "snapshot_times": list(times)}
             for k, times in enumerate(SNAPSHOT_SETS)]

@@ -268,3 +268,5 @@ def ball_size_max(radius: float, resolution: int) -> float:
 # the full model's integrator: the high-frequency damping alpha of the damped midpoint rule
 # (dragkit.solid.solid), stable for variable steps up to here (tests/test_solid_damping.py)
 MAX_DAMPING = 0.25
+# the largest gap fraction f of the full model's step rule |dh| <= f h (run.gap_fraction)
+MAX_GAP_FRACTION = 0.5

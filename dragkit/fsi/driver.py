@@ -37,6 +37,7 @@ import numpy as np
 from ..errors import InputError
 from ..estimates import truncation_radius
 from ..geometry import Sphere
+from ..limits import MAX_GAP_FRACTION
 from ..meshing import MeshSizing
 from ..meshing.interface import Container
 from ..reference import reference_drag
@@ -181,9 +182,9 @@ def _check(params: FSIParameters) -> None:
     if params.dim not in (2, 3):
         raise InputError(f"`dim` must be 2 or 3; got {params.dim!r}.")
     f = params.gap_fraction
-    if f is not None and not (isinstance(f, (int, float)) and 0 < f <= 0.5):
-        raise InputError(f"`gap_fraction` must be in (0, 0.5] (the step rule |dh| <= f h; "
-                         f"None: the resolution's); got {f!r}.")
+    if f is not None and not (isinstance(f, (int, float)) and 0 < f <= MAX_GAP_FRACTION):
+        raise InputError(f"`gap_fraction` must be in (0, {MAX_GAP_FRACTION:g}] (the step rule "
+                         f"|dh| <= f h; None: the resolution's); got {f!r}.")
 
 
 def run(params: FSIParameters, *, checkpoint: Path | None = None, resume: bool = False,

@@ -58,7 +58,7 @@ from typing import Annotated, Literal
 from pydantic import Field, StrictBool, field_validator
 
 from ..errors import SpecError
-from ..limits import MAX_DAMPING, ball_size_max
+from ..limits import MAX_DAMPING, MAX_GAP_FRACTION, ball_size_max
 from ..specfile import NonNegative, Number, Positive, Section, number_list, read_toml, validate
 from .records import FSIParameters
 
@@ -134,7 +134,7 @@ class RunSpec(_Section):
     surface_growth: Annotated[float, Field(strict=False, gt=0, le=1)] | None = None
     surface_size: Annotated[float, Field(strict=False, gt=0)] | None = None
     damping: Annotated[float, Field(strict=False, ge=0, le=MAX_DAMPING)] = 0.0
-    gap_fraction: Annotated[float, Field(strict=False, gt=0, le=0.5)] | None = None
+    gap_fraction: Annotated[float, Field(strict=False, gt=0, le=MAX_GAP_FRACTION)] | None = None
 
 
 class EffectsSpec(_Section):

@@ -156,7 +156,7 @@ class CoupledStepper:
         y = state.y.copy()
         y[: self.n] = predicted
         guess = predicted
-        lag = state.lag(dt) if self.solid.damping else None
+        lag = state.lag(dt)  # None without damping: no dv is kept then
         passes, meshes, relax, previous, coupling, result = 0, 0, RELAXATION, None, None, None
         while True:
             passes += 1
