@@ -20,7 +20,9 @@ an order observed across levels means something only if that spread is smaller.
 --damping alpha runs the damped midpoint rule (``run.damping``; results in
 fsi_convergence_damped<alpha>.{csv,json}, its energy "damped" in the rows); --gap-fraction f
 fixes the step rule's gap fraction at every level (``run.gap_fraction``), so that only the
-meshes, the local error tolerance and the fluid's size factor are refined (suffix _gap<f>).
+meshes, the local error tolerance and the fluid's size factor are refined (suffix _gap<f>);
+--geometry-tol g fixes the geometry iteration's tolerance at every level (``run.geometry_tol``,
+suffix _geom<g>).
 --surface-ladder runs the middle level again with the ball's bottom surface mesh (its edge
 at the bottom point and its growth) of SURFACE_LADDER, level 1's halved once and twice,
 nothing else changed (suffix _surface<k> of the checkpoints; "surface_ladder" in the JSON).
@@ -28,6 +30,7 @@ nothing else changed (suffix _surface<k> of the checkpoints; "surface_ladder" in
     python benchmarks/bench_fsi_convergence.py [--t-end 1.2 | --restitution] [--within-level]
                                                [--mu 0.1] [--dim 2] [--damping 0.05]
                                                [--gap-fraction 0.05] [--surface-ladder]
+                                               [--geometry-tol 1e-3]
 """
 
 from __future__ import annotations
@@ -39,8 +42,8 @@ import time
 from pathlib import Path
 
 from dragkit.fileio import write_json, write_text
-from dragkit.fsi.driver import run
-from dragkit.fsi.records import FSIParameters
+from dragkit.fsi.driver import GEOMETRY_TOL, run
+from dragkit.fsi.records import LEGACY_GEOMETRY_TOL, FSIParameters
 
 OUT = Path(__file__).parent / "results"
 
@@ -54,19 +57,30 @@ QUANTITIES = ("h_min", "t_min", "restitution", "w_end")
 
 def paper(resolution: int, t_end: float, mu: float, dim: int,
           restitution: bool = False, snapshot_times: tuple = (),
-          damping: float = 0.0, gap_fraction: float | None = None) -> FSIParameters:
+          damping: float = 0.0, gap_fraction: float | None = None,
+          geometry_tol: float | None = None) -> FSIParameters:
     return FSIParameters(dim=dim, radius=0.2, rho_s=1001.0, G=5e4, nu=None, mu=mu, rho_f=1.0,
                          container="box", width=0.8, height=0.8, gap0=0.3, velocity0=-0.5,
                          t_end=t_end, resolution=resolution,
                          stop_after_restitution=restitution, snapshot_times=snapshot_times,
-                         damping=damping, gap_fraction=gap_fraction)
+                         damping=damping, gap_fraction=gap_fraction, geometry_tol=geometry_tol)
 
 
 def study(args, level: int, snapshot_times: tuple = (), **mesh) -> FSIParameters:
     """The paper's run at ``level`` with the command line's options (``mesh``: the ball's
     surface_size and surface_growth)."""
     return dataclasses.replace(paper(level, args.t_end, args.mu, args.dim, args.restitution,
-                                     snapshot_times, args.damping, args.gap_fraction), **mesh)
+                                     snapshot_times, args.damping, args.gap_fraction,
+                                     args.geometry_tol), **mesh)
+
+
+def checkpoint(args, level: int, tag: str, run: str = "") -> Path:
+    """The checkpoint of one run. Its name carries the geometry tolerance in effect when
+    that is not the one of the runs made before it was a rule (LEGACY_GEOMETRY_TOL, whose
+    checkpoints keep their names), so that a changed rule never reuses an old run."""
+    tol = args.geometry_tol or GEOMETRY_TOL[min(level, len(GEOMETRY_TOL) - 1)]
+    geometry = "" if tol == LEGACY_GEOMETRY_TOL or args.geometry_tol else f"_geom{tol:g}"
+    return OUT / f"fsi_convergence_{level}{tag}{geometry}{run}.ckpt"
 
 
 def measure(params: FSIParameters, checkpoint: Path) -> dict:
@@ -78,6 +92,7 @@ def measure(params: FSIParameters, checkpoint: Path) -> dict:
                 w_end=None if r.restitution is not None else r.samples[-1].w_c / 0.5,
                 energy_residual=r.energy_residual, steps=r.steps, rejected=r.cost.get("rejected"),
                 damped=r.energy.get("damped", 0.0), dissipated=r.energy["dissipated"],
+                geometry_tol=r.geometry_tol,
                 unknowns=max(s.unknowns for s in r.samples),
                 cpu_seconds_this_process=time.process_time() - cpu, wall_seconds=r.seconds)
 
@@ -110,7 +125,7 @@ def surface_ladder(args, tag: str, first: dict) -> list[dict]:
     rows = [first | {"surface_size": None, "surface_growth": None}]
     for k, (size, growth) in enumerate(SURFACE_LADDER, start=1):
         params = study(args, level, surface_size=size, surface_growth=growth)
-        rows.append(measure(params, OUT / f"fsi_convergence_{level}{tag}_surface{k}.ckpt")
+        rows.append(measure(params, checkpoint(args, level, tag, f"_surface{k}"))
                     | {"surface_size": size, "surface_growth": growth})
         print(rows[-1], flush=True)
     return rows
@@ -131,6 +146,9 @@ def main() -> None:
     parser.add_argument("--gap-fraction", type=float, default=None,
                         help="the step rule's gap fraction at every level (default: the "
                              "levels' own, 0.2, 0.1, 0.05): the mesh refined at a fixed step rule")
+    parser.add_argument("--geometry-tol", type=float, default=None,
+                        help="the geometry iteration's tolerance at every level (default: the "
+                             "levels' own)")
     parser.add_argument("--surface-ladder", action="store_true",
                         help="also run the middle level with its ball's bottom surface mesh "
                              "halved once and twice (edge at the bottom and growth)")
@@ -138,12 +156,13 @@ def main() -> None:
     if args.restitution:
         args.t_end = 2.0
     variant = (f"_damped{args.damping:g}" if args.damping else "") + \
-        (f"_gap{args.gap_fraction:g}" if args.gap_fraction else "")
+        (f"_gap{args.gap_fraction:g}" if args.gap_fraction else "") + \
+        (f"_geom{args.geometry_tol:g}" if args.geometry_tol else "")
     tag = ("_restitution" if args.restitution else "") + variant
     name = "fsi_convergence" + variant
     runs = []
     for level in args.levels:
-        runs.append(measure(study(args, level), OUT / f"fsi_convergence_{level}{tag}.ckpt"))
+        runs.append(measure(study(args, level), checkpoint(args, level, tag)))
         print(runs[-1], flush=True)
     summary = {}
     for key in QUANTITIES:
@@ -157,7 +176,7 @@ def main() -> None:
     for level, first in zip(args.levels[:2] if args.within_level else [], runs):
         rows = [first] + [
             measure(study(args, level, times),
-                    OUT / f"fsi_convergence_{level}{tag}_frames{k}.ckpt") | {
+                    checkpoint(args, level, tag, f"_frames{k}")) | {
                 "snapshot_times": list(times)}
             for k, times in enumerate(SNAPSHOT_SETS)]
         within[str(level)] = {"runs": rows, "spread": spreads(rows)}

@@ -270,3 +270,6 @@ def ball_size_max(radius: float, resolution: int) -> float:
 MAX_DAMPING = 0.25
 # the largest gap fraction f of the full model's step rule |dh| <= f h (run.gap_fraction)
 MAX_GAP_FRACTION = 0.5
+# the largest tolerance of the full model's geometry iteration: the midpoint interface the fluid
+# was meshed on may differ from the one found by this fraction of the local gap (run.geometry_tol)
+MAX_GEOMETRY_TOL = 0.05

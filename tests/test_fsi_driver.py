@@ -7,12 +7,12 @@ import dataclasses
 
 import numpy as np
 import pytest
-from fsi_kill import killed_then_resumed
+from fsi_kill import KilledError, killed_then_resumed
 
 from dragkit.errors import InputError
 from dragkit.fsi import driver
-from dragkit.fsi.diagnostics import gap, shape_fit
-from dragkit.fsi.records import FSIParameters
+from dragkit.fsi.diagnostics import bottom_wave, gap, shape_fit
+from dragkit.fsi.records import LEGACY_GEOMETRY_TOL, FSIParameters
 
 PAPER = FSIParameters(dim=2, radius=0.2, rho_s=1001.0, G=5e4, nu=None, mu=0.1, rho_f=1.0,
                       container="box", width=0.8, height=0.8, gap0=0.3, velocity0=-0.5,
@@ -96,6 +96,8 @@ def test_bad_input_is_refused():
     for bad in (0.0, 0.7, float("nan")):
         with pytest.raises(InputError, match="gap_fraction"):
             driver.run(dataclasses.replace(PAPER, gap_fraction=bad))
+        with pytest.raises(InputError, match="geometry_tol"):
+            driver.run(dataclasses.replace(PAPER, geometry_tol=bad if bad else -1e-3))
     with pytest.raises(InputError, match="damping"):
         driver.run(dataclasses.replace(PAPER, damping=0.5))
 
@@ -114,6 +116,22 @@ def test_shape_fit_of_the_undeformed_ball():
     assert shape_fit(flat, R) == pytest.approx((4.0, 0.1), rel=1e-6)
 
 
+def test_bottom_wave_sees_a_node_to_node_wave_and_not_the_smooth_shape():
+    # a circle's bottom (graded nodes, as the ball mesh has them) is smooth: the degree-6
+    # fit leaves rounding; a wave alternating from vertex to vertex (the pattern the loose
+    # geometry iteration left, amplitude eps) comes out as its RMS, eps / sqrt(2) ... eps
+    R = 0.2
+    angle = -np.pi / 2 + np.geomspace(1e-3, np.pi, 600) - 1e-3
+    nodes = np.vstack([R * np.cos(angle), 0.1 + R + R * np.sin(angle)])
+    assert bottom_wave(nodes, R) < 1e-12
+    eps = 2e-6
+    wavy = nodes.copy()
+    wavy[1, 0::4] += eps
+    wavy[1, 2::4] -= eps
+    assert 0.6 * eps < bottom_wave(wavy, R) < 0.8 * eps
+    assert np.isnan(bottom_wave(nodes[:, ::40], R))  # too few nodes in the window
+
+
 def test_the_damped_rule_keeps_the_balance_and_resumes_bit_identically(tmp_path, monkeypatch):
     # run.damping > 0: the integrator's own loss is the energy "damped", one more sink, and
     # the balance closes with it; its state (the last velocity increment) is checkpointed
@@ -128,6 +146,43 @@ def test_the_damped_rule_keeps_the_balance_and_resumes_bit_identically(tmp_path,
     resumed = killed_then_resumed(params, tmp_path / "run.ckpt")
     assert [dataclasses.astuple(s) for s in resumed.samples] == \
         [dataclasses.astuple(s) for s in result.samples]
+
+
+def test_a_resumed_run_keeps_the_geometry_tolerance_it_began_with(paper_run, tmp_path,
+                                                                  monkeypatch):
+    # the rule may change between versions (driver.GEOMETRY_TOL): a checkpoint carries its
+    # own, so the resumed run is still bit-identical; one that records none was written with
+    # the tolerance of the time, LEGACY_GEOMETRY_TOL
+    import json
+
+    reference, _ = paper_run
+    assert reference.geometry_tol == driver.GEOMETRY_TOL[0]
+    monkeypatch.setattr(driver, "CHECKPOINT_STEPS", 2)
+    path = tmp_path / "run.ckpt"
+
+    def kill(t):
+        if t > 0.6 * PAPER.t_end:
+            raise KilledError
+
+    with pytest.raises(KilledError):
+        driver.run(PAPER, checkpoint=path, progress=kill, frame_times=(0.01,))
+    with monkeypatch.context() as later:
+        later.setattr(driver, "GEOMETRY_TOL", (0.04,) * 4)  # a new rule since the checkpoint
+        resumed = driver.run(PAPER, checkpoint=path, resume=True, frame_times=(0.01,))
+    assert resumed.geometry_tol == reference.geometry_tol
+    assert [dataclasses.astuple(s) for s in resumed.samples] == \
+        [dataclasses.astuple(s) for s in reference.samples]
+    with pytest.raises(KilledError):
+        driver.run(PAPER, checkpoint=path, progress=kill, frame_times=(0.01,))
+    with np.load(path) as data:
+        arrays = {k: data[k] for k in data.files}
+    meta = json.loads(str(arrays["meta"]))
+    del meta["geometry_tol"]
+    arrays["meta"] = np.array(json.dumps(meta))
+    with open(path, "wb") as handle:
+        np.savez(handle, **arrays)
+    legacy = driver.run(PAPER, checkpoint=path, resume=True, frame_times=(0.01,))
+    assert legacy.geometry_tol == LEGACY_GEOMETRY_TOL == 0.01
 
 
 def test_samples_of_a_checkpoint_without_the_damped_column_load(paper_run):

@@ -80,10 +80,12 @@ def test_run_options_reach_the_parameters():
     data["run"]["surface_size"] = 2e-4
     data["run"]["damping"] = 0.05
     data["run"]["gap_fraction"] = 0.05
+    data["run"]["geometry_tol"] = 1e-4
     (p,) = parse(data)
     assert (p.stop_after_restitution, p.surface_growth, p.surface_size) == (True, 0.03, 2e-4)
     assert p.damping == 0.05 and parse(BASE)[0].damping == 0.0
     assert p.gap_fraction == 0.05 and parse(BASE)[0].gap_fraction is None
+    assert p.geometry_tol == 1e-4 and parse(BASE)[0].geometry_tol is None
 
 
 def test_half_space_and_compressible_variant():
@@ -124,6 +126,8 @@ BAD = [  # (section, key, value, dotted key in the message, a fragment of the me
     ("run", "surface_size", 0.1, "run.surface_size", "at most the ball mesh's largest edge"),
     ("run", "gap_fraction", 0.0, "run.gap_fraction", "must be > 0"),
     ("run", "gap_fraction", 0.6, "run.gap_fraction", "must be <= 0.5"),
+    ("run", "geometry_tol", 0.0, "run.geometry_tol", "must be > 0"),
+    ("run", "geometry_tol", 0.1, "run.geometry_tol", "must be <= 0.05"),
     ("run", "damping", -0.1, "run.damping", "must be >= 0"),
     ("run", "damping", 0.3, "run.damping", "must be <= 0.25"),
     ("run", "damping", "a lot", "run.damping", "number"),

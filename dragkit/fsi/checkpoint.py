@@ -20,12 +20,13 @@ import numpy as np
 from ..errors import InputError
 from ..fileio import atomic_path, jsonable
 from .history import History
-from .records import FSIParameters
+from .records import LEGACY_GEOMETRY_TOL, FSIParameters
 from .stepper import State
 from .transfer import FluidField
 
 VERSION = 2  # 2: the predictor state (w, last_dt) and the fluid_inertia state (the damped
-#              rule's dv and damped, added later, default to None and 0 when absent)
+#              rule's dv and damped, added later, default to None and 0 when absent, and the
+#              geometry tolerance to LEGACY_GEOMETRY_TOL)
 
 
 @dataclass
@@ -38,6 +39,8 @@ class Checkpoint:
     history: History
     frames_done: int  # how many of the requested frame times were delivered
     ceiling: float = math.inf  # the step-size ceiling after a failed step
+    # the geometry iteration's tolerance the run uses (older checkpoints: the legacy one)
+    geometry_tol: float = LEGACY_GEOMETRY_TOL
     version: int = VERSION
 
 
@@ -51,6 +54,7 @@ def save(path: str | Path, checkpoint: Checkpoint) -> None:
         "transfer": state.transfer, "numerical": state.numerical, "damped": state.damped,
         "frames_done": checkpoint.frames_done,
         "ceiling": None if math.isinf(checkpoint.ceiling) else checkpoint.ceiling,
+        "geometry_tol": checkpoint.geometry_tol,
         "history": {k: getattr(history, k) for k in (
             "gap0", "speed0", "energy0", "restitution", "steps", "remeshes", "rejected",
             "seconds", "cost")},
@@ -110,4 +114,5 @@ def load(path: str | Path, parameters: FSIParameters) -> Checkpoint:
                       damped=meta.get("damped", 0.0))
     return Checkpoint(parameters=parameters, state=state, dt=meta["dt"], history=history,
                       frames_done=meta["frames_done"],
-                      ceiling=math.inf if meta.get("ceiling") is None else meta["ceiling"])
+                      ceiling=math.inf if meta.get("ceiling") is None else meta["ceiling"],
+                      geometry_tol=meta.get("geometry_tol", LEGACY_GEOMETRY_TOL))

@@ -12,6 +12,8 @@ from scipy.optimize import minimize_scalar
 SHAPE_WINDOW = 0.3  # the §4.2 fit uses the interface nodes with |x| <= SHAPE_WINDOW * R
 SHAPE_BOUNDS = (1.0, 40.0)  # the exponent a is searched in this interval
 CURVE_SAMPLES = 8  # points per interface edge in the profile files (the P2 curve, not its nodes)
+WAVE_WINDOW = 0.04  # bottom_wave looks at the lower interface nodes with x <= WAVE_WINDOW * R
+WAVE_DEGREE = 6  # ... against their least-squares polynomial of this degree in x
 
 
 def gap(interface: np.ndarray) -> float:
@@ -57,6 +59,25 @@ def shape_fit(interface: np.ndarray, radius: float) -> tuple[float, float]:
     best = minimize_scalar(misfit, bounds=bracket, method="bounded", options={"xatol": 1e-10})
     a = float(best.x)
     return a, float(np.mean(z - d2 * x**a))
+
+
+def bottom_wave(interface: np.ndarray, radius: float) -> float:
+    """RMS of the bottom's node-to-node roughness near the axis (length, the scene's units).
+
+    The lower interface nodes with x <= WAVE_WINDOW R minus their least-squares polynomial
+    of degree WAVE_DEGREE in x: what no smooth bottom has. For the paper's ball at h_min the
+    fit's own error is ~1e-8 m; a geometry iteration left at 1 % of the local gap put a wave
+    of ~1e-6 m there (0.3 % of h_min; dragkit.fsi.driver.GEOMETRY_TOL). Accepts a
+    :func:`profile` as well (the offset is fitted away). nan with fewer than
+    2 (WAVE_DEGREE + 1) nodes in the window (a coarse ball mesh).
+    """
+    x, z = np.asarray(interface, dtype=float)
+    lower = np.arange(x.size) <= int(np.argmax(x))
+    mask = lower & (x <= WAVE_WINDOW * radius)
+    if mask.sum() < 2 * (WAVE_DEGREE + 1):
+        return float("nan")
+    fit = np.polynomial.Polynomial.fit(x[mask], z[mask], WAVE_DEGREE)
+    return float(np.sqrt(np.mean((z[mask] - fit(x[mask])) ** 2)))
 
 
 def curve_points(interface: np.ndarray, per_edge: int = CURVE_SAMPLES) -> np.ndarray:

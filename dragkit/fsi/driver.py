@@ -37,7 +37,7 @@ import numpy as np
 from ..errors import InputError
 from ..estimates import truncation_radius
 from ..geometry import Sphere
-from ..limits import MAX_GAP_FRACTION
+from ..limits import MAX_GAP_FRACTION, MAX_GEOMETRY_TOL
 from ..meshing import MeshSizing
 from ..meshing.interface import Container
 from ..reference import reference_drag
@@ -50,11 +50,21 @@ from .history import History
 from .records import Frame, FSIParameters, RunResult, Sample
 from .stepper import ContactError, CoupledStepper, State, StepError, initial_state
 
-# Per resolution 0 ... 3: the gap fraction, the local error tolerance (relative to R) and
-# the fluid's level-0 size factor c (about 1/c cells across the local gap).
+# Per resolution 0 ... 3: the gap fraction, the local error tolerance (relative to R), the
+# fluid's level-0 size factor c (about 1/c cells across the local gap) and the geometry
+# iteration's tolerance (relative to the local gap; see the note below it).
 GAP_FRACTION = (0.2, 0.1, 0.05, 0.025)
 SHAPE_TOL = (4e-4, 1e-4, 2.5e-5, 6e-6)
 SIZE_FACTOR = (0.7, 0.5, 0.35, 0.25)
+GEOMETRY_TOL = (1e-3, 3e-4, 1e-4, 3e-5)
+# The geometry iteration leaves the fluid's interface off the step's by up to this fraction of
+# the local gap: a node-to-node error, which the undamped stiff modes of the bottom surface
+# nodes carry on from step to step. At 1e-2 (the rule before, records.LEGACY_GEOMETRY_TOL) it
+# put a node-scale wave of 1-5e-6 m rms (up to 1 % of the gap) on the bottom from h ~ 4e-3 on,
+# which finer bottom meshes resolved ever better, so that h_min fell with every refinement of
+# the bottom. Paper run, resolution 1, bottom edge 2e-4, damping 0.05, gap fraction 0.05, at
+# 1e-2, 1e-3, 1e-4: h_min 4.1506e-4, 4.2151e-4, 4.2147e-4; the wave ~2e-6, ~2e-7, ~3e-8 rms;
+# 1016, 688, 673 steps (the tighter iteration is no slower: the wave had cost steps).
 DT_MIN = 1e-10  # relative to t_end
 # After a failed step dt <= 0.8 dt_failed, rising by 2 % per accepted step: a faster rise (10 %)
 # came back to the failed size within ~8 steps and failed again (paper run, resolution 1: 99 of
@@ -75,6 +85,8 @@ class Setup:
         self.gap_fraction = GAP_FRACTION[k] if params.gap_fraction is None \
             else params.gap_fraction
         self.shape_tol = SHAPE_TOL[k]
+        self.geometry_tol = GEOMETRY_TOL[k] if params.geometry_tol is None \
+            else params.geometry_tol
         R = params.radius
         mesh = ball(R, params.dim, resolution=params.resolution, growth=params.surface_growth,
                     size_bottom=params.surface_size)
@@ -84,6 +96,7 @@ class Setup:
                            damping=params.damping)
         self.container = container(params)
         self.stepper = CoupledStepper(self.solid, params.mu, self.container, radius=R,
+                                      geometry_tol=self.geometry_tol,
                                       sizing=MeshSizing(c=SIZE_FACTOR[k]),
                                       rho_f=params.rho_f if params.fluid_inertia else 0.0)
         omega, _ = modes(self.solid, 1)
@@ -185,6 +198,11 @@ def _check(params: FSIParameters) -> None:
     if f is not None and not (isinstance(f, (int, float)) and 0 < f <= MAX_GAP_FRACTION):
         raise InputError(f"`gap_fraction` must be in (0, {MAX_GAP_FRACTION:g}] (the step rule "
                          f"|dh| <= f h; None: the resolution's); got {f!r}.")
+    tol = params.geometry_tol
+    if tol is not None and not (isinstance(tol, (int, float)) and 0 < tol <= MAX_GEOMETRY_TOL):
+        raise InputError(f"`geometry_tol` must be in (0, {MAX_GEOMETRY_TOL:g}] (the geometry "
+                         f"iteration's mismatch, relative to the local gap; None: the "
+                         f"resolution's); got {tol!r}.")
 
 
 def run(params: FSIParameters, *, checkpoint: Path | None = None, resume: bool = False,
@@ -215,6 +233,8 @@ def run(params: FSIParameters, *, checkpoint: Path | None = None, resume: bool =
         state, dt, history, frames_done = saved.state, saved.dt, saved.history, \
             saved.frames_done
         ceiling = saved.ceiling
+        # continue with the tolerance the run began with (bit-identical resumption)
+        setup.geometry_tol = setup.stepper.geometry_tol = saved.geometry_tol
     else:
         state = initial_state(setup.solid, params.gap0 + params.radius, params.velocity0)
         e = setup.energy(state)
@@ -325,7 +345,8 @@ class _Loop:
         self.history.seconds = self.seconds0 + time.perf_counter() - self.start
         ckpt.save(self.checkpoint, ckpt.Checkpoint(
             parameters=self.setup.params, state=self.state, dt=self.dt,
-            history=self.history, frames_done=self.frames_done, ceiling=self.ceiling))
+            history=self.history, frames_done=self.frames_done, ceiling=self.ceiling,
+            geometry_tol=self.setup.geometry_tol))
 
     def result(self, status: str, message: str) -> RunResult:
         setup, history = self.setup, self.history
@@ -349,4 +370,5 @@ class _Loop:
             energy=energy, steps=history.steps, remeshes=history.remeshes,
             seconds=history.seconds, samples=list(history.samples),
             profile_at_h_min=history.profile_at_h_min, profiles=dict(history.profiles),
-            cost={**history.cost, "rejected": history.rejected})
+            cost={**history.cost, "rejected": history.rejected},
+            geometry_tol=setup.geometry_tol)

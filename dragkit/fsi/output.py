@@ -32,7 +32,7 @@ from xml.sax.saxutils import quoteattr
 import numpy as np
 
 from ..fileio import atomic_path, write_csv_table, write_json, write_text
-from .diagnostics import curve_points
+from .diagnostics import bottom_wave, curve_points
 from .records import Frame, RunResult, Sample
 
 __all__ = ["SERIES_COLUMNS", "FrameWriter", "summary", "write_profile", "write_pvd",
@@ -59,8 +59,10 @@ def summary(result: RunResult) -> dict:
             | {k: result.energy[k] for k in ("fluid_kinetic", "numerical", "transfer", "damped")
                if k in result.energy},  # with fluid_inertia; with run.damping
             "energy_lost": lost, "a_at_h_min": lowest.shape_a if lowest else None,
+            "bottom_wave_at_h_min": (None if result.profile_at_h_min is None else
+                                     bottom_wave(result.profile_at_h_min, p.radius)),
             "steps": result.steps, "remeshes": result.remeshes, "seconds": result.seconds,
-            "cost": dict(result.cost)}
+            "cost": dict(result.cost), "geometry_tol": result.geometry_tol}
 
 
 def write_series(path: str | Path, samples: list[Sample], meta: dict[str, str]) -> Path:

@@ -13,6 +13,10 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+# The geometry iteration's tolerance of every run made before the driver had a rule for it
+# (dragkit.fsi.driver.GEOMETRY_TOL): the value of a result or checkpoint that records none.
+LEGACY_GEOMETRY_TOL = 0.01
+
 
 @dataclass(frozen=True)
 class FSIParameters:
@@ -48,6 +52,9 @@ class FSIParameters:
     damping: float = 0.0
     # the step rule's gap fraction f, |Delta h| <= f h (None: the resolution's, 0.2 ... 0.025)
     gap_fraction: float | None = None
+    # the geometry iteration's tolerance: the midpoint interface the fluid is meshed on may
+    # differ from the step's by this fraction of the local gap (None: the resolution's)
+    geometry_tol: float | None = None
 
 
 @dataclass(frozen=True)
@@ -110,6 +117,9 @@ class RunResult:
     # wall seconds spent in meshing, fluid assembly and the Newton solves (solid assembly
     # included), and the number of rejected steps
     cost: dict[str, float] = field(default_factory=dict)
+    # the geometry iteration's tolerance the run used (a resumed checkpoint keeps its own;
+    # results stored before it was recorded had the legacy one; None: the run never started)
+    geometry_tol: float | None = LEGACY_GEOMETRY_TOL
 
     @property
     def bottom_contact(self) -> bool:

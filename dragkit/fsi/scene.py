@@ -30,6 +30,7 @@ The format (paper §4.2; every key is checked, unknown keys and effects are erro
     surface_size = 4e-4       # ball's surface edge at the bottom point, m (resolution's)
     damping = 0.0             # the integrator's high-frequency damping alpha in [0, 0.25]
     gap_fraction = 0.05       # step rule |Delta h| <= f h, 0 < f <= 0.5 (resolution's)
+    geometry_tol = 1e-3       # geometry iteration: mismatch / local gap, <= 0.05 (resolution's)
     [effects]                 # undeclared effects are off
     fluid_inertia = false     # rho_f dv/dt in the fluid
     body_force = 0.0          # net force per unit mass towards the wall (gravity - buoyancy)
@@ -58,7 +59,7 @@ from typing import Annotated, Literal
 from pydantic import Field, StrictBool, field_validator
 
 from ..errors import SpecError
-from ..limits import MAX_DAMPING, MAX_GAP_FRACTION, ball_size_max
+from ..limits import MAX_DAMPING, MAX_GAP_FRACTION, MAX_GEOMETRY_TOL, ball_size_max
 from ..specfile import NonNegative, Number, Positive, Section, number_list, read_toml, validate
 from .records import FSIParameters
 
@@ -135,6 +136,7 @@ class RunSpec(_Section):
     surface_size: Annotated[float, Field(strict=False, gt=0)] | None = None
     damping: Annotated[float, Field(strict=False, ge=0, le=MAX_DAMPING)] = 0.0
     gap_fraction: Annotated[float, Field(strict=False, gt=0, le=MAX_GAP_FRACTION)] | None = None
+    geometry_tol: Annotated[float, Field(strict=False, gt=0, le=MAX_GEOMETRY_TOL)] | None = None
 
 
 class EffectsSpec(_Section):
@@ -261,7 +263,8 @@ def _parameters(spec: SceneSpec, mu: float) -> FSIParameters:
         snapshot_times=tuple(spec.run.frames) or default_frames(spec.run.t_end),
         stop_after_restitution=spec.run.stop_after_restitution,
         surface_growth=spec.run.surface_growth, surface_size=spec.run.surface_size,
-        damping=spec.run.damping, gap_fraction=spec.run.gap_fraction)
+        damping=spec.run.damping, gap_fraction=spec.run.gap_fraction,
+        geometry_tol=spec.run.geometry_tol)
 
 
 def default_frames(t_end: float) -> tuple[float, ...]:
@@ -306,7 +309,9 @@ def explain_terms(scene: FSIScene) -> list[dict]:
          f"frames at t = {', '.join(f'{t:g}' for t in p.snapshot_times)}, t_min and t_end"
          + ("; stops once back at gap0 moving up" if p.stop_after_restitution else "")
          + (f"; step rule |dh| <= {p.gap_fraction:g} h (run.gap_fraction)"
-            if p.gap_fraction is not None else "")),
+            if p.gap_fraction is not None else "")
+         + (f"; geometry iteration to {p.geometry_tol:g} of the local gap (run.geometry_tol)"
+            if p.geometry_tol is not None else "")),
     ]
     return [{"term": term, "state": "on" if on else "off", "declared": key in declared,
              "detail": detail} for term, on, key, detail in rows]
