@@ -42,7 +42,7 @@ import time
 from pathlib import Path
 
 from dragkit.fileio import write_json, write_text
-from dragkit.fsi.driver import GEOMETRY_TOL, run
+from dragkit.fsi.driver import geometry_tolerance, run
 from dragkit.fsi.records import LEGACY_GEOMETRY_TOL, FSIParameters
 
 OUT = Path(__file__).parent / "results"
@@ -74,13 +74,14 @@ def study(args, level: int, snapshot_times: tuple = (), **mesh) -> FSIParameters
                                      args.geometry_tol), **mesh)
 
 
-def checkpoint(args, level: int, tag: str, run: str = "") -> Path:
-    """The checkpoint of one run. Its name carries the geometry tolerance in effect when
-    that is not the one of the runs made before it was a rule (LEGACY_GEOMETRY_TOL, whose
-    checkpoints keep their names), so that a changed rule never reuses an old run."""
-    tol = args.geometry_tol or GEOMETRY_TOL[min(level, len(GEOMETRY_TOL) - 1)]
-    geometry = "" if tol == LEGACY_GEOMETRY_TOL or args.geometry_tol else f"_geom{tol:g}"
-    return OUT / f"fsi_convergence_{level}{tag}{geometry}{run}.ckpt"
+def checkpoint(params: FSIParameters, tag: str, run: str = "") -> Path:
+    """The checkpoint of one run. Its name carries the level's geometry tolerance when that
+    is not the one of the runs made before it was a rule (LEGACY_GEOMETRY_TOL, whose
+    checkpoints keep their names), so that a changed rule never reuses an old run; a
+    tolerance given on the command line is in ``tag`` already."""
+    tol = geometry_tolerance(params)
+    geometry = "" if tol == LEGACY_GEOMETRY_TOL or params.geometry_tol else f"_geom{tol:g}"
+    return OUT / f"fsi_convergence_{params.resolution}{tag}{geometry}{run}.ckpt"
 
 
 def measure(params: FSIParameters, checkpoint: Path) -> dict:
@@ -125,7 +126,7 @@ def surface_ladder(args, tag: str, first: dict) -> list[dict]:
     rows = [first | {"surface_size": None, "surface_growth": None}]
     for k, (size, growth) in enumerate(SURFACE_LADDER, start=1):
         params = study(args, level, surface_size=size, surface_growth=growth)
-        rows.append(measure(params, checkpoint(args, level, tag, f"_surface{k}"))
+        rows.append(measure(params, checkpoint(params, tag, f"_surface{k}"))
                     | {"surface_size": size, "surface_growth": growth})
         print(rows[-1], flush=True)
     return rows
@@ -162,7 +163,8 @@ def main() -> None:
     name = "fsi_convergence" + variant
     runs = []
     for level in args.levels:
-        runs.append(measure(study(args, level), checkpoint(args, level, tag)))
+        params = study(args, level)
+        runs.append(measure(params, checkpoint(params, tag)))
         print(runs[-1], flush=True)
     summary = {}
     for key in QUANTITIES:
@@ -174,11 +176,11 @@ def main() -> None:
                         "spread": max(values) - min(values)}
     within = {}
     for level, first in zip(args.levels[:2] if args.within_level else [], runs):
-        rows = [first] + [
-            measure(study(args, level, times),
-                    checkpoint(args, level, tag, f"_frames{k}")) | {
-                "snapshot_times": list(times)}
-            for k, times in enumerate(SNAPSHOT_SETS)]
+        rows = [first]
+        for k, times in enumerate(SNAPSHOT_SETS):
+            params = study(args, level, times)
+            rows.append(measure(params, checkpoint(params, tag, f"_frames{k}"))
+                        | {"snapshot_times": list(times)})
         within[str(level)] = {"runs": rows, "spread": spreads(rows)}
         print(f"within level {level}: {within[str(level)]['spread']}", flush=True)
     ladder = surface_ladder(args, tag, runs[1]) if args.surface_ladder else []

@@ -97,7 +97,7 @@ def test_bad_input_is_refused():
         with pytest.raises(InputError, match="gap_fraction"):
             driver.run(dataclasses.replace(PAPER, gap_fraction=bad))
         with pytest.raises(InputError, match="geometry_tol"):
-            driver.run(dataclasses.replace(PAPER, geometry_tol=bad if bad else -1e-3))
+            driver.run(dataclasses.replace(PAPER, geometry_tol=bad))
     with pytest.raises(InputError, match="damping"):
         driver.run(dataclasses.replace(PAPER, damping=0.5))
 

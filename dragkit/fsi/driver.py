@@ -85,8 +85,6 @@ class Setup:
         self.gap_fraction = GAP_FRACTION[k] if params.gap_fraction is None \
             else params.gap_fraction
         self.shape_tol = SHAPE_TOL[k]
-        self.geometry_tol = GEOMETRY_TOL[k] if params.geometry_tol is None \
-            else params.geometry_tol
         R = params.radius
         mesh = ball(R, params.dim, resolution=params.resolution, growth=params.surface_growth,
                     size_bottom=params.surface_size)
@@ -96,7 +94,7 @@ class Setup:
                            damping=params.damping)
         self.container = container(params)
         self.stepper = CoupledStepper(self.solid, params.mu, self.container, radius=R,
-                                      geometry_tol=self.geometry_tol,
+                                      geometry_tol=geometry_tolerance(params),
                                       sizing=MeshSizing(c=SIZE_FACTOR[k]),
                                       rho_f=params.rho_f if params.fluid_inertia else 0.0)
         omega, _ = modes(self.solid, 1)
@@ -105,6 +103,11 @@ class Setup:
         n = self.solid.n_nodes
         self.z_dofs = n + np.arange(n)
         self.reference_z = self.solid.reference_points[1]
+
+    @property
+    def geometry_tol(self) -> float:
+        """The geometry iteration's tolerance in use (the stepper's)."""
+        return self.stepper.geometry_tol
 
     def dt_max(self) -> float:
         return self.params.t_end / 50
@@ -168,6 +171,14 @@ class Setup:
                      interface=self.stepper.interface(state.y))
 
 
+def geometry_tolerance(params: FSIParameters) -> float:
+    """The geometry iteration's tolerance of a new run: ``params.geometry_tol``, else the
+    level's GEOMETRY_TOL (a resumed run keeps its checkpoint's instead)."""
+    if params.geometry_tol is not None:
+        return params.geometry_tol
+    return GEOMETRY_TOL[min(params.resolution, len(GEOMETRY_TOL) - 1)]
+
+
 def container(params: FSIParameters) -> Container:
     """The fluid's container; the half-space truncated as the drag solver would for gap0."""
     if params.container == "box":
@@ -194,15 +205,17 @@ def _check(params: FSIParameters) -> None:
         raise InputError(f"`mu` must be >= 0 (0: vacuum); got {params.mu!r}.")
     if params.dim not in (2, 3):
         raise InputError(f"`dim` must be 2 or 3; got {params.dim!r}.")
-    f = params.gap_fraction
-    if f is not None and not (isinstance(f, (int, float)) and 0 < f <= MAX_GAP_FRACTION):
-        raise InputError(f"`gap_fraction` must be in (0, {MAX_GAP_FRACTION:g}] (the step rule "
-                         f"|dh| <= f h; None: the resolution's); got {f!r}.")
-    tol = params.geometry_tol
-    if tol is not None and not (isinstance(tol, (int, float)) and 0 < tol <= MAX_GEOMETRY_TOL):
-        raise InputError(f"`geometry_tol` must be in (0, {MAX_GEOMETRY_TOL:g}] (the geometry "
-                         f"iteration's mismatch, relative to the local gap; None: the "
-                         f"resolution's); got {tol!r}.")
+    _optional_fraction(params, "gap_fraction", MAX_GAP_FRACTION, "the step rule |dh| <= f h")
+    _optional_fraction(params, "geometry_tol", MAX_GEOMETRY_TOL,
+                       "the geometry iteration's mismatch, relative to the local gap")
+
+
+def _optional_fraction(params: FSIParameters, name: str, upper: float, meaning: str) -> None:
+    """An override of a resolution's rule: None, or a number in (0, upper]."""
+    value = getattr(params, name)
+    if value is not None and not (isinstance(value, int | float) and 0 < value <= upper):
+        raise InputError(f"`{name}` must be in (0, {upper:g}] ({meaning}; None: the "
+                         f"resolution's); got {value!r}.")
 
 
 def run(params: FSIParameters, *, checkpoint: Path | None = None, resume: bool = False,
@@ -234,7 +247,7 @@ def run(params: FSIParameters, *, checkpoint: Path | None = None, resume: bool =
             saved.frames_done
         ceiling = saved.ceiling
         # continue with the tolerance the run began with (bit-identical resumption)
-        setup.geometry_tol = setup.stepper.geometry_tol = saved.geometry_tol
+        setup.stepper.geometry_tol = saved.geometry_tol
     else:
         state = initial_state(setup.solid, params.gap0 + params.radius, params.velocity0)
         e = setup.energy(state)
