@@ -38,6 +38,7 @@ import numpy as np
 
 from dragkit.fileio import write_csv_table, write_json
 from dragkit.fsi.figures import write_figures
+from dragkit.fsi.records import LEGACY_GEOMETRY_TOL
 from dragkit.fsi.runs import ended, simulate
 from dragkit.fsi.scene import load_scene
 
@@ -51,7 +52,7 @@ SCENES_OF_DIM = {2: ("fsi-sweep.toml", "fsi-sweep-low.toml", "fsi-sweep-lowest.t
 SOFT_EHL_Q = 0.4
 COLUMNS = ["dim", "mu", "h_min", "t_min", "restitution", "energy_lost", "a_at_h_min",
            "contact", "bottom_contact", "rebound", "steps", "remeshes", "seconds",
-           "seconds_per_step", "carried"]
+           "seconds_per_step", "geometry_tol", "carried"]
 
 
 def scaling(rows: list[dict]) -> dict:
@@ -67,7 +68,10 @@ def scaling(rows: list[dict]) -> dict:
     residual = y - (q * x + log_c)
     return {"q": float(q), "q_stderr": float(math.sqrt(cov[0, 0])), "C": float(np.exp(log_c)),
             "n": len(good), "max_log_residual": float(np.max(np.abs(residual))),
-            "q_minus_soft_ehl": float(q - SOFT_EHL_Q)}
+            "q_minus_soft_ehl": float(q - SOFT_EHL_Q),
+            "runs": [{"mu": r["mu"], "scene": r["scene"], "h_min": r["h_min"],
+                      "geometry_tol": r["geometry_tol"], "carried": bool(r.get("carried"))}
+                     for r in good]}
 
 
 def _previous_rows(path: Path) -> dict:
@@ -75,7 +79,9 @@ def _previous_rows(path: Path) -> dict:
     if not path.is_file():
         return {}
     table = json.loads(path.read_text())
-    return {(r["scene"], r["mu"]): {"machine": table.get("machine")} | r
+    # a row from before the runs recorded their geometry tolerance had the legacy one
+    return {(r["scene"], r["mu"]): {"machine": table.get("machine"),
+                                    "geometry_tol": LEGACY_GEOMETRY_TOL} | r
             for r in table.get("runs", [])}
 
 
@@ -130,13 +136,14 @@ def main(argv=None) -> int:
                                             "soft_ehl_q": SOFT_EHL_Q, "machine": machine()})
     print(f"fsi_sweep: {machine()}")
     print(f"{'N':>2}{'mu':>8}{'status':>9}{'h_min':>12}{'e':>8}{'lost':>8}{'a':>7}"
-          f"{'bottom':>8}{'steps':>7}{'s/step':>8}")
+          f"{'bottom':>8}{'steps':>7}{'s/step':>8}{'geom tol':>9}  scene")
     for r in rows:
         e = f"{r['restitution']:.3f}" if r["restitution"] is not None else "-"
         a = f"{r['a_at_h_min']:.2f}" if r["a_at_h_min"] is not None else "-"
         print(f"{r['dim']:>2}{r['mu']:>8.0e}{r['status']:>9}{r['h_min']:>12.4e}{e:>8}"
               f"{r['energy_lost']:>8.3f}{a:>7}{str(r['bottom_contact']):>8}{r['steps']:>7}"
-              f"{r['seconds_per_step']:>8.3f}")
+              f"{r['seconds_per_step']:>8.3f}{r['geometry_tol'] or math.nan:>9.0e}  "
+              f"{r['scene']}{' (carried)' if r['carried'] else ''}")
     for dim, fit in fits.items():
         if fit["q"] is None:
             print(f"N = {dim}: no fit ({fit['note']})")

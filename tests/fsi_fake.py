@@ -5,7 +5,8 @@ outgoing restitution E; the energies add up to E(0) up to a residual of 1e-7;
 frames carry a small P2 fluid mesh of the box's half and a P2 half disk. It
 checkpoints every CHECKPOINT_EVERY steps (a JSON file with the step number) and
 resumes from it; ``FAIL_AT`` (module attribute) stops the run there with status
-"failed", as the real driver does on a numerical failure.
+"failed", as the real driver does on a numerical failure; ``GEOMETRY_TOL`` (None:
+the driver's rule for the resolution) is the geometry tolerance its results report.
 """
 
 from __future__ import annotations
@@ -16,6 +17,7 @@ import math
 import numpy as np
 
 from dragkit.fileio import write_text
+from dragkit.fsi.driver import geometry_tolerance
 from dragkit.fsi.records import Frame, RunResult, Sample
 
 STEPS = 60
@@ -23,6 +25,7 @@ CHECKPOINT_EVERY = 10
 E = 0.6  # restitution of the synthetic bounce
 H_STAR = 1e-3  # gap at the bottom of the bounce
 FAIL_AT: float | None = None
+GEOMETRY_TOL: float | None = None
 CALLS: list[dict] = []  # one entry per call: what the driver was asked to do
 
 
@@ -152,4 +155,5 @@ def _result(params, samples, status, message, first):
         energy={"kinetic": end.kinetic, "elastic": end.elastic, "dissipated": end.dissipated},
         steps=len(samples) - 1, remeshes=3, seconds=0.01, samples=samples,
         profile_at_h_min=profile,
-        profiles={t: profile for t in params.snapshot_times if t <= end.t})
+        profiles={t: profile for t in params.snapshot_times if t <= end.t},
+        geometry_tol=GEOMETRY_TOL or geometry_tolerance(params))

@@ -57,6 +57,7 @@ JSON_KEYS = {"mu", "h_min", "t_min", "rebound", "contact", "restitution", "energ
 def fake(monkeypatch):
     monkeypatch.setattr("dragkit.cli.simulate_fsi.DRIVER", "fsi_fake:run")
     monkeypatch.setattr(fsi_fake, "FAIL_AT", None)
+    monkeypatch.setattr(fsi_fake, "GEOMETRY_TOL", None)
     monkeypatch.setattr(fsi_fake, "CALLS", [])
     return fsi_fake
 
@@ -197,6 +198,27 @@ def test_numerical_failure_exits_1_keeps_the_checkpoint_and_resume_continues(
     code, out, _ = run(capsys, scene, "--out", out_dir, "--resume", "--json")
     assert code == 0 and len(fake.CALLS) == calls  # reused, nothing run again
     assert all(row["reused"] for row in json.loads(out))
+
+
+def test_a_reused_run_of_an_older_geometry_tolerance_is_noted(capsys, tmp_path, fake):
+    # a result stored under an older rule (here the legacy 1e-2) is reused as it is, and
+    # the user is told, with the rule of today (resolution 0: 1e-3); an up-to-date one is not
+    one = SCENE.format(reduced="").replace("mu = [0.1, 0.01]", "mu = 0.1").split("[compare]")[0]
+    scene = scene_file(tmp_path, one)
+    fake.GEOMETRY_TOL = 0.01
+    code, _, err = run(capsys, scene, "--json")
+    assert code == 0 and "note" not in err  # a new run: nothing to say
+    fake.GEOMETRY_TOL = None
+    code, out, err = run(capsys, scene, "--resume", "--json")
+    assert code == 0 and json.loads(out)[0]["geometry_tol"] == 0.01
+    assert err.strip() == (
+        "dragkit: note: fake_mu0.1 was reused with the geometry tolerance it began with, 0.01 "
+        "of the local gap (the rule for its resolution is now 0.001); rerun it without "
+        "--resume for the current rule")
+    code, _, err = run(capsys, scene, "--json")
+    assert code == 0 and err == ""
+    code, _, err = run(capsys, scene, "--resume", "--json")
+    assert code == 0 and err == ""
 
 
 def test_a_failed_driver_exception_is_failure_as_data(capsys, tmp_path, monkeypatch, fake):

@@ -13,6 +13,8 @@ import importlib.util
 import json
 from pathlib import Path
 
+from dragkit.fsi.driver import geometry_tolerance
+from dragkit.fsi.records import LEGACY_GEOMETRY_TOL
 from dragkit.fsi.runs import simulate
 from dragkit.fsi.scene import load_scene
 
@@ -30,7 +32,7 @@ def _sweep_module():
 def test_rows_of_runs_not_here_are_carried_and_runs_here_replace_them(tmp_path):
     sweep = _sweep_module()
     scene = load_scene(ROOT / "scenes" / "fsi-sweep.toml")
-    old = {name: 1.0 for name in sweep.COLUMNS} | {
+    old = {name: 1.0 for name in sweep.COLUMNS if name != "geometry_tol"} | {
         "scene": "fsi-sweep", "dim": 2, "status": "ok", "passed_minimum": True,
         "bottom_contact": False, "steps": 10}
     previous = {"machine": "an older machine", "runs": [
@@ -46,3 +48,6 @@ def test_rows_of_runs_not_here_are_carried_and_runs_here_replace_them(tmp_path):
     assert rows[0.1]["carried"] is False and rows[0.1]["h_min"] != 1.0  # the run of here
     assert rows[0.03]["carried"] is True and rows[0.03]["h_min"] == 1.0
     assert rows[0.03]["machine"] == "an older machine"
+    # rows from before runs recorded their geometry tolerance had the legacy one
+    assert rows[0.03]["geometry_tol"] == LEGACY_GEOMETRY_TOL
+    assert rows[0.1]["geometry_tol"] == geometry_tolerance(scene.parameters[0])

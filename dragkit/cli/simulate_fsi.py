@@ -55,12 +55,26 @@ def run_fsi(data: dict, scene_path: Path, *, as_json: bool, out_dir: Path | None
         echo_table(rows, COLUMNS)
         for path in written:
             click.echo(f"wrote {path}")
+    _note_old_tolerances(runs)
     failed = [run for run in runs if not run.ok]
     for run in failed:
         click.echo(f"dragkit: {run.label}: {run.result.status}: "
                    f"{' '.join(run.result.message.split())}; the last checkpoint is kept in "
                    f"{store}: rerun with --resume to continue", err=True)
     return 1 if failed else 0
+
+
+def _note_old_tolerances(runs) -> None:
+    """One line per reused or resumed run whose geometry tolerance is not today's rule."""
+    from ..fsi.driver import geometry_tolerance
+
+    for run in runs:
+        kept, rule = run.result.geometry_tol, geometry_tolerance(run.result.parameters)
+        if (run.reused or run.resumed) and kept is not None and kept != rule:
+            click.echo(f"dragkit: note: {run.label} was {'reused' if run.reused else 'resumed'} "
+                       f"with the geometry tolerance it began with, {kept:g} of the local gap "
+                       f"(the rule for its resolution is now {rule:g}); rerun it without "
+                       f"--resume for the current rule", err=True)
 
 
 def _summary(run) -> dict:
