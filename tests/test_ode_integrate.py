@@ -126,3 +126,23 @@ def test_other_strategies_agree_with_lsoda(method):
     assert abs(result.h_min / reference.h_min - 1.0) < 100 * rtol
     assert abs(result.t_rebound - reference.t_rebound) < 100 * rtol
     assert set(METHODS) == {"LSODA", "Radau", "BDF"}
+
+
+def test_a_solver_that_gives_up_is_a_failed_run_that_says_where_and_what_to_try(monkeypatch):
+    # scipy's own words (here LSODA's, as a derived shape table at h ~ 1e-27 gave them) come
+    # with the place and the other strategies; a real run gives up rarely, so it is stood in
+    import scipy.integrate
+
+    import dragkit.ode.integrate as module
+
+    def gives_up(fun, span, y0, **options):
+        out = scipy.integrate.solve_ivp(fun, (span[0], 0.1), y0, **options)
+        out.status, out.message = -1, "Unexpected istate in LSODA."
+        return out
+
+    monkeypatch.setattr(module, "solve_ivp", gives_up)
+    result = solve(paper_problem(1e-2, c2=20.0))
+    assert result.status == -1 and not result.success
+    assert result.message.startswith("the solver gave up: Unexpected istate in LSODA. (at t = ")
+    assert result.message.endswith('another run.method ("Radau", "BDF") or a looser run.rtol '
+                                   "may get further")

@@ -111,9 +111,9 @@ def integrate(system: System, t_end: float, rtol: float, method: str = "LSODA",
     seconds = time.perf_counter() - start
     status, message = out.status, out.message
     if not np.all(np.isfinite(out.y)):
-        status, message = -1, "the solver produced a non-finite state"
+        status, message = -1, "the state became non-finite"
     if status < 0:
-        message = _failure_message(message, out, system)
+        message = _failure_message(message, out, system, method)
     n = system.y0.size  # solve_ivp gives events as rows; ``locate`` as columns, like ``y``
     found = {event.name: (np.asarray(out.t_events[i]),
                           np.asarray(out.y_events[i]).reshape(-1, n).T)
@@ -155,10 +155,14 @@ def _until_contact(system: System, t_end: float, strategy, solver_rtol: float):
     return np.array(times), np.array(states).T, si.OdeSolution(times, pieces), counts
 
 
-def _failure_message(message: str, out, system: System) -> str:
+def _failure_message(message: str, out, system: System, method: str) -> str:
+    """Where the solver gave up, and (short of contact) what may get further."""
     s = out.y[system.layout.index("s"), -1]
-    where = f"{message} (at t = {out.t[-1]:.6g}, h = {np.exp(s):.3g})"
-    return where + (f"; {contact_message(np.exp(s))}" if s < CONTACT_S else "")
+    where = f"the solver gave up: {message} (at t = {out.t[-1]:.6g}, h = {np.exp(s):.3g})"
+    if s < CONTACT_S:
+        return f"{where}; {contact_message(np.exp(s))}"
+    others = ", ".join(f'"{name}"' for name in METHODS if name != method)
+    return f"{where}; another run.method ({others}) or a looser run.rtol may get further"
 
 
 def locate(trajectory: Trajectory, event) -> tuple[np.ndarray, np.ndarray]:
