@@ -21,7 +21,9 @@ an ended run with a checkpoint, such as a contact stop, is resumed to its end in
 without starting the others: the sweeps can run as separate processes and be tabulated
 together. The run folders are not kept in the repository, so a run that has not ended here
 keeps its row from the previous benchmarks/results/fsi_sweep.json (marked "carried", with
-the machine line it was measured on): the table accumulates over sessions and machines.
+the machine line it was measured on, and the legacy geometry tolerance 1e-2 if the row records
+none): the table accumulates over sessions and machines. Every row and the fit's list of runs
+carry each run's geometry tolerance.
 
 Usage: python benchmarks/fsi_sweep.py [--jobs 2] [--dims 2 3] [--fresh] [--finished-only]
 """
