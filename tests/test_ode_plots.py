@@ -58,3 +58,34 @@ def test_fig2_three_models_floors_a_run_that_reached_the_wall(tmp_path, monkeypa
     assert ax.get_ylim()[0] == pytest.approx(0.01 / calibration.FLOOR_BELOW, rel=1e-9)
     assert ax.get_xlim() == (0.0, 1.0)  # the full model's end, not the contact's
     assert "reaches the wall" in ax.get_legend().get_texts()[1].get_text()
+
+
+def test_fig2_three_models_says_where_a_solver_gave_up(tmp_path, monkeypatch):
+    # a failed run that ended short of the wall (LSODA gave up at h ~ 1e-27, as the derived
+    # N = 3 shell does) is floored and marked like a contact, but labelled for what it is
+    from dragkit.fileio import write_csv_table
+    from dragkit.plots import calibration
+
+    t = np.linspace(0.0, 1.0, 51)
+    write_csv_table(tmp_path / "fsi_mu0.1.csv", {"t": t, "h": 0.3 - 0.29 * np.sin(np.pi * t)},
+                    {"model": "fsi"})
+    stop = np.linspace(0.0, 0.6, 50)
+    write_csv_table(tmp_path / "derived-shapes_mu0.1.csv",
+                    {"t": stop, "h": 0.3 * np.exp(-stop * 102.0)},  # down to ~1e-27
+                    {"model": "derived-shapes", "outcome": "failed"})
+    drawn = {}
+    monkeypatch.setattr(calibration, "save_png",
+                        lambda figure, path: drawn.setdefault("figure", figure) and path)
+    calibration.plot_three_models(tmp_path, tmp_path / "fig.png")
+    ax = drawn["figure"].axes[0]
+    labels = [text.get_text() for text in ax.get_legend().get_texts()]
+    assert labels[1].endswith("(solver gave up, h = 8e-28)"), labels
+    # a run stopped by the contact test is at the wall whatever its last accepted step
+    write_csv_table(tmp_path / "derived_mu0.1.csv", {"t": stop, "h": 0.3 * np.exp(-stop * 170.0)},
+                    {"model": "derived", "outcome": "failed", "stop": "wall"})
+    drawn.clear()
+    calibration.plot_three_models(tmp_path, tmp_path / "fig2.png")
+    labels = [text.get_text() for text in drawn["figure"].axes[0].get_legend().get_texts()]
+    assert labels[1].endswith("(mode shapes) (reaches the wall)"), labels
+    assert labels[2].endswith("(solver gave up, h = 8e-28)"), labels
+    assert ax.get_ylim()[0] == pytest.approx(0.01 / calibration.FLOOR_BELOW, rel=1e-9)

@@ -261,6 +261,7 @@ def _compare(report: Calibration, scene, out: Path, runs, paper_scene) -> None:
 
 def _write_curves(folder: Path, fsi: dict, reduced: dict, reduced_curve) -> None:
     from ..fileio import write_csv_table
+    from ..ode.assembly import REACHES_THE_WALL
 
     for mu, result in fsi.items():
         columns = {"t": np.array([s.t for s in result.samples]),
@@ -270,8 +271,10 @@ def _write_curves(folder: Path, fsi: dict, reduced: dict, reduced_curve) -> None
         for result in results:
             if result.sol is None:  # a run that failed at its start keeps no curve (one
                 continue  # that reached the wall keeps its approach)
-            write_csv_table(folder / f"{model}_mu{result.mu:g}.csv", reduced_curve(result),
-                            {"model": model, "mu": repr(result.mu), "outcome": result.outcome})
+            meta = {"model": model, "mu": repr(result.mu), "outcome": result.outcome}
+            if result.outcome == "failed":  # the figure says how: at the wall, or short of it
+                meta["stop"] = "wall" if REACHES_THE_WALL in result.message else "solver"
+            write_csv_table(folder / f"{model}_mu{result.mu:g}.csv", reduced_curve(result), meta)
 
 
 def _write_comparison(out: Path, rows: list[dict]) -> None:

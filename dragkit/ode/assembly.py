@@ -41,7 +41,8 @@ from .laws import ConstantLaw, DragLaw
 from .model import Problem
 
 __all__ = ["CONTACT_H", "ContactError", "DragLawError", "EffectState", "RunError",
-           "STATE_LAYOUTS", "System", "assemble", "contact_message"]
+           "STATE_LAYOUTS", "REACHES_THE_WALL", "System", "assemble",
+           "contact_message"]
 
 SPRING_LAYOUT = ("s", "v", "xi", "u", "E")  # state with the spring: log h, hd, xi, hd - xid, E
 RIGID_LAYOUT = ("s", "v", "E")  # rigid body: log h, hd, E
@@ -62,9 +63,12 @@ class ContactError(RunError):
     """h fell below CONTACT_H: the body reaches the wall."""
 
 
+REACHES_THE_WALL = "the body reaches the wall"  # in the message of every run that does
+
+
 def contact_message(h: float) -> str:
     """What a run that reaches the wall says (the right-hand side and the driver)."""
-    return (f"h = {h:.3g} < {CONTACT_H:g}: the body reaches the wall; the drag law does not "
+    return (f"h = {h:.3g} < {CONTACT_H:g}: {REACHES_THE_WALL}; the drag law does not "
             "prevent contact (Prop. 3.1 needs D >= c h^-alpha with alpha >= 1)")
 
 

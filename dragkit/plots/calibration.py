@@ -49,11 +49,14 @@ def plot_three_models(folder: str | Path, png_path: str | Path, title: str = "")
         for model, (label, style, color) in MODELS.items():
             if model in curves[mu]:
                 data, meta = read_csv_table(curves[mu][model])
-                reaches = meta.get("outcome") == "failed" or float(data["h"][-1]) < WALL_H
-                ax.semilogy(data["t"], data["h"], style, color=color, lw=1.3,
-                            label=label + (" (reaches the wall)" if reaches else ""))
+                last = float(data["h"][-1])
+                failed = meta.get("outcome") == "failed"
+                reaches = failed or last < WALL_H
+                note = (" (reaches the wall)" if last < WALL_H or meta.get("stop") == "wall" else
+                        f" (solver gave up, h = {last:.0e})" if failed else "")
+                ax.semilogy(data["t"], data["h"], style, color=color, lw=1.3, label=label + note)
                 highs.append(float(data["h"].max()))
-                if reaches:  # a run stopped as contact: drawn to the floor, its end marked
+                if reaches:  # a run stopped near the wall: drawn to the floor, its end marked
                     walls.append((float(data["t"][-1]), color))
                 else:
                     lows.append(float(data["h"].min()))
