@@ -38,23 +38,32 @@ def test_the_files_carry_what_the_figure_needs(tmp_path):
     assert first.t[0] == 0.0 and first.h[0] == 0.3  # the accepted steps from t = 0
 
 
-def test_fig2_three_models_floors_a_run_that_reached_the_wall(tmp_path, monkeypatch):
-    # a derived model that reached the wall (h -> 1e-300) must not squash the panel to 1e-300
+def _three_models(folder, monkeypatch, curves):
+    """The first axes of plot_three_models over a full-model bounce and ``curves``
+    ({model: (h on t in [0, 0.6], metadata)})."""
     from dragkit.fileio import write_csv_table
     from dragkit.plots import calibration
 
     t = np.linspace(0.0, 1.0, 51)
-    write_csv_table(tmp_path / "fsi_mu0.1.csv", {"t": t, "h": 0.3 - 0.29 * np.sin(np.pi * t)},
+    write_csv_table(folder / "fsi_mu0.1.csv", {"t": t, "h": 0.3 - 0.29 * np.sin(np.pi * t)},
                     {"model": "fsi"})
-    wall = np.linspace(0.0, 0.6, 50)
-    write_csv_table(tmp_path / "derived_mu0.1.csv",
-                    {"t": wall, "h": 0.3 * np.exp(-wall * 1150.0)},  # down to ~1e-300
-                    {"model": "derived", "outcome": "failed"})
+    stop = np.linspace(0.0, 0.6, 50)
+    for model, (h, meta) in curves.items():
+        write_csv_table(folder / f"{model}_mu0.1.csv", {"t": stop, "h": h(stop)},
+                        {"model": model} | meta)
     drawn = {}
     monkeypatch.setattr(calibration, "save_png",
                         lambda figure, path: drawn.setdefault("figure", figure) and path)
-    calibration.plot_three_models(tmp_path, tmp_path / "fig.png")
-    ax = drawn["figure"].axes[0]
+    calibration.plot_three_models(folder, folder / "fig.png")
+    return drawn["figure"].axes[0]
+
+
+def test_fig2_three_models_floors_a_run_that_reached_the_wall(tmp_path, monkeypatch):
+    # a derived model that reached the wall (h -> 1e-300) must not squash the panel to 1e-300
+    from dragkit.plots import calibration
+
+    ax = _three_models(tmp_path, monkeypatch, {"derived": (
+        lambda t: 0.3 * np.exp(-t * 1150.0), {"outcome": "failed"})})  # down to ~1e-300
     assert ax.get_ylim()[0] == pytest.approx(0.01 / calibration.FLOOR_BELOW, rel=1e-9)
     assert ax.get_xlim() == (0.0, 1.0)  # the full model's end, not the contact's
     assert "reaches the wall" in ax.get_legend().get_texts()[1].get_text()
@@ -62,30 +71,14 @@ def test_fig2_three_models_floors_a_run_that_reached_the_wall(tmp_path, monkeypa
 
 def test_fig2_three_models_says_where_a_solver_gave_up(tmp_path, monkeypatch):
     # a failed run that ended short of the wall (LSODA gave up at h ~ 1e-27, as the derived
-    # N = 3 shell does) is floored and marked like a contact, but labelled for what it is
-    from dragkit.fileio import write_csv_table
+    # N = 3 shell does) is floored and marked like a contact, but labelled for what it is; a
+    # run stopped by the contact test is at the wall whatever its last accepted step
     from dragkit.plots import calibration
 
-    t = np.linspace(0.0, 1.0, 51)
-    write_csv_table(tmp_path / "fsi_mu0.1.csv", {"t": t, "h": 0.3 - 0.29 * np.sin(np.pi * t)},
-                    {"model": "fsi"})
-    stop = np.linspace(0.0, 0.6, 50)
-    write_csv_table(tmp_path / "derived-shapes_mu0.1.csv",
-                    {"t": stop, "h": 0.3 * np.exp(-stop * 102.0)},  # down to ~1e-27
-                    {"model": "derived-shapes", "outcome": "failed"})
-    drawn = {}
-    monkeypatch.setattr(calibration, "save_png",
-                        lambda figure, path: drawn.setdefault("figure", figure) and path)
-    calibration.plot_three_models(tmp_path, tmp_path / "fig.png")
-    ax = drawn["figure"].axes[0]
+    ax = _three_models(tmp_path, monkeypatch, {
+        "derived": (lambda t: 0.3 * np.exp(-t * 170.0), {"outcome": "failed", "stop": "wall"}),
+        "derived-shapes": (lambda t: 0.3 * np.exp(-t * 102.0), {"outcome": "failed"})})
     labels = [text.get_text() for text in ax.get_legend().get_texts()]
-    assert labels[1].endswith("(solver gave up, h = 8e-28)"), labels
-    # a run stopped by the contact test is at the wall whatever its last accepted step
-    write_csv_table(tmp_path / "derived_mu0.1.csv", {"t": stop, "h": 0.3 * np.exp(-stop * 170.0)},
-                    {"model": "derived", "outcome": "failed", "stop": "wall"})
-    drawn.clear()
-    calibration.plot_three_models(tmp_path, tmp_path / "fig2.png")
-    labels = [text.get_text() for text in drawn["figure"].axes[0].get_legend().get_texts()]
     assert labels[1].endswith("(mode shapes) (reaches the wall)"), labels
     assert labels[2].endswith("(solver gave up, h = 8e-28)"), labels
     assert ax.get_ylim()[0] == pytest.approx(0.01 / calibration.FLOOR_BELOW, rel=1e-9)
