@@ -28,8 +28,7 @@ PARDISO_ABOVE = 6000  # unknowns from which PARDISO is used (when installed)
 
 PARDISO_IPARM = {
     1: 1,  # use the values below instead of the defaults
-    2: 3,  # nested dissection (METIS): 0.33 s against 0.88 s for minimum degree at 8e3
-    #        coupled unknowns (and SuperLU/COLAMD 0.45 s), measured under load
+    2: 3,  # nested dissection (METIS); minimum degree below MMD_BELOW unknowns (_ordering)
     8: 0,  # iterative refinement only where pivots were perturbed (MKL then does two steps):
     #        two steps always doubled a solve (6.4 against 2.9 ms at 1.1e4 unknowns, N = 3)
     #        for backward errors of 4e-16 instead of 6e-14, and the check asks for 1e-12
@@ -38,12 +37,28 @@ PARDISO_IPARM = {
     13: 1,  # weighted matching (the zero pressure blocks)
 }
 
+# The fill-reducing ordering of a fresh analysis (iparm 2): minimum degree (0) below MMD_BELOW
+# unknowns, METIS's nested dissection above. Measured on coupled Jacobians near contact (one
+# thread, the machine shared with one run; analysis / numerical factorization, medians of 3-4):
+# N = 2 at 1.06e4 unknowns 0.077 / 0.034 s against METIS's 0.11-0.12 / 0.037 s; N = 3 at 2.04e4
+# 0.18-0.22 / 0.07-0.08 s against 0.25-0.29 / 0.07-0.08 s; over 25 steps of the N = 3 run at
+# mu = 3e-3 a fresh factorization took 0.24-0.27 s against 0.32-0.33 s. Most of the analysis is
+# the weighted matching (0.09 s of 0.39 s without it, at 2e4; it cannot go: the zero blocks
+# then leave backward errors of 0.1). On Stokes systems of 1.5e5 and 6.1e5 unknowns minimum
+# degree still analyses faster (1.1 against 1.7 s; 5.5-6.1 against 8.2-9.2 s) but factorizes
+# 20-40 % slower, and a Newton solve refactorizes two or three times per analysis.
+MMD_BELOW = 50_000
+
+
+def _ordering(unknowns: int) -> int:
+    return 0 if unknowns < MMD_BELOW else PARDISO_IPARM[2]
+
 
 class _Phases:
     """PyPardiso's solver driven phase by phase.
 
     pypardiso's own factorize() always redoes the analysis, and its solve() compares A with
-    the factorized matrix on every call. Here the analysis (phase 11: the METIS ordering,
+    the factorized matrix on every call. Here the analysis (phase 11: the ordering,
     the weighted matching and the scaling, ~0.2 s of a fresh 0.25 s factorization at 1.1e4
     coupled unknowns, N = 3 near contact) is kept for a refactorization of the same
     sparsity pattern, which redoes only the numerical factorization (phase 22, ~0.05 s);
@@ -70,6 +85,8 @@ class _Phases:
             # first resolution-2 run of the convergence study
             self.pattern = None
             self._call(0, A)
+        if not reuse:
+            self.solver.set_iparm(2, _ordering(A.shape[0]))
         self._call(22 if reuse else 12, A)
         self.pattern, self.held = (A.indptr.copy(), A.indices.copy()), A
         return reuse
