@@ -63,7 +63,6 @@ def test_a_refactorization_keeps_the_analysis_of_the_same_pattern(real_pardiso, 
     assert reused == [False, True, False, True, False]
 
 
-
 def test_a_fresh_analysis_orders_by_minimum_degree_below_the_threshold(real_pardiso, monkeypatch):
     # minimum degree analyses the coupled systems of the runs (1e4-3e4 unknowns) faster than
     # METIS; above MMD_BELOW METIS's smaller fill wins (measured: dragkit/fsi/linear.py)
@@ -79,6 +78,7 @@ def test_a_fresh_analysis_orders_by_minimum_degree_below_the_threshold(real_pard
         linear.factorize(refactored, reuse_analysis=True)(b)
         assert int(real_pardiso.solver.iparm[1]) == orderings[-1]
     assert orderings == [0, linear.PARDISO_IPARM[2]]
+
 
 class Fake:
     """Stands in for linear._Phases: PARDISO factors that are wrong (``perturb``) after a
