@@ -8,7 +8,8 @@ scenes/fsi-sweep-lowest.toml (3e-3, 1e-3; growth 0.015) and scenes/fsi-sweep-fin
 growth 0.005, the axis twice as fine), for N = 3 scenes/fsi-sweep-3d-rim.toml (0.1, 0.03; fine
 at the axis too), scenes/fsi-sweep-3d-rim-fine.toml (0.03, 0.01; growth 0.015),
 scenes/fsi-sweep-3d-finest.toml (0.01; the axis twice as fine) and
-scenes/fsi-sweep-3d-lowest.toml (3e-3; finer again).
+scenes/fsi-sweep-3d-lowest.toml (3e-3; finer again) and scenes/fsi-sweep-3d-deepest.toml (1e-3;
+finer again).
 The fit takes, per viscosity, one run that passed h_min: that of the last scene listed in
 SCENES_OF_DIM (the finest rim) among those that did. Writes per run h_min,
 t_min, the restitution, the energy lost (dissipated over the initial energy), the exponent
@@ -53,7 +54,8 @@ from _fsi import SCENES, parser, publish, results_dir, row  # noqa: E402
 SCENES_OF_DIM = {2: ("fsi-sweep.toml", "fsi-sweep-low.toml", "fsi-sweep-lowest.toml",
                      "fsi-sweep-finest.toml"),
                  3: ("fsi-sweep-3d.toml", "fsi-sweep-3d-rim.toml", "fsi-sweep-3d-rim-fine.toml",
-                     "fsi-sweep-3d-finest.toml", "fsi-sweep-3d-lowest.toml")}
+                     "fsi-sweep-3d-finest.toml", "fsi-sweep-3d-lowest.toml",
+                     "fsi-sweep-3d-deepest.toml")}
 SOFT_EHL_Q = 0.4
 COLUMNS = ["dim", "mu", "h_min", "t_min", "restitution", "energy_lost", "a_at_h_min",
            "contact", "bottom_contact", "rebound", "steps", "remeshes", "seconds",
