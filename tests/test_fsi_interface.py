@@ -16,6 +16,7 @@ from dragkit.fsi.fluid import assemble_fluid
 from dragkit.meshing import symmetry_name
 from dragkit.meshing.interface import Container, fluid_mesh
 from dragkit.reference import reference_drag
+from dragkit.solid.mesh import ball
 from dragkit.stokes import solve_stokes, to_skfem
 
 R = 0.2
@@ -93,6 +94,22 @@ def test_an_edge_that_sags_into_its_gap_is_contact():
     nodes[1, 2 * k + 1] = 0.5 * (nodes[1, 2 * k] + nodes[1, 2 * k + 2]) - 0.6 * gap
     with pytest.raises(SolverError, match="contact.*bends"):
         fluid_mesh(nodes, box, "axis", scale=R)
+
+
+@pytest.mark.parametrize("dim", [2, 3])
+@pytest.mark.parametrize("dimple", [3e-7, 1e-6])
+def test_a_finely_graded_interface_far_from_the_wall_meshes_without_slivers(dim, dimple):
+    # The solid's mesh of scenes/fsi-sweep-3d-deepest.toml (edges of 4e-5 at the bottom
+    # point) 0.255 above the wall, its bottom point lowered by a dimple (the run's was 1e-7,
+    # at t = 0.09): with the fluid's cells at the body R/8 wide, gmsh bridged the three
+    # lowest interface vertices with one sliver whose curved cell inverted; the cells near
+    # small interface edges are now kept within EDGE_RATIO of their length.
+    solid = ball(R, dim, resolution=0, size_bottom=4e-5, growth=0.006)
+    nodes = solid.mesh.doflocs[:, solid.interface_nodes] + np.array([[0.0], [R + 0.255]])
+    nodes[1, 0] -= dimple
+    mesh = fluid_mesh(nodes, Container("box", width=0.8, height=0.8), symmetry_name(dim),
+                      scale=R)
+    to_skfem(mesh.raw)  # raises SolverError on an inverted curved cell
 
 
 def test_interface_through_the_wall_is_contact_and_bad_shapes_are_refused():

@@ -15,7 +15,9 @@ Containers (:class:`Container`):
 
 plus the symmetry group on x = 0 (``symmetry_name(dim)``). The sizing is the drag
 solver's (:mod:`dragkit.meshing`): about 1/c cells across the local gap, growing linearly
-with the distance from the body. A thin gap gets the structured block of :mod:`.gap`, its
+with the distance from the body; near small interface edges at most EDGE_RATIO times
+their length (a solid mesh graded far finer than the fluid needs would otherwise get
+slivers). A thin gap gets the structured block of :mod:`.gap`, its
 columns placed at the interface vertices under the body (the solid's mesh is graded
 there). An interface too coarse for the gap (columns wider than RESOLUTION times the
 lubrication scale max(x, x_h), x_h where the surface has risen by h above its lowest
@@ -49,6 +51,7 @@ MOVE_LIMIT = 0.25  # largest interface move of moved_mesh, relative to the local
 RESOLUTION = 0.5  # largest interface column width in the gap, relative to max(x, x_h)
 BEND = 0.5  # largest bend of an interface edge towards the wall, relative to the gap under it
 SAMPLES = 8  # points per interface edge for the distance function of the mesh size
+EDGE_RATIO = 30  # fluid cells at the interface at most ~this many times its local edge
 
 
 @dataclass(frozen=True)
@@ -411,6 +414,8 @@ def _size_field(gmsh, nodes, container: Container, sizing: MeshSizing, scale: fl
         cap = container.L / 8
     terms = [f"{c!r} * ({wall} + F{distance})" for wall in walls]
     terms += [f"{body_size!r} + {growth!r} * F{distance}", f"{cap!r}"]
+    terms += [f"{size!r} + {growth!r} * F{field_id}"
+              for size, field_id in _edge_fields(gmsh, nodes, body_size)]
     ids = []
     for term in terms:
         ids.append(field.add("MathEval"))
@@ -418,6 +423,34 @@ def _size_field(gmsh, nodes, container: Container, sizing: MeshSizing, scale: fl
     smallest = field.add("Min")
     field.setNumbers(smallest, "FieldsList", ids)
     field.setAsBackgroundMesh(smallest)
+
+
+def _edge_fields(gmsh, nodes: np.ndarray, body_size: float) -> list[tuple[float, int]]:
+    """(size, Distance field) pairs that keep the fluid's cells near small interface edges
+    within EDGE_RATIO of their length: one field per octave of edge length below
+    body_size / EDGE_RATIO, the size EDGE_RATIO times the octave's longest edge.
+
+    Without them a far-away wall leaves body_size (R/8) at an interface whose solid mesh
+    is graded to 4e-5 at its bottom point: gmsh then bridges three nearly collinear
+    interface vertices with one sliver (its circumradius below the target size, so never
+    refined), and a 1e-7 dimple of the solid inverts the sliver's curved cell (measured:
+    N = 3, edges of 4e-5 at the bottom, gap 0.255).
+    """
+    vertices = nodes[:, 0::2]
+    lengths = np.hypot(*np.diff(vertices, axis=1))
+    octave = np.floor(np.log2(lengths)).astype(int)
+    small = EDGE_RATIO * 2.0 ** (octave + 1) < body_size
+    geo, field = gmsh.model.geo, gmsh.model.mesh.field
+    pairs = []
+    for k in np.unique(octave[small]):
+        edges = np.flatnonzero(small & (octave == k))
+        points = nodes[:, np.unique(np.concatenate([2 * edges, 2 * edges + 1, 2 * edges + 2]))]
+        tags = [geo.addPoint(float(x), float(z), 0) for x, z in points.T]
+        geo.synchronize()
+        distance = field.add("Distance")
+        field.setNumbers(distance, "PointsList", tags)
+        pairs.append((float(EDGE_RATIO * 2.0 ** (k + 1)), distance))
+    return pairs
 
 
 def _conform(raw: RawMesh, chain: np.ndarray) -> tuple[RawMesh, np.ndarray]:
