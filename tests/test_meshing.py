@@ -9,9 +9,10 @@ from numpy.testing import assert_allclose
 from skfem import Basis, ElementTriP2
 
 from dragkit.errors import SolverError
-from dragkit.geometry import PowerBody, Sphere
+from dragkit.geometry import PowerBody, Profile, Sphere
 from dragkit.meshing import MeshSizing, build_meshes
 from dragkit.meshing.gap import COLUMNS, plan_gap_block
+from dragkit.solid.mesh import ball
 from dragkit.stokes import to_skfem
 from dragkit.stokes.output import write_mesh
 
@@ -152,3 +153,19 @@ def test_meshing_keeps_sigpipe_ignored():
             "print('ok')")
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True)
     assert out.returncode == 0 and out.stdout.strip() == "ok", (out.returncode, out.stderr)
+
+
+@pytest.mark.parametrize("h", [0.45, 0.18, 0.07])
+def test_a_node_scale_kink_of_a_profile_does_not_leave_slivers(h):
+    # The N = 3 ball's surface (R = 0.2, edges of 1e-4 at the axis, the mesh of
+    # scenes/fsi-sweep-3d-lowest.toml) with its first node off the axis raised by 3e-7: a
+    # kink of curvature radius ~3e-3 at x = 5e-5, like those of the mode shapes that made 4
+    # of 7 members of that scene's calibration table fail. The size field near it was a thin
+    # wedge that the body's edges did not see; a sliver between a 0.02 body edge and the
+    # finely cut axis inverted. The feature size is now 1-Lipschitz (Profile.feature_size).
+    R = 0.2
+    solid = ball(R, 3, resolution=0, size_bottom=1e-4, growth=0.01)
+    x, z = solid.mesh.doflocs[:, solid.interface_nodes] + np.array([[0.0], [R]])
+    z[1] += 3e-7
+    (raw,) = build_meshes(Profile(x=tuple(x), z=tuple(z)), h, 3.0, levels=1)
+    to_skfem(raw)  # raises SolverError on an inverted curved cell

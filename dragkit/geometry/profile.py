@@ -36,6 +36,7 @@ _LOWER_SLOPE = 2.0  # the gap block may extend to where psi' reaches this
 QUADRATIC_SHARE = 0.5  # psi is taken as quadratic near the axis if c2 x^2 carries this share
 SAMPLING_SAFETY = 2.0  # multiplies the half-spline estimate of the sampling error
 _SENSITIVITY = 3.0  # D_lub ~ int r^k g^-3: a relative change of g changes D 3x as much
+SMALL_FEATURE = 0.5  # curvature radii below this share of the scale spread to their neighbours
 
 
 def fit_spline(x: np.ndarray, z: np.ndarray, floor: float | None = 0.0) -> SplineShape:
@@ -202,7 +203,34 @@ class Profile(Body):
         return float(self.x[flat[0]]) if flat.size and flat[0] > 0 else 0.0
 
     def feature_size(self, x: float, z: float) -> float:
-        return self.local_feature_size(x, z, 0.0)
+        """The curvature radius of the nearest outline point, but at most r_q + |p - q| for
+        every outline point q of a small curvature radius r_q (1-Lipschitz in p, as a
+        local feature size is).
+
+        Without the bound a feature much smaller than its neighbours (measured: a node-scale
+        kink of radius 3e-3 at x = 1e-4 on a mode shape of the N = 3 ball) made the size
+        field a thin wedge of small cells around the normal through it, which the body's
+        edges (gmsh integrates the size along the curve) did not see: a sliver between a
+        0.02 body edge and the finely cut axis inverted its curved cell.
+        """
+        size = self.local_feature_size(x, z, 0.0)
+        for radius, tree in self._small_features:
+            size = min(size, radius + float(tree.query([x, z])[0]))
+        return size
+
+    @cached_property
+    def _small_features(self) -> tuple:
+        """(smallest radius, cKDTree of the points) per octave of curvature radius below
+        SMALL_FEATURE x scale, over the spline's dense samples."""
+        from scipy.spatial import cKDTree
+
+        shape = self.shape
+        radius = shape.curvature_radius(shape.t_dense)
+        small = np.flatnonzero(radius < SMALL_FEATURE * self.scale)
+        octave = np.floor(np.log2(radius[small])).astype(int)
+        return tuple((float(radius[small[octave == k]].min()),
+                      cKDTree(shape.dense[:, small[octave == k]].T))
+                     for k in np.unique(octave))
 
     def column_scale(self, x: np.ndarray, x_h: float, h: float) -> np.ndarray:
         """max(|x - x_0|, x_h), capped by 2 g/|g'|: dense columns where the gap opens fast."""
