@@ -441,14 +441,17 @@ def _edge_fields(gmsh, nodes: np.ndarray, body_size: float) -> list[tuple[float,
     octave = np.floor(np.log2(lengths)).astype(int)
     small = EDGE_RATIO * 2.0 ** (octave + 1) < body_size
     geo, field = gmsh.model.geo, gmsh.model.mesh.field
-    pairs = []
-    for k in np.unique(octave[small]):
+    octaves = np.unique(octave[small])
+    tags = []
+    for k in octaves:
         edges = np.flatnonzero(small & (octave == k))
         points = nodes[:, np.unique(np.concatenate([2 * edges, 2 * edges + 1, 2 * edges + 2]))]
-        tags = [geo.addPoint(float(x), float(z), 0) for x, z in points.T]
-        geo.synchronize()
+        tags.append([geo.addPoint(float(x), float(z), 0) for x, z in points.T])
+    geo.synchronize()  # once: its cost grows with the model
+    pairs = []
+    for k, points in zip(octaves, tags):
         distance = field.add("Distance")
-        field.setNumbers(distance, "PointsList", tags)
+        field.setNumbers(distance, "PointsList", points)
         pairs.append((float(EDGE_RATIO * 2.0 ** (k + 1)), distance))
     return pairs
 
