@@ -52,10 +52,12 @@ def test_energy_identity_holds_to_the_newton_tolerance(paper_run):
     assert -0.5 < result.samples[-1].w_c < -0.49
 
 
-def test_a_killed_run_resumes_bit_identically(paper_run, tmp_path, monkeypatch):
+def test_a_killed_run_resumes_bit_identically(tmp_path, monkeypatch):
+    # the checkpoint interval is part of the scheme (a new gmsh mesh after each checkpoint,
+    # the mesh moved on in between), so the reference run has the same interval
     monkeypatch.setattr(driver, "CHECKPOINT_STEPS", 2)
     params = PAPER
-    reference, _ = paper_run
+    reference = driver.run(params, frame_times=(0.01,))
     path = tmp_path / "run.ckpt"
     resumed = killed_then_resumed(params, path, frame_times=(0.01,))
     assert resumed.steps == reference.steps
@@ -63,6 +65,13 @@ def test_a_killed_run_resumes_bit_identically(paper_run, tmp_path, monkeypatch):
         [dataclasses.astuple(s) for s in reference.samples]
     with pytest.raises(InputError, match="other parameters"):
         driver.run(dataclasses.replace(params, mu=0.2), checkpoint=path, resume=True)
+
+
+def test_steps_between_checkpoints_move_the_mesh_instead_of_meshing_afresh(paper_run):
+    # a new gmsh mesh after each checkpoint (and where the last one cannot be moved on):
+    # not one per step
+    result, _ = paper_run
+    assert result.steps >= 6 and result.remeshes <= result.steps // 3
 
 
 def test_frames_at_the_requested_times_then_at_t_min_and_the_end(paper_run):
@@ -136,28 +145,27 @@ def test_the_damped_rule_keeps_the_balance_and_resumes_bit_identically(tmp_path,
     # run.damping > 0: the integrator's own loss is the energy "damped", one more sink, and
     # the balance closes with it; its state (the last velocity increment) is checkpointed
     params = dataclasses.replace(PAPER, damping=0.1, t_end=0.02)
+    monkeypatch.setattr(driver, "CHECKPOINT_STEPS", 2)  # the reference's interval too
     result = driver.run(params)
     assert result.status == "ok" and result.steps >= 3
     assert max(s.energy_residual for s in result.samples) < 1e-11
     damped, dissipated = result.energy["damped"], result.energy["dissipated"]
     assert damped != 0.0 and abs(damped) < 1e-3 * dissipated  # the smooth approach: tiny
     assert result.samples[-1].damped == damped  # the series' column
-    monkeypatch.setattr(driver, "CHECKPOINT_STEPS", 2)
     resumed = killed_then_resumed(params, tmp_path / "run.ckpt")
     assert [dataclasses.astuple(s) for s in resumed.samples] == \
         [dataclasses.astuple(s) for s in result.samples]
 
 
-def test_a_resumed_run_keeps_the_geometry_tolerance_it_began_with(paper_run, tmp_path,
-                                                                  monkeypatch):
+def test_a_resumed_run_keeps_the_geometry_tolerance_it_began_with(tmp_path, monkeypatch):
     # the rule may change between versions (driver.GEOMETRY_TOL): a checkpoint carries its
     # own, so the resumed run is still bit-identical; one that records none was written with
     # the tolerance of the time, LEGACY_GEOMETRY_TOL
     import json
 
-    reference, _ = paper_run
-    assert reference.geometry_tol == driver.GEOMETRY_TOL[0]
     monkeypatch.setattr(driver, "CHECKPOINT_STEPS", 2)
+    reference = driver.run(PAPER, frame_times=(0.01,))
+    assert reference.geometry_tol == driver.GEOMETRY_TOL[0]
     path = tmp_path / "run.ckpt"
 
     def kill(t):

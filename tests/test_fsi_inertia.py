@@ -69,9 +69,9 @@ def test_the_quasi_static_limit_as_rho_f_vanishes(runs):
     assert light.samples[-1].w_c == pytest.approx(quasi.samples[-1].w_c, rel=1e-6)
 
 
-def test_a_killed_run_with_inertia_resumes_bit_identically(runs, tmp_path, monkeypatch):
-    monkeypatch.setattr(driver, "CHECKPOINT_STEPS", 3)
-    reference, _ = runs
+def test_a_killed_run_with_inertia_resumes_bit_identically(tmp_path, monkeypatch):
+    monkeypatch.setattr(driver, "CHECKPOINT_STEPS", 3)  # the reference's interval too
+    reference = driver.run(PAPER)
     resumed = killed_then_resumed(PAPER, tmp_path / "run.ckpt")
     assert [dataclasses.astuple(s) for s in resumed.samples] == \
         [dataclasses.astuple(s) for s in reference.samples]

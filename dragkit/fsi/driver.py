@@ -70,8 +70,13 @@ DT_MIN = 1e-10  # relative to t_end
 # came back to the failed size within ~8 steps and failed again (paper run, resolution 1: 99 of
 # 687 steps rejected, 331 s of CPU, against 34 of 785 and 265 s at 2 %; h_min within 0.35 %).
 CEILING_BELOW, CEILING_RISE = 0.8, 1.02
-CHECKPOINT_STEPS = 20  # a checkpoint every CHECKPOINT_STEPS accepted steps ...
-CHECKPOINT_SECONDS = 30.0  # ... or CHECKPOINT_SECONDS of wall time, whichever comes first
+# A checkpoint every CHECKPOINT_STEPS accepted steps, and the step after it begins on a new
+# gmsh mesh; the steps between begin on that mesh moved (CoupledStepper.step(fresh=False)),
+# with its sparsity pattern and PARDISO's analysis, unless it cannot be moved there. The
+# trajectory depends on the step count only, so a resumed run is the uninterrupted one. Measured
+# at N = 3, mu = 1e-3 near contact (3.7e4 unknowns, one thread, 300 s from the same checkpoint,
+# side by side): 144 accepted steps (12 new meshes) against 99 with a new mesh at every step.
+CHECKPOINT_STEPS = 20
 TRUNCATION_BUDGET = 1e-4  # half-space: truncation error of the initial drag, relative
 
 
@@ -227,7 +232,7 @@ def run(params: FSIParameters, *, checkpoint: Path | None = None, resume: bool =
     params
         The run (:class:`~.records.FSIParameters`).
     checkpoint
-        File for checkpoints (every CHECKPOINT_STEPS steps or CHECKPOINT_SECONDS); kept
+        File for checkpoints (every CHECKPOINT_STEPS accepted steps); kept
         when the run fails, left in place when it finishes (the caller may remove it).
     resume
         Continue from ``checkpoint`` if it exists (bit-identical to an uninterrupted run).
@@ -279,13 +284,13 @@ class _Loop:
     def march(self) -> tuple[str, str]:
         setup, p = self.setup, self.setup.params
         t_end = p.t_end
-        last_save, since = time.perf_counter(), 0
         while self.state.t < t_end * (1 - 1e-12):
             dt = min(self.dt, setup.dt_max(), t_end - self.state.t)
             if self.frames_done < len(self.times):
                 dt = min(dt, self.times[self.frames_done] - self.state.t)
+            fresh = self.history.steps % CHECKPOINT_STEPS == 0
             try:
-                new, info = setup.stepper.step(self.state, dt)
+                new, info = setup.stepper.step(self.state, dt, fresh=fresh)
             except ContactError as error:
                 if dt / 4 < DT_MIN * t_end:
                     return "contact", str(error)
@@ -311,12 +316,8 @@ class _Loop:
                 return "ok", "back at the initial gap moving up (the restitution is measured)"
             self.ceiling *= CEILING_RISE
             self.dt = min(dt * min(2.0, 0.9 * growth), self.ceiling)
-            since += 1
-            if self.checkpoint is not None and (since >= CHECKPOINT_STEPS or
-                                                time.perf_counter() - last_save
-                                                >= CHECKPOINT_SECONDS):
+            if self.checkpoint is not None and self.history.steps % CHECKPOINT_STEPS == 0:
                 self._save()
-                last_save, since = time.perf_counter(), 0
         return "ok", "reached t_end"
 
     def _reject(self, dt: float) -> None:

@@ -144,7 +144,7 @@ def fluid_mesh(interface: np.ndarray, container: Container, symmetry: str, *,
 
 
 def moved_mesh(imesh: InterfaceMesh, interface: np.ndarray, container: Container,
-               symmetry: str) -> InterfaceMesh | None:
+               symmetry: str, limit: float = MOVE_LIMIT) -> InterfaceMesh | None:
     """``imesh`` with its interface nodes at ``interface``: the same cells, other nodes moved.
 
     The other nodes follow a discrete harmonic extension of the interface nodes'
@@ -153,8 +153,9 @@ def moved_mesh(imesh: InterfaceMesh, interface: np.ndarray, container: Container
     the small moves between the geometry passes of one time step (measured near contact,
     N = 3: at most 0.1 of the local gap): the mesh keeps its cells, and the Stokes matrix its
     sparsity pattern, which a new gmsh mesh would not. Returns None when a node moves by
-    more than MOVE_LIMIT of its gap to the walls (mesh afresh). The interface is checked as
-    :func:`fluid_mesh` checks it (SolverError: contact); the caller checks the cells.
+    more than ``limit`` (default MOVE_LIMIT) of its gap to the walls (mesh afresh). The
+    interface is checked as :func:`fluid_mesh` checks it (SolverError: contact); the caller
+    checks the cells.
     """
     nodes = _resolvable(interface, container)
     if nodes.shape != (2, imesh.interface_nodes.size):
@@ -164,7 +165,7 @@ def moved_mesh(imesh: InterfaceMesh, interface: np.ndarray, container: Container
     move = nodes - points[:, imesh.interface_nodes]
     gap = np.minimum(container.wall_distance(*nodes),
                      container.wall_distance(*points[:, imesh.interface_nodes]))
-    if np.any(np.hypot(*move) > MOVE_LIMIT * gap):
+    if np.any(np.hypot(*move) > limit * gap):
         return None
     extension = imesh._extension or _Extension(imesh.raw, imesh.interface_nodes, symmetry)
     moved = points + extension(move)
