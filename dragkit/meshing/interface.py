@@ -432,7 +432,7 @@ def _edge_fields(gmsh, nodes: np.ndarray, body_size: float) -> list[tuple[float,
     within EDGE_RATIO of their length: one field per octave of edge length below
     body_size / EDGE_RATIO, the size EDGE_RATIO times the octave's longest edge.
 
-    Without them a far-away wall leaves body_size (R/8) at an interface whose solid mesh
+    Without them a far-away wall leaves body_size (R/4 by default) at an interface whose solid mesh
     is graded to 4e-5 at its bottom point: gmsh then bridges three nearly collinear
     interface vertices with one sliver (its circumradius below the target size, so never
     refined), and a 1e-7 dimple of the solid inverts the sliver's curved cell (measured:
