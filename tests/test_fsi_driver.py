@@ -33,6 +33,16 @@ def test_vacuum_translation_is_exact_and_conserves_energy():
 
 
 @pytest.fixture(scope="module")
+def paper_run_checkpoint_2():
+    """The paper's run as paper_run, with a checkpoint interval of 2 steps: the reference of
+    the resume tests (the interval is part of the scheme: a new gmsh mesh after each
+    checkpoint, the mesh moved on in between)."""
+    with pytest.MonkeyPatch.context() as patch:
+        patch.setattr(driver, "CHECKPOINT_STEPS", 2)
+        return driver.run(PAPER, frame_times=(0.01,))
+
+
+@pytest.fixture(scope="module")
 def paper_run():
     """The paper's run for 0.03 s (resolution 0), with a frame at t = 0.01."""
     frames = []
@@ -52,12 +62,9 @@ def test_energy_identity_holds_to_the_newton_tolerance(paper_run):
     assert -0.5 < result.samples[-1].w_c < -0.49
 
 
-def test_a_killed_run_resumes_bit_identically(tmp_path, monkeypatch):
-    # the checkpoint interval is part of the scheme (a new gmsh mesh after each checkpoint,
-    # the mesh moved on in between), so the reference run has the same interval
+def test_a_killed_run_resumes_bit_identically(paper_run_checkpoint_2, tmp_path, monkeypatch):
     monkeypatch.setattr(driver, "CHECKPOINT_STEPS", 2)
-    params = PAPER
-    reference = driver.run(params, frame_times=(0.01,))
+    params, reference = PAPER, paper_run_checkpoint_2
     path = tmp_path / "run.ckpt"
     resumed = killed_then_resumed(params, path, frame_times=(0.01,))
     assert resumed.steps == reference.steps
@@ -157,14 +164,15 @@ def test_the_damped_rule_keeps_the_balance_and_resumes_bit_identically(tmp_path,
         [dataclasses.astuple(s) for s in result.samples]
 
 
-def test_a_resumed_run_keeps_the_geometry_tolerance_it_began_with(tmp_path, monkeypatch):
+def test_a_resumed_run_keeps_the_geometry_tolerance_it_began_with(paper_run_checkpoint_2,
+                                                                  tmp_path, monkeypatch):
     # the rule may change between versions (driver.GEOMETRY_TOL): a checkpoint carries its
     # own, so the resumed run is still bit-identical; one that records none was written with
     # the tolerance of the time, LEGACY_GEOMETRY_TOL
     import json
 
     monkeypatch.setattr(driver, "CHECKPOINT_STEPS", 2)
-    reference = driver.run(PAPER, frame_times=(0.01,))
+    reference = paper_run_checkpoint_2
     assert reference.geometry_tol == driver.GEOMETRY_TOL[0]
     path = tmp_path / "run.ckpt"
 

@@ -175,15 +175,12 @@ class CoupledStepper:
         passes, meshes, relax, previous, coupling, result = 0, 0, RELAXATION, None, None, None
         while True:
             passes += 1
-            if coupling is None:  # the step's first pass: the chain's mesh, or a new one
-                coupling = self._coupling(0.5 * (u_n + guess), seconds, state, dt,
-                                          base=None if fresh else self.chain,
-                                          limit=CARRY_LIMIT)
-                if not coupling.moved:
-                    self.chain = coupling.fluid
-            else:
-                coupling = self._coupling(0.5 * (u_n + guess), seconds, state, dt,
-                                          base=coupling.fluid)
+            first = coupling is None  # the first pass: the chain's mesh, or a new one
+            base = (None if fresh else self.chain) if first else coupling.fluid
+            coupling = self._coupling(0.5 * (u_n + guess), seconds, state, dt, base=base,
+                                      limit=CARRY_LIMIT if first else MOVE_LIMIT)
+            if first and not coupling.moved:
+                self.chain = coupling.fluid
             meshes += coupling.fluid is not None and not coupling.moved
             t0 = time.perf_counter()
             result = solve_step(self.solid, coupling, u_n, state.v, y, dt, self.radius,
