@@ -291,6 +291,19 @@ def test_coarse_real_run_writes_everything(capsys, tmp_path):
     assert (run_dir / "fig7-velocity.png").is_file()
 
 
+def test_a_gap_below_what_the_ball_mesh_resolves_stops_as_contact_in_one_line(
+        capsys, tmp_path):
+    # a real coarse run started 1e-12 above the wall: its first step cannot resolve the
+    # gap (the ball's bottom edge is ~1e-3 wide), a numerical stop with its reason, said once
+    text = (SCENES / "fsi-coarse.toml").read_text().replace("gap = 0.3", "gap = 1e-12")
+    code, out, err = run(capsys, scene_file(tmp_path, text), "--json")
+    assert code == 1 and "Traceback" not in err
+    (line,) = err.strip().splitlines()
+    assert line.startswith("dragkit: fake_mu0.1: contact: the gap h=")
+    assert "contact: contact" not in line and line.endswith("rerun with --resume to continue")
+    assert json.loads(out)[0]["contact"] is True
+
+
 @pytest.mark.slow  # three coarse runs
 def test_real_run_interrupted_and_resumed_is_the_uninterrupted_run(tmp_path):
     pytest.importorskip("dragkit.fsi.driver")

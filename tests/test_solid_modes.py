@@ -91,3 +91,13 @@ def test_purified_modes_are_smooth_at_the_axis():
         coarse = ball_mode(3, 0.2, 1001.0, 5e4, resolution=0, size_bottom=size, growth=0.015)
         assert coarse.m_b == pytest.approx(fine.m_b, rel=3e-5)
         assert np.abs(coarse.shape[1][:3] - 1.0).max() < 2e-5
+
+
+@pytest.mark.parametrize("G_, rho", [(1e-200, 1e100), (1e250, 1e-40)])
+def test_frequencies_scale_with_the_wave_speed_at_any_magnitude(solid, G_, rho):
+    """omega = sqrt(G / rho) f(mesh): the eigenproblem is solved without units (before, a
+    density of 1e-300 or a modulus of 1e300 stopped ARPACK with a zero start vector)."""
+    other = Solid(solid.geometry, IncompressibleNeoHooke(G_), rho)
+    omega, _ = modes(other, 2)
+    reference, _ = modes(solid, 2)
+    assert omega / np.sqrt(G_ / rho) == pytest.approx(reference / C_S, rel=1e-9)

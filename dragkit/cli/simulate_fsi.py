@@ -58,9 +58,10 @@ def run_fsi(data: dict, scene_path: Path, *, as_json: bool, out_dir: Path | None
     _note_old_tolerances(runs)
     failed = [run for run in runs if not run.ok]
     for run in failed:
-        click.echo(f"dragkit: {run.label}: {run.result.status}: "
-                   f"{' '.join(run.result.message.split())}; the last checkpoint is kept in "
-                   f"{store}: rerun with --resume to continue", err=True)
+        status = run.result.status
+        message = " ".join(run.result.message.split()).removeprefix(f"{status}: ")
+        click.echo(f"dragkit: {run.label}: {status}: {message}; the last checkpoint is kept "
+                   f"in {store}: rerun with --resume to continue", err=True)
     return 1 if failed else 0
 
 

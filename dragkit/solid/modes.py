@@ -56,24 +56,30 @@ def modes(solid: Solid, k: int = 6) -> tuple[np.ndarray, np.ndarray]:
     if not (isinstance(k, int | np.integer) and 1 <= k):
         raise InputError(f"`k` must be a positive integer; got {k!r}.")
     n = solid.n_displacement
+    G, rho = solid.material.shear_modulus, solid.rho
     _, A = solid.static_system(np.zeros(solid.n_unknowns))
-    if solid.incompressible:  # the constraint rows carry the factor G: make A symmetric
-        scale = sp.diags(np.r_[np.ones(n), np.full(solid.n_unknowns - n,
-                                                   1.0 / solid.material.shear_modulus)])
-        A = scale @ A
+    # Solved without units: A / G and M / rho, so that no modulus or density (1e-300 or
+    # 1e300 Pa alike) under- or overflows the shifts; omega^2 = (G / rho) lambda. The
+    # constraint rows carry the factor G: scaled by 1/G they make A symmetric, and with
+    # the multiplier in units of G (p = G p') its columns keep their size.
+    A = A / G
+    if solid.incompressible:
+        A = A @ sp.diags(np.r_[np.ones(n), np.full(solid.n_unknowns - n, G)])
     free = solid.free_dofs
     A = A[free][:, free].tocsc()
-    M = sp.block_diag([solid.mass, sp.csr_matrix((solid.n_unknowns - n,) * 2)]).tocsr()
+    M = sp.block_diag([solid.mass / rho, sp.csr_matrix((solid.n_unknowns - n,) * 2)]).tocsr()
     M = M[free][:, free].tocsc()
-    area = float(np.sum(solid.basis.dx))
-    unit = solid.material.shear_modulus / (solid.rho * area)
+    unit = 1.0 / float(np.sum(solid.basis.dx))  # 1 / L^2: lambda's scale
     extra = 3
     # a fixed start vector: ARPACK's default is random, and its ~1e-10 scatter in the
     # frequencies made the full model's first step (0.05 of the period) and so every run
     # differ from process to process
     start = np.random.default_rng(0).standard_normal(A.shape[0])
-    values, vectors = sla.eigsh(A, k=k + extra, M=M, sigma=-SHIFT * unit, which="LM",
-                                v0=start)
+    try:
+        values, vectors = sla.eigsh(A, k=k + extra, M=M, sigma=-SHIFT * unit, which="LM",
+                                    v0=start)
+    except (sla.ArpackError, RuntimeError) as error:  # e.g. no convergence
+        raise SolverError(f"the modal analysis of the ball failed ({error})") from None
     values, vectors = _purified(A, M, -PURIFY_SHIFT * unit, vectors)
     elastic = values > RIGID * unit
     if np.count_nonzero(elastic) < k:
@@ -82,7 +88,7 @@ def modes(solid: Solid, k: int = 6) -> tuple[np.ndarray, np.ndarray]:
     shapes[free] = vectors[:, elastic][:, :k]
     shapes = shapes[:n]
     shapes /= np.sqrt(np.einsum("ik,ik->k", shapes, solid.mass @ shapes))
-    return np.sqrt(values[elastic][:k]), shapes
+    return np.sqrt(G / rho * values[elastic][:k]), shapes
 
 
 def _purified(A, M, sigma: float, vectors: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
