@@ -40,7 +40,8 @@ from .errors import InputError, check_finite, check_interval
 
 __all__ = [
     "DEFAULT_MAX_UNKNOWNS", "DEFAULT_RTOL", "H_RATIO_MAX", "H_RATIO_MIN", "MAX_UNKNOWNS",
-    "RTOL_MAX", "RTOL_MIN", "base_size", "check_aspect", "check_dim", "check_gap",
+    "RTOL_MAX", "RTOL_MIN", "SIZE_MAX", "SIZE_MIN", "base_size", "check_aspect", "check_body",
+    "check_dim", "check_gap", "check_size",
     "check_integer", "check_max_unknowns", "check_mesh_request", "check_reachable",
     "check_request", "check_rtol", "predicted_ladder", "predicted_unknowns",
 ]
@@ -58,6 +59,14 @@ DEFAULT_MAX_UNKNOWNS = 2_000_000  # the finest level allowed (memory: ~2 GB with
 MIN_UNKNOWNS = 1_000
 MAX_UNKNOWNS = 10_000_000  # ~10 GB for a direct solve: the most any request may create
 MAX_ASPECT = 1e3  # height / half-width, either way: a guard against degenerate shapes
+# The body's scale, in the user's units: gmsh meshes in absolute coordinates and tolerances.
+# Measured with the sphere (N = 2, 3; h/R = 1e-7, 1e-2 and the largest supported, rtol 1e-5):
+# from R = 1e-9 to 1e15 every request converged with the meshes of R = 1 (unknowns within
+# 1 %) and an honest estimate (true error / estimate 0.02-0.91); at R = 1e-12 the meshes had
+# up to 3x the unknowns; at R = 1e-15 and 1e-20 the largest gaps failed (inverted cells, or
+# not converged within max_unknowns), as did R = 1e20 at h/R = 1e4; R = 1e-100 stopped gmsh
+# on a "zero radius" circle. 1e12 keeps three decades inside the measured range.
+SIZE_MIN, SIZE_MAX = 1e-9, 1e12
 MIN_LEVELS = 3  # the estimator needs three nested levels
 LEVEL_GAIN = 32.0  # the estimate's gain per added level (size halved: order 4 + Richardson)
 REFINE_FACTOR = 4.0  # unknowns per level: every triangle is split into four
@@ -136,14 +145,33 @@ def check_gap(h, scale: float, dim: int) -> float:
     return h
 
 
+def check_body(body) -> None:
+    """Refuse bodies the meshing cannot serve: by shape (:func:`check_aspect`) or by size."""
+    check_aspect(body)
+    check_size(body)
+
+
+def check_size(body) -> None:
+    """Refuse bodies whose scale lies outside [SIZE_MIN, SIZE_MAX] in the units given."""
+    if not SIZE_MIN <= body.scale <= SIZE_MAX:
+        raise InputError(
+            f"the body's size (its scale, the larger of its half-width and half-height) must "
+            f"lie in [{SIZE_MIN:g}, {SIZE_MAX:g}] in the units of the input; got "
+            f"{body.scale:.3g}. gmsh meshes in absolute coordinates, so give the lengths in a "
+            "unit that brings the size nearer 1: D(lambda body, lambda h) = lambda^(N-2) "
+            "D(body, h) (N = 3: times lambda; N = 2: the same).")
+
+
 def check_aspect(body) -> None:
     """Refuse bodies taller or flatter than MAX_ASPECT : 1 (height against half-width)."""
     aspect = body.height / body.half_width
     if not 1.0 / MAX_ASPECT <= aspect <= MAX_ASPECT:
+        names = list(body.summary()) or ["its parameters"]
+        names = " or ".join([", ".join(names[:-1]), names[-1]] if len(names) > 1 else names)
         raise InputError(
             f"the body is {body.height:.3g} tall and {2 * body.half_width:.3g} wide (height / "
             f"half-width {aspect:.3g}); the meshing is made for bodies within {MAX_ASPECT:g} : 1 "
-            "(the sphere is 2 : 1): change gamma, width or alpha.")
+            f"(the sphere is 2 : 1): change {names}.")
 
 
 def base_size(rtol: float, h: float, scale: float) -> float:
@@ -215,7 +243,7 @@ def check_request(body, h, dim, rtol, max_unknowns) -> tuple[float, int, float, 
     predicted to need a finer level than max_unknowns allows.
     """
     dim = check_dim(dim)
-    check_aspect(body)
+    check_body(body)
     h = check_gap(h, body.scale, dim)
     rtol = check_rtol(rtol)
     max_unknowns = check_max_unknowns(max_unknowns)

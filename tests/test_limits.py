@@ -72,6 +72,20 @@ def test_degenerate_power_bodies_are_refused(shape, fragment):
         dragkit.drag("power", 0.01, dim=3, **shape)
 
 
+@pytest.mark.parametrize("radius", [1e-10, 1e13])
+def test_bodies_beyond_the_sizes_gmsh_meshes_are_refused(radius):
+    # measured (limits.SIZE_MIN, SIZE_MAX): R = 1e-15 and 1e20 failed at their largest gaps
+    # (inverted cells), R = 1e30 never finished meshing, R = 1e-100 stopped gmsh
+    with pytest.raises(InputError, match=r"size .* must lie in \[1e-09, 1e\+12\]"):
+        dragkit.drag("sphere", 0.01 * radius, dim=3, radius=radius)
+    assert check_request(make_body("sphere", radius=1e-9), 1e-11, 3, 1e-5, 2_000_000)
+
+
+def test_a_refused_aspect_names_the_bodys_own_parameters():
+    with pytest.raises(InputError, match=r"within 1000 : 1 .*: change a or b\.$"):
+        dragkit.drag("spheroid", 0.01, dim=3, a=1e-6, b=1.0)
+
+
 def test_the_range_scales_with_the_body():
     # h/R is what counts: a sphere of radius 1e-3 at h = 1e-9 is h/R = 1e-6, supported
     body = make_body("sphere", radius=1e-3)

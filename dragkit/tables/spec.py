@@ -20,7 +20,7 @@ from pydantic import BaseModel, ConfigDict, Field, field_validator, model_valida
 
 from ..errors import InputError, SpecError
 from ..limits import (
-    check_aspect,
+    check_body,
     check_gap,
     check_max_unknowns,
     check_reachable,
@@ -341,7 +341,7 @@ def _check_fit_window(fit: FitSpec, hs: list[float], path) -> None:
 def _check_points(body, hs: list[float], top: _TopSpec, path) -> None:
     """Every gap in the supported h/R range and reachable at rtol, before any solve."""
     try:
-        check_aspect(body)
+        check_body(body)
     except InputError as problem:
         raise SpecError(path, "family", str(problem)) from None
     for h in hs:
