@@ -210,6 +210,10 @@ def test_bad_profile_files(tmp_path):
         read_profile(bad)
     with pytest.raises(InputError, match="cannot read the profile"):
         read_profile(tmp_path / "missing.csv")
+    binary = tmp_path / "c.csv"
+    binary.write_bytes(bytes(range(256)))  # was an internal error (UnicodeDecodeError)
+    with pytest.raises(InputError, match="not UTF-8 text"):
+        read_profile(binary)
 
 
 def test_make_body_knows_the_new_kinds():

@@ -55,6 +55,9 @@ def read_profile(path: str | Path) -> tuple[np.ndarray, np.ndarray]:
         lines = path.read_text(encoding="utf-8").splitlines()
     except OSError as problem:
         raise InputError(f"cannot read the profile {path}: {problem.strerror}.") from None
+    except UnicodeDecodeError as problem:
+        raise InputError(f"{path}: not UTF-8 text ({problem.reason} at byte {problem.start}); "
+                         "a profile is a CSV with a header x,z and one point per line.") from None
     numbered = [(k + 1, line) for k, line in enumerate(lines)
                 if line.strip() and not line.lstrip().startswith("#")]
     if not numbered:
