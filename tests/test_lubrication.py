@@ -163,6 +163,33 @@ def test_extreme_gaps_and_alpha(dim, h, alpha):
     assert_allclose(result.value, closed, rtol=QUAD_RTOL)
 
 
+@pytest.mark.parametrize("h", [1e-300, 1e200])
+def test_quadrature_in_the_far_decades_of_a_double(h):
+    # N = 3, alpha = 1 (D ~ h^-1): r^k / g^3 overflowed at h = 1e-300 (an OverflowError);
+    # the integrand is now in power-of-two units of its size at the narrowest gap
+    result = lub.lubrication_drag(power_gap(h, 1.0), 3, h=h)
+    assert result.converged
+    assert_allclose(result.value, lub.power_law_drag(h, 1.0, 1.0, 3), rtol=QUAD_RTOL)
+
+
+@pytest.mark.parametrize(("body", "h", "match"), [
+    (Sphere(1.0), 1e300, "10\\^-899.3 is beyond the range of a double"),  # underflowed to 0
+    (PowerBody(alpha=1.0, gamma=0.5, width=0.5), 1e-250, "beyond the range of a double"),
+])
+def test_a_drag_beyond_a_double_is_refused_not_zero_or_an_overflow(body, h, match):
+    with pytest.raises(InputError, match=match):
+        lub.body_lubrication_drag(body, h, 3 if h > 1 else 2)
+
+
+@pytest.mark.filterwarnings("ignore:overflow encountered")
+def test_a_gap_that_overflows_is_refused():
+    # numpy's gap turned inf in the tail, whose loss (1e-8 of D) the estimate did not see
+    with pytest.raises(InputError, match="overflows a double at r ="):
+        lub.lubrication_drag(power_gap(1e300, 1.0), 3, h=1e300)
+    with pytest.raises(InputError, match="overflows a double at r ="):  # Python floats raise
+        lub.lubrication_drag(lambda r: 1e300 + r ** 2.0, 3, h=1e300)
+
+
 def test_overflow_is_reported_and_log10_stays_finite():
     # N = 2, alpha = 20: exponent -60/21, so D(1e-300) ~ 10^857 overflows a double
     with pytest.raises(InputError, match="overflows a double"):

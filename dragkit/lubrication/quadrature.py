@@ -26,6 +26,8 @@ _QUAD_LIMIT = 200  # subintervals per quad call
 _MAX_OCTAVES = 400  # tail pieces [r_h 2^j, r_h 2^(j+1)] tried on an infinite domain
 _RATIO_FLOOR = 1e-10  # octave ratios above 1 - this are taken as 1 (a |log|-like tail)
 _DIVERGENT_RUN = 3  # this many settled octave ratios >= 1 in a row mean divergence
+_LOG10_HUGE = math.log10(np.finfo(float).max)  # 308.3
+_LOG10_TINY = math.log10(np.finfo(float).tiny)  # -307.7: below, the result loses digits
 
 
 @dataclass(frozen=True)
@@ -184,11 +186,23 @@ def lubrication_drag(
         raise InputError(f"`at`, where the gap is smallest, must lie in [0, r_max); got {at!r}.")
     h = check_positive("h", float(gap(at)) if h is None else h, "The minimal gap g(at) > 0.")
     c_N, k = KERNEL[dim]
+    r_h = _doubling_radius(lambda s: gap(at + s), h, r_max - at)
+    # The integrand is computed in units of 2^(3 m) ~ (r_h + at)^k / h^3, its size near the
+    # narrowest gap: a power of two, so that the scaling is exact (the same bits as without
+    # it) while gaps like 1e-250 no longer overflow r^k / g^3 (an OverflowError before).
+    m = round(math.log2(at + r_h) * k / 3.0 - math.log2(h))
+    unit = math.ldexp(1.0, -m)
 
     def integrand(r: float) -> float:
-        return (r ** (k / 3.0) / float(gap(r))) ** 3  # r^k / g^3, cubed last: no underflow of g^3
+        try:
+            g = float(gap(r))
+        except OverflowError:
+            g = math.inf
+        if not math.isfinite(g):  # dropping the rest of the tail lost 1e-8 unseen (h = 1e300)
+            raise InputError(f"the gap g(r) overflows a double at r = {r:g} (h = {h:g}); give a "
+                             "gap nearer the body's scale.")
+        return (r ** (k / 3.0) / g * unit) ** 3  # r^k / g^3, cubed last: no underflow of g^3
 
-    r_h = _doubling_radius(lambda s: gap(at + s), h, r_max - at)
     octaves = [at + r for r in _octaves(r_h, r_max - at)]
     inner = [at - r for r in _octaves(r_h, at)] if at > 0.0 else []  # a dimple's inner side
     edges = sorted({0.0, *(p for p in points if 0.0 < p < r_max)} | set(octaves)
@@ -202,7 +216,24 @@ def lubrication_drag(
         raise DivergentIntegralError(f"The lubrication integral is not finite ({tally.value}): "
                                      "the gap g(r) must stay positive on [0, r_max].")
     converged = tally.ok and tally.error <= 3.0 * rtol * tally.value  # pieces + tail + rounding
-    return LubricationResult(c_N * tally.value, c_N * tally.error, r_h, tally.pieces, converged)
+    value = _in_units(c_N * tally.value, 3 * m, h)
+    try:
+        error = math.ldexp(c_N * tally.error, 3 * m)
+    except OverflowError:  # an error far above the value: not converged
+        error = math.inf
+    return LubricationResult(value, error, r_h, tally.pieces, converged)
+
+
+def _in_units(x: float, exponent: int, h: float) -> float:
+    """x 2^exponent, refused (InputError) when the product is beyond a double's range."""
+    if x == 0.0:
+        return 0.0
+    log10 = math.log10(x) + exponent * math.log10(2.0)
+    if not _LOG10_TINY <= log10 <= _LOG10_HUGE:
+        raise InputError(f"D_lub(h={h:g}) = 10^{log10:.1f} is beyond the range of a double "
+                         f"(10^{_LOG10_TINY:.0f} ... 10^{_LOG10_HUGE:.0f}); give a gap nearer "
+                         "the body's scale.")
+    return math.ldexp(x, exponent)
 
 
 def _octaves(r_h: float, r_max: float) -> list[float]:
