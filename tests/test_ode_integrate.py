@@ -146,3 +146,13 @@ def test_a_solver_that_gives_up_is_a_failed_run_that_says_where_and_what_to_try(
     assert result.message.startswith("the solver gave up: Unexpected istate in LSODA. (at t = ")
     assert result.message.endswith('another run.method ("Radau", "BDF") or a looser run.rtol '
                                    "may get further")
+
+
+def test_a_run_beyond_the_evaluation_budget_stops_with_its_reason(monkeypatch):
+    # the guard against runs that would take hours (a shell of mass 1e-300: 1e6 evaluations
+    # in 8 s without leaving t = 0), tried with a budget below a paper run's ~5e3
+    monkeypatch.setattr("dragkit.ode.integrate.MAX_EVALUATIONS", 500)
+    result = solve(paper_problem(1e-3))
+    assert result.status == -1 and not result.success
+    assert "the solver used 5e+02 right-hand-side evaluations" in result.message
+    assert "of t_end = 2" in result.message

@@ -137,6 +137,21 @@ def test_bad_input_names_file_and_key(tmp_path, old, new, key, words):
     assert words in str(caught.value)
 
 
+@pytest.mark.parametrize("old, new, key, words", [
+    # each was an internal error (OverflowError) of the solver's scales, or (h = 1e-300) a
+    # negative count of probe points
+    ("hdot = -0.5", "hdot = -1e300", None, "is inf: not a positive double"),
+    ("xi = 0.0", "xi = 1e300", None, "is inf: not a positive double"),
+    ("h = 0.3", "h = 1e300", None, "is inf: not a positive double"),
+    ("h = 0.3", "h = 1e-300", "drag", "failed at h = 1e-300"),
+])
+def test_initial_states_beyond_a_double_are_bad_input(tmp_path, old, new, key, words):
+    path = write(tmp_path, edit(BASE, old, new))
+    with pytest.raises(SpecError) as caught:
+        load_scene(path)
+    assert caught.value.key == key and words in str(caught.value)
+
+
 def test_several_errors_are_all_reported(tmp_path):
     text = edit(edit(BASE, "M = 1.0", "M = -1.0"), "t_end = 2.0", "t_end = 0")
     first, second = r"body\.M`: must be > 0; got -1\.0\. ", r"\(and 1 more: key `run\.t_end`"

@@ -328,7 +328,7 @@ def assemble(problem: Problem) -> System:
     g = fx.body_force / (p.M + p.m)
     start = {"s": math.log(p.h0), "v": p.hdot0, "xi": p.xi0, "u": p.hdot0 - p.xidot0, "E": 0.0}
     y0 = np.array([start[name] for name in layout])
-    scale = _scales(p, g)
+    scale = _scales(p)
     return System(problem=p, layout=layout, terms=tuple(terms), y0=y0,
                   scale=np.array([scale[name] for name in layout]), g=g, effects=tuple(effects))
 
@@ -337,21 +337,15 @@ def _state(effect: str, name: str, term: Term | None, off: str) -> EffectState:
     return EffectState(effect, name, term is not None, term.describe() if term else off)
 
 
-def _scales(p: Problem, g: float) -> dict[str, float]:
+def _scales(p: Problem) -> dict[str, float]:
     """Component scales from the energy available to the run (F units), by name.
 
-    F_avail bounds (1 + a) v^2, u^2 and (k/m) xi^2 by the identity (EE); the
-    body force can add at most 2 |g| ((1 + a) h0 + |xi0|). So v and u scale
-    like V = sqrt(F_avail / (1 + a)), xi like sqrt(F_avail m / k), s like 1
-    (an error in s is a relative error in h).
+    F_avail (:meth:`Problem.energy_scale`) bounds (1 + a) v^2, u^2 and (k/m) xi^2 by the
+    identity (EE). So v and u scale like V = sqrt(F_avail / (1 + a)), xi like
+    sqrt(F_avail m / k), s like 1 (an error in s is a relative error in h).
     """
     a = p.a
-    if p.effects.spring:
-        F = (p.hdot0 - p.xidot0) ** 2 + a * p.hdot0**2 + p.k / p.m * p.xi0**2
-    else:
-        F = (1.0 + a) * p.hdot0**2
-    F += 2.0 * abs(g) * ((1.0 + a) * p.h0 + abs(p.xi0))
-    F = max(F, (1.0 + a) * (p.h0 / p.t_end) ** 2)  # a body at rest: a geometric scale
+    F = p.energy_scale()
     V = math.sqrt(F / (1.0 + a))
     xi = math.sqrt(F * p.m / p.k) if p.effects.spring else 0.0
     return {"s": 1.0, "v": V, "xi": xi, "u": V, "E": F}

@@ -29,6 +29,10 @@ from .model import METHODS
 __all__ = ["METHODS", "Crossing", "Trajectory", "integrate", "locate"]
 
 _EPS = np.finfo(float).eps  # machine epsilon: brentq's tolerances on event times
+# Right-hand-side evaluations a run may use: the shipped scenes need at most 1.1e4 (the rigid
+# paper run at mu = 1e-6); a scene that needs 100 times that (a shell of mass 1e-300, whose
+# spring mode is 1e152 times faster than the approach, or t_end = 1e300) would run for hours.
+MAX_EVALUATIONS = 1_000_000
 COUNTERS = ("nfev", "njev", "nlu")  # solve_ivp's work counters, kept by every run
 
 
@@ -88,8 +92,9 @@ def integrate(system: System, t_end: float, rtol: float, method: str = "LSODA",
     solver_rtol = strategy.solver_rtol(rtol)
     terminal = [event for event in events if getattr(event, "terminal", False)]
     start = time.perf_counter()
+    fun = _budgeted(system.fun, t_end)
     try:
-        out = solve_ivp(system.fun, (0.0, t_end), system.y0, method=strategy.method,
+        out = solve_ivp(fun, (0.0, t_end), system.y0, method=strategy.method,
                         rtol=solver_rtol, atol=solver_rtol * system.scale, jac=system.jac,
                         dense_output=True, events=terminal or None)
     except (RunError, OverflowError, ZeroDivisionError) as problem:
@@ -122,6 +127,28 @@ def integrate(system: System, t_end: float, rtol: float, method: str = "LSODA",
                       method=method, solver_rtol=solver_rtol, seconds=seconds,
                       counts={name: int(getattr(out, name)) for name in COUNTERS},
                       terminal=found)
+
+
+class BudgetError(RunError):
+    """A run used MAX_EVALUATIONS right-hand-side evaluations before t_end."""
+
+
+def _budgeted(fun, t_end: float):
+    """``fun``, raising BudgetError at its (MAX_EVALUATIONS + 1)-th call."""
+    calls = 0
+
+    def counted(t, y):
+        nonlocal calls
+        calls += 1
+        if calls > MAX_EVALUATIONS:
+            raise BudgetError(
+                f"the solver used {MAX_EVALUATIONS:.0e} right-hand-side evaluations and "
+                f"reached t = {t:.6g} of t_end = {t_end:g} (the shipped scenes need at most "
+                "~1e4): the run is much stiffer or longer than the reduced model's; check the "
+                "masses, the spring and t_end, or try another run.method")
+        return fun(t, y)
+
+    return counted
 
 
 def _until_contact(system: System, t_end: float, strategy, solver_rtol: float):

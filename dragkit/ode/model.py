@@ -21,6 +21,7 @@ into a right-hand side and :func:`dragkit.ode.solve` runs it.
 
 from __future__ import annotations
 
+import math
 import sys
 from dataclasses import dataclass, field
 
@@ -181,9 +182,39 @@ class Problem:
             object.__setattr__(self, name, value)
         check_choice("method", self.method, METHODS)
         self._check_heights()
+        self.energy_scale()
         if not self.effects.spring and (self.xi0 != 0.0 or self.xidot0 != 0.0):
             raise InputError("`xi0` and `xidot0` must be 0 without the spring (a rigid body "
                              f"has no xi); got {self.xi0!r}, {self.xidot0!r}.")
+
+    def energy_scale(self) -> float:
+        """F_avail: the energy available to the run, per unit inner mass (F units).
+
+        It bounds (1 + a) v^2, u^2 and (k/m) xi^2 by the identity (EE); the body force
+        g = F/(M+m) can add at most 2 |g| ((1 + a) h0 + |xi0|); a body at rest gets the
+        geometric scale (1 + a) (h0 / t_end)^2. The solver's absolute tolerances follow
+        from it (:mod:`dragkit.ode.assembly`). InputError if it is not a finite double.
+        """
+        a, g = self.a, self.effects.body_force / (self.M + self.m)
+        try:
+            if self.effects.spring:
+                F = (self.hdot0 - self.xidot0) ** 2 + a * self.hdot0**2 \
+                    + self.k / self.m * self.xi0**2
+            else:
+                F = (1.0 + a) * self.hdot0**2
+            F += 2.0 * abs(g) * ((1.0 + a) * self.h0 + abs(self.xi0))
+            F = max(F, (1.0 + a) * (self.h0 / self.t_end) ** 2)
+        except OverflowError:
+            F = math.inf
+        if not (math.isfinite(F) and F > 0.0):
+            raise InputError(
+                f"the energy available to the run, F = (hdot0 - xidot0)^2 + a hdot0^2 + "
+                f"(k/m) xi0^2 (+ the body force's work, or (1 + a) (h0/t_end)^2 at rest), is "
+                f"{F!r}: not a positive double for M = {self.M:g}, m = {self.m:g}, k = "
+                f"{self.k:g}, h0 = {self.h0:g}, hdot0 = {self.hdot0:g}, xi0 = {self.xi0:g}, "
+                f"xidot0 = {self.xidot0:g}, t_end = {self.t_end:g}; give values of moderate "
+                "size (or rescale the units).")
+        return F
 
     def _check_heights(self):
         if self.h_ref is not None:

@@ -31,16 +31,16 @@ _PROBE_XI = 9  # probe points in xi across the energy bound |xi| <= sqrt(F m / k
 def check_drag(problem: Problem, system: System | None = None) -> None:
     """Probe the drag that will run on a grid of (h, xi); raise InputError if it is bad.
 
-    h covers [1e-16, 10 max(h0, stop_height)] log-uniformly; xi covers the
+    h covers [min(1e-16, h0), 10 max(h0, stop_height)] log-uniformly; xi covers the
     bound |xi| <= sqrt(F_avail m / k) given by the energy identity (EE) when
     the drag depends on xi, else xi = 0. ``system``: ``assemble(problem)``, if
     already at hand.
     """
     system = assemble(problem) if system is None else system
     top = 10.0 * max(problem.h0, problem.stop_height or 0.0)
-    decades = math.log10(top / _PROBE_H_MIN)
-    h = np.logspace(math.log10(_PROBE_H_MIN), math.log10(top),
-                    int(decades * _PROBE_PER_DECADE) + 1)
+    low = min(_PROBE_H_MIN, problem.h0)  # a run that starts below 1e-16 is probed from h0
+    decades = math.log10(top / low)
+    h = np.logspace(math.log10(low), math.log10(top), int(decades * _PROBE_PER_DECADE) + 1)
     xi_bound = system.scale[system.layout.index("xi")] if system.spring else 0.0
     coupled = any(law.depends_on_xi for law in problem.drag_sources())
     xi = np.union1d(np.linspace(-xi_bound, xi_bound, _PROBE_XI), [0.0]) if coupled else [0.0]
