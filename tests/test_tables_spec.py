@@ -61,6 +61,11 @@ def test_exponent_family_gets_the_dimension_of_the_spec():
     (('name = "powerlaw-demo"', 'name = "../x"'), "name", "must be a file name"),
     (("alpha1 = 1.0", "alpha1 = -2.0"), "family", "no valid body at xi = 1"),
     (("xi = [0.0, 1.0]", ""), "grid.xi", "required for a linear or exponent family"),
+    # a grid of 1e8 gaps hung in validation; 1e21 gave numpy's "Maximum allowed size exceeded"
+    (("h = [0.01, 0.02]", "h_min = 0.01\nh_max = 0.1\nn = 100000000"), "grid.n",
+     "must be <= 100000; got 100000000"),
+    (("h = [0.01, 0.02]", "h_min = 0.01\nh_max = 0.1\nn = 60000"), "grid",
+     "60000 gaps x 2 xi = 120000 points; a table holds at most 100000"),
 ])
 def test_errors_name_the_file_and_the_key(tmp_path, change, key, message):
     path = spec_file(tmp_path, EXAMPLE.replace(*change))

@@ -49,6 +49,9 @@ h = [0.01, 0.02]
 
 DEFAULT_TIMEOUT = 600.0  # seconds per point; the slowest converging points take ~10 s (rtol 1e-6)
 NAME_PATTERN = r"^[A-Za-z0-9][A-Za-z0-9._-]*$"  # the name becomes NAME.csv and NAME.json
+# points (gaps x xi) of one table: the shipped ones have 41 and 279; 1e5 solves of 1-10 s are
+# days of work, and a grid of n = 1e8 gaps hung in validation (each gap checked in turn)
+MAX_POINTS = 100_000
 
 Finite = Annotated[float, Field(allow_inf_nan=False)]
 Positive = Annotated[float, Field(gt=0, allow_inf_nan=False)]
@@ -132,11 +135,11 @@ class GridSpec(_Section):
     xi: list[Finite] | None = None
     xi_min: Finite | None = None
     xi_max: Finite | None = None
-    n_xi: Annotated[int, Field(ge=1)] | None = None
+    n_xi: Annotated[int, Field(ge=1, le=MAX_POINTS)] | None = None
     h: list[Positive] | None = None
     h_min: Positive | None = None
     h_max: Positive | None = None
-    n: Annotated[int, Field(ge=1)] | None = None
+    n: Annotated[int, Field(ge=1, le=MAX_POINTS)] | None = None
 
     @field_validator("h", "xi")
     @classmethod
@@ -286,6 +289,11 @@ def _assemble(top: _TopSpec, path, text) -> TableSpec:
     except InputError as problem:
         raise SpecError(path, "family", str(problem)) from None
     xi, h = _grid_xi(top.grid, family, path), top.grid.h_values()
+    if len(xi) * len(h) > MAX_POINTS:
+        raise SpecError(path, "grid", f"{len(h)} gaps x {len(xi)} xi = {len(h) * len(xi)} "
+                        f"points; a table holds at most {MAX_POINTS} (each point is a drag "
+                        "solve of ~1-10 s): use fewer gaps or xi, or split the range into "
+                        "several tables.")
     _check_solver_limits(top, path)
     _check_fit_window(top.fit, h, path)
     for value in xi:
