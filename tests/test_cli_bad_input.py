@@ -90,6 +90,25 @@ def test_issue_cases_are_refused_at_once(capsys, args, fragments):
     assert not Path("/nonexistent").exists()
 
 
+@pytest.mark.parametrize("command", [
+    ["simulate", str(ROOT / "scenes" / "fsi-coarse.toml")],
+    ["simulate", str(ROOT / "scenes" / "paper-rigid.toml")],
+    ["table", str(ROOT / "tables" / "d1.toml")],
+    ["calibrate", str(ROOT / "scenes" / "fsi-coarse.toml")],
+    ["compare", "--dim", "3", "--h-min", "0.01", "--h-max", "0.1"],
+    ["convergence", "--dim", "3", "--h", "0.01"],
+    ["figure", "drag-exponents"],
+])
+def test_an_out_directory_that_cannot_be_made_is_refused_before_any_work(
+        capsys, tmp_path, command):
+    # under a file: mkdir fails on every platform; simulate, table and calibrate used to
+    # fail at their first file, after the work, with an internal error
+    blocked = tmp_path / "a-file"
+    blocked.write_text("")
+    assert_refused(*run(capsys, *command, "--out", blocked / "sub"),
+                   "--out", "cannot write into the directory")
+
+
 def test_fit_on_a_table_too_small_for_a_fit_says_why(capsys, tmp_path):
     from dragkit.tables.io import write_csv, write_provenance
 

@@ -6,13 +6,13 @@ from pathlib import Path
 
 import click
 
-from .common import JSON, POSITIVE, Number, count, echo_json, echo_table
+from .common import JSON, OUTPUT_DIR, POSITIVE, Number, count, echo_json, echo_table
 from .table import MAX_JOBS
 
 
 @click.command("calibrate")
 @click.argument("scene", type=click.Path(dir_okay=False, path_type=Path))
-@click.option("--out", "out_dir", type=click.Path(file_okay=False, path_type=Path),
+@click.option("--out", "out_dir", type=OUTPUT_DIR,
               required=True, help="Output folder (tables, derived scene, comparison, figure).")
 @click.option("--mapping", type=click.Choice(["driving-point", "modal"]),
               default="driving-point", show_default=True,

@@ -6,6 +6,7 @@ import functools
 import json
 import math
 import sys
+import tempfile
 from collections.abc import Callable, Sequence
 from pathlib import Path
 
@@ -58,6 +59,30 @@ class Number(click.ParamType):
         return int(number) if self.integer else number
 
 
+class OutputDir(click.Path):
+    """An output directory (``--out DIR``), refused (exit 2) when the option is parsed if
+    it could not be made or written: unwritable, the commands used to fail at their first
+    file, after the work, with an internal error. Nothing is created here (a refused
+    command writes nothing); the nearest existing folder is tried with a temporary one."""
+
+    def __init__(self):
+        super().__init__(file_okay=False, path_type=Path)
+
+    def convert(self, value, param, ctx):
+        path = super().convert(value, param, ctx)
+        existing = next(p for p in (path, *path.parents) if p.exists() or p == p.parent)
+        try:
+            if not existing.is_dir():
+                raise NotADirectoryError(20, f"{str(existing)!r} is not a directory")
+            tempfile.TemporaryDirectory(dir=existing).cleanup()  # os.access: yes to root
+        except OSError as problem:
+            where = "" if existing == path else f" (at {str(existing)!r})"
+            self.fail(f"cannot write into the directory {str(path)!r}{where}: "
+                      f"{problem.strerror or problem}; choose another path.", param, ctx)
+        return path
+
+
+OUTPUT_DIR = OutputDir()
 POSITIVE = Number(0.0, low_open=True)  # lengths, gaps, shape parameters
 RTOL = Number(RTOL_MIN, RTOL_MAX)  # the drag solver's requested accuracy (dragkit.limits)
 MAX_UNKNOWNS_TYPE = Number(MIN_UNKNOWNS, MAX_UNKNOWNS, integer=True)

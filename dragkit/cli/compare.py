@@ -2,12 +2,20 @@
 
 from __future__ import annotations
 
-from pathlib import Path
-
 import click
 
 from . import common
-from .common import DIM, JSON, POSITIVE, RTOL, RTOL_RANGE_HELP, count, echo_json, echo_table
+from .common import (
+    DIM,
+    JSON,
+    OUTPUT_DIR,
+    POSITIVE,
+    RTOL,
+    RTOL_RANGE_HELP,
+    count,
+    echo_json,
+    echo_table,
+)
 
 COLUMNS = [
     ("h", "h", ".4e"), ("D", "D (FEM)", ".8g"), ("error_estimate", "+-", ".1e"),
@@ -27,7 +35,7 @@ COLUMNS = [
               help="Number of log-spaced gaps (3 to 1000).")
 @click.option("--rtol", type=RTOL, default=None,
               help=f"Requested relative accuracy of each D, {RTOL_RANGE_HELP}.")
-@click.option("--out", "out_dir", type=click.Path(file_okay=False, path_type=Path),
+@click.option("--out", "out_dir", type=OUTPUT_DIR,
               required=True, help="Directory for the CSV and the PNG (created).")
 @JSON
 def command(dim, body, h_min, h_max, n, rtol, out_dir, as_json):

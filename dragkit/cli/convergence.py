@@ -8,7 +8,7 @@ from pathlib import Path
 import click
 
 from . import common
-from .common import JSON, POSITIVE, Number, count, echo_json, echo_table
+from .common import JSON, OUTPUT_DIR, POSITIVE, Number, count, echo_json, echo_table
 
 LADDER_COLUMNS = [
     ("level", "level", "d"), ("unknowns", "unknowns", "d"), ("seconds_mesh", "mesh s", ".3f"),
@@ -46,7 +46,7 @@ ODE_NUMERIC = ["mu", "rtol", "seconds", "nfev", "njev", "h_min", "h_min_error",
               help="Also run the solver at rtol 1e-3 ... 1e-7 and report the true error.")
 @click.option("--scene", type=click.Path(dir_okay=False, path_type=Path), default=None,
               help="Instead: the tolerance ladder (rtol 1e-4 ... 1e-12) of a scene's runs.")
-@click.option("--out", "out_dir", type=click.Path(file_okay=False, path_type=Path),
+@click.option("--out", "out_dir", type=OUTPUT_DIR,
               default=None, help="Directory for the CSV files and the PNG plots.")
 @JSON
 def command(dim, body, h, levels, base_size, rtol_study, scene,

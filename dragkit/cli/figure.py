@@ -6,7 +6,7 @@ from pathlib import Path
 
 import click
 
-from .common import JSON, count, echo_json
+from .common import JSON, OUTPUT_DIR, count, echo_json
 
 # The ranges of `figure drag-exponents` (the paper does not state its own).
 _ALPHA_RANGE = (0.05, 4.0)  # shape exponents alpha, linear spacing
@@ -22,7 +22,7 @@ def command():
 
 @command.command(name="drag-exponents",
                  short_help="Paper Fig. 5: log10 D_lub against the theory over (alpha, h).")
-@click.option("--out", "out_dir", type=click.Path(file_okay=False, path_type=Path),
+@click.option("--out", "out_dir", type=OUTPUT_DIR,
               required=True, help="Directory for drag-exponents.csv and .png (created).")
 @click.option("--n-alpha", type=count(2, _MAX_POINTS), default=80, show_default=True,
               help=f"Number of alpha values in [{_ALPHA_RANGE[0]:g}, {_ALPHA_RANGE[1]:g}].")

@@ -10,7 +10,7 @@ from pathlib import Path
 
 import click
 
-from .common import JSON, count, echo_json, echo_table
+from .common import JSON, OUTPUT_DIR, count, echo_json, echo_table
 from .table import MAX_JOBS
 
 COLUMNS = [  # the text table: (row key, header, format)
@@ -27,7 +27,7 @@ LEGEND = ("outcome: done = reached t_end, stopped = ended by the stop_height eve
 @click.command(name="simulate")
 @click.argument("scene", type=click.Path(dir_okay=False, path_type=Path))
 @JSON
-@click.option("--out", "out_dir", type=click.Path(file_okay=False, path_type=Path),
+@click.option("--out", "out_dir", type=OUTPUT_DIR,
               help="Write a CSV time series per run (t, h, hdot, xi, xidot at the accepted "
                    "steps) and one PNG of h(t) of all the runs into DIR.")
 @click.option("--explain", is_flag=True,

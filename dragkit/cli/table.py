@@ -7,7 +7,7 @@ from pathlib import Path
 
 import click
 
-from .common import JSON, count, echo_json, echo_table
+from .common import JSON, OUTPUT_DIR, count, echo_json, echo_table
 from .common import ProgressBar as _Bar
 
 MAX_JOBS = 2 * (os.cpu_count() or 1)  # more workers than this only share the same cores
@@ -27,7 +27,7 @@ FIT_COLUMNS = [
                    "twice the cores).")
 @click.option("--scheduler", default=None, metavar="ADDRESS",
               help="Run the points on an existing Dask cluster, e.g. tcp://host:8786.")
-@click.option("--out", "out_dir", type=click.Path(file_okay=False, path_type=Path),
+@click.option("--out", "out_dir", type=OUTPUT_DIR,
               default=Path("tables"), show_default=True,
               help="Directory of NAME.csv, NAME.json, registry.txt and the result cache.")
 @click.option("--quiet", "-q", is_flag=True, help="No progress bar.")
