@@ -42,6 +42,7 @@ wall to the centre; for the sphere (k = R) this is Lorentz's 1 + 9R/(8d).
 from __future__ import annotations
 
 import math
+import sys
 
 import numpy as np
 
@@ -55,10 +56,17 @@ __all__ = [
 _SERIES_TAIL = 45.0  # stop Brenner's sum where (2n+1) beta exceeds this: terms ~ y^2 e^-y < 1e-17
 _CHUNK = 1 << 20  # terms summed per vectorised chunk (bounds memory for tiny gaps)
 BRENNER_MIN_RATIO = 1e-12  # h/R below which the series (~16 million terms there) is refused
+# h/R above which the reflections' expansion 1 + 9/8 e + 81/64 e^2 (e = R/(h+R); the next
+# term ~0.92 e^3, 1e-24 here) replaces the series, whose sinh overflowed for h/R ~ 1e300
+BRENNER_FAR_RATIO = 1e8
+_HUGE_RATIO = 1e150  # h/R above which d (2 + d) overflows in acosh(1 + d)
 
 
 def _beta(h: float, R: float) -> float:
+    """acosh(1 + h/R) without cancellation for small h/R, nor overflow for large."""
     d = h / R
+    if d > _HUGE_RATIO:  # d (2 + d) would overflow
+        return math.log(2.0 * d) + math.log1p(1.0 / d)  # acosh(1 + d), to rounding
     return math.log1p(d + math.sqrt(d * (2.0 + d)))
 
 
@@ -108,6 +116,9 @@ def brenner_drag(h: float, R: float = 1.0) -> float:
     """
     h = check_positive("h", h)
     R = check_positive("R", R)
+    if h > BRENNER_FAR_RATIO * R:  # the reflections' expansion, exact to rounding here
+        eps = R / (h + R)  # radius over the centre's height
+        return 6.0 * math.pi * R * (1.0 + 9.0 / 8.0 * eps + 81.0 / 64.0 * eps * eps)
     if h < BRENNER_MIN_RATIO * R:
         raise InputError(
             f"Brenner's series at h/R = {h / R:g} needs ~{22.5 / math.sqrt(2 * h / R):.1e} "
@@ -142,7 +153,11 @@ def jeffrey_onishi_drag(h: float, R: float = 1.0) -> float:
     """
     h = check_positive("h", h)
     R = check_positive("R", R)
-    return 4.0 * math.pi / _beta_minus_tanh(_beta(h, R))
+    denominator = _beta_minus_tanh(_beta(h, R))
+    if denominator < 4.0 * math.pi / sys.float_info.max:  # ~ (2 h/R)^(3/2) / 3
+        raise InputError(f"the cylinder's drag at h/R = {h / R:g}, ~3 sqrt(2) pi (R/h)^(3/2), "
+                         "overflows a double; give a gap nearer the radius.")
+    return 4.0 * math.pi / denominator
 
 
 def sphere_lubrication_limit(h: float, R: float = 1.0) -> float:

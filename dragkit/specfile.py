@@ -10,6 +10,7 @@ are reported at once: the first in full, the others after it.
 
 from __future__ import annotations
 
+import os
 import tomllib
 from collections.abc import Callable
 from pathlib import Path
@@ -17,7 +18,7 @@ from typing import Annotated, Any, Literal, NoReturn, TypeVar, get_args, get_ori
 
 from pydantic import BaseModel, ConfigDict, Field, ValidationError
 
-from .errors import SpecError
+from .errors import InputError, SpecError
 
 __all__ = ["NonNegative", "Number", "Positive", "Section", "number_list", "read_toml",
            "raise_problems", "validate"]
@@ -66,6 +67,9 @@ def read_toml(path: str | Path, what: str, example: str) -> tuple[dict, str]:
     ``what`` names the file in messages ("spec file", "scene file");
     ``example`` says where a valid one is shown.
     """
+    if not isinstance(path, str | os.PathLike):
+        raise InputError(f"the {what} must be given as a path (str or pathlib.Path); got "
+                         f"{path!r}.")
     path = Path(path)
     try:
         text = path.read_bytes().decode("utf-8")

@@ -222,6 +222,9 @@ def test_make_body_knows_the_new_kinds():
     assert make_body("flat", a=0.5, r_edge=0.1).label() == "a=0.5 r_edge=0.1"
     with pytest.raises(InputError, match="exactly one of `file`"):
         make_body("profile")
+    for kind in ([], {}, None):  # a TypeError (unhashable) before
+        with pytest.raises(InputError, match="`body` must be one of"):
+            make_body(kind)
     with pytest.raises(InputError, match="takes a, b"):
         make_body("spheroid", a=1.0, radius=2.0)
 

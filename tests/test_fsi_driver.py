@@ -116,6 +116,12 @@ def test_bad_input_is_refused():
             driver.run(dataclasses.replace(PAPER, geometry_tol=bad))
     with pytest.raises(InputError, match="damping"):
         driver.run(dataclasses.replace(PAPER, damping=0.5))
+    for bad in ("0.1", None, [0.1]):  # a TypeError of math.isfinite before
+        with pytest.raises(InputError, match="`mu` must be >= 0"):
+            driver.run(dataclasses.replace(PAPER, mu=bad))
+    for bad in (1.0, 4, True, "1"):  # a TypeError of the tuple index before
+        with pytest.raises(InputError, match="`resolution` must be an integer 0 ... 3"):
+            driver.run(dataclasses.replace(PAPER, resolution=bad))
 
 
 def test_shape_fit_of_the_undeformed_ball():

@@ -181,6 +181,22 @@ def test_a_drag_beyond_a_double_is_refused_not_zero_or_an_overflow(body, h, matc
         lub.body_lubrication_drag(body, h, 3 if h > 1 else 2)
 
 
+@pytest.mark.parametrize("call", [
+    lambda: lub.stefan_drag(1e-300, 0.5, 3),  # ZeroDivisionError before
+    lambda: lub.stefan_drag(1e300, 0.5, 3),  # underflow to a subnormal
+    lambda: lub.stefan_drag(0.1, 1e300, 2),  # OverflowError before
+    lambda: lub.ring_drag(1e-300, 0.1, 2.0, 3),
+])
+def test_closed_forms_beyond_a_double_are_refused(call):
+    with pytest.raises(InputError, match="is beyond the range of a double"):
+        call()
+
+
+def test_a_gap_that_is_not_a_function_is_refused():
+    with pytest.raises(InputError, match="`gap` must be a function g"):
+        lub.lubrication_drag(0.1, 3)
+
+
 @pytest.mark.filterwarnings("ignore:overflow encountered")
 def test_a_gap_that_overflows_is_refused():
     # numpy's gap turned inf in the tail, whose loss (1e-8 of D) the estimate did not see

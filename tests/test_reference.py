@@ -64,6 +64,26 @@ def test_brenner_far_field_matches_reflections():
     assert abs(lam - (1 + 9 / 8 / d + (9 / 8 / d) ** 2)) < 2 / d**3
 
 
+@pytest.mark.parametrize("ratio", [1e7, 1e8, 1e9])
+def test_brenner_far_branch_joins_the_series(ratio, monkeypatch):
+    # above h/R = 1e8 the reflections' expansion replaces the series (which gave nan at
+    # h/R ~ 1e300: sinh overflowed); its error ~0.92 (R/d)^3 is below rounding there
+    import dragkit.reference as reference
+
+    far = brenner_drag(ratio)
+    monkeypatch.setattr(reference, "BRENNER_FAR_RATIO", math.inf)
+    assert_allclose(far, brenner_drag(ratio), rtol=1e-14)
+
+
+def test_extreme_gaps_give_stokes_law_or_a_clear_refusal():
+    assert brenner_drag(1e300) == pytest.approx(6 * math.pi, rel=1e-15)
+    assert brenner_drag(0.1, 1e-300) == pytest.approx(6 * math.pi * 1e-300, rel=1e-15)
+    beta = math.acosh(1e300)  # tanh(beta) = 1 to rounding
+    assert jeffrey_onishi_drag(1e300) == pytest.approx(4 * math.pi / (beta - 1.0), rel=1e-12)
+    with pytest.raises(InputError, match="overflows a double"):  # ZeroDivisionError before
+        jeffrey_onishi_drag(1e-300)
+
+
 def test_brenner_scales_with_radius():
     # D is a length for N = 3: D(h; R) = R D(h/R; 1).
     assert_allclose(brenner_drag(0.2, 2.0), 2.0 * brenner_drag(0.1, 1.0), rtol=1e-14)

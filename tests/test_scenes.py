@@ -210,6 +210,14 @@ def test_every_scene_law_of_the_registry_has_its_section():
         assert set(section.model_fields) == {"law", "c3", *LAWS[name].parameters}
 
 
+@pytest.mark.parametrize("path", [None, 3.0, ["scene.toml"]])
+def test_a_scene_path_that_is_not_a_path_is_bad_input(path):
+    from dragkit.errors import InputError
+
+    with pytest.raises(InputError, match="must be given as a path"):  # TypeError before
+        load_scene(path)
+
+
 def test_an_unknown_scene_model_is_refused(tmp_path):
     with pytest.raises(SpecError) as caught:
         load_scene(write(tmp_path, 'model = "granular"\n' + BASE))

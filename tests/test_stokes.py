@@ -50,8 +50,9 @@ def test_traction_converges_to_the_dissipation(ladder, dim):
 
 
 def test_unknown_solver_is_refused():
-    with pytest.raises(InputError, match="`solver`"):
-        resolve("cholesky")
+    for name in ("cholesky", ["superlu"], None):  # a list was a TypeError (unhashable)
+        with pytest.raises(InputError, match="`solver`"):
+            resolve(name)
 
 
 def _fail_like_a_broken_pardiso(system):

@@ -29,6 +29,7 @@ could not resolve the gap) and the reason. Steps also land exactly on the frame 
 from __future__ import annotations
 
 import math
+import numbers
 import time
 from pathlib import Path
 
@@ -204,15 +205,24 @@ def _check(params: FSIParameters) -> None:
                          f"for quasi-static Stokes or vacuum).")
     for name in ("radius", "rho_s", "G", "t_end", "gap0"):
         value = getattr(params, name)
-        if not (isinstance(value, int | float) and math.isfinite(value) and value > 0):
+        if not (_is_number(value) and math.isfinite(value) and value > 0):
             raise InputError(f"`{name}` must be a positive number; got {value!r}.")
-    if not (math.isfinite(params.mu) and params.mu >= 0):
+    if not (_is_number(params.mu) and math.isfinite(params.mu) and params.mu >= 0):
         raise InputError(f"`mu` must be >= 0 (0: vacuum); got {params.mu!r}.")
     if params.dim not in (2, 3):
         raise InputError(f"`dim` must be 2 or 3; got {params.dim!r}.")
+    resolution = params.resolution
+    if not isinstance(resolution, numbers.Integral) or isinstance(resolution, bool) \
+            or resolution not in range(len(GAP_FRACTION)):
+        raise InputError(f"`resolution` must be an integer 0 ... {len(GAP_FRACTION) - 1} "
+                         f"(0 coarse, 1 the default); got {params.resolution!r}.")
     _optional_fraction(params, "gap_fraction", MAX_GAP_FRACTION, "the step rule |dh| <= f h")
     _optional_fraction(params, "geometry_tol", MAX_GEOMETRY_TOL,
                        "the geometry iteration's mismatch, relative to the local gap")
+
+
+def _is_number(value) -> bool:
+    return isinstance(value, int | float) and not isinstance(value, bool)
 
 
 def _optional_fraction(params: FSIParameters, name: str, upper: float, meaning: str) -> None:

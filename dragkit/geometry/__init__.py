@@ -53,7 +53,7 @@ def make_body(kind: str, **params) -> Body:
 
     Parameters that are None take their defaults; unknown names raise InputError.
     """
-    if kind not in BODIES:
+    if not isinstance(kind, str) or kind not in BODIES:
         raise InputError(f"`body` must be one of {', '.join(sorted(BODIES))}; got {kind!r}.")
     given = {k: v for k, v in params.items() if v is not None}
     if kind == "profile":

@@ -176,6 +176,9 @@ def lubrication_drag(
     >>> round(result.value / (6 * math.pi / 1e-3), 10), result.error < 1e-10 * result.value
     (1.0, True)
     """
+    if not callable(gap):
+        raise InputError(f"`gap` must be a function g(r) of the distance from the axis; got "
+                         f"{gap!r}.")
     dim = check_dim(dim)
     rtol = check_interval("rtol", rtol, 1e-13, 0.1, closed_low=True, closed_high=True)
     r_max = float(r_max)

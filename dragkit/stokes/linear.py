@@ -218,7 +218,7 @@ def resolve(method: str) -> str:
     """
     if method == "auto":
         return "pardiso" if pardiso_available() else FALLBACK
-    if method not in SOLVERS:
+    if not isinstance(method, str) or method not in SOLVERS:
         raise InputError(
             f"`solver` must be one of auto, {', '.join(SOLVERS)}; got {method!r}."
         )
