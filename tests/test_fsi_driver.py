@@ -124,6 +124,19 @@ def test_bad_input_is_refused():
             driver.run(dataclasses.replace(PAPER, resolution=bad))
 
 
+@pytest.mark.parametrize("content", [b"garbage\n", b"PK\x03\x04" + bytes(200)])
+def test_a_damaged_checkpoint_is_bad_input_and_kept(tmp_path, content):
+    # a file that is not an npz (numpy's pickle refusal) or a truncated one (BadZipFile)
+    # were internal errors of --resume
+    from dragkit.fsi import checkpoint
+
+    path = tmp_path / "run.ckpt"
+    path.write_bytes(content)
+    with pytest.raises(InputError, match="not a readable checkpoint of the full model"):
+        checkpoint.load(path, PAPER)
+    assert path.read_bytes() == content
+
+
 def test_shape_fit_of_the_undeformed_ball():
     # the §4.2 fit z = d1 + |x|^a / (2R) on |x| <= 0.3 R: a circle gives a = 2 - O((x/R)^2)
     R = 0.2

@@ -157,6 +157,25 @@ def test_a_point_past_its_timeout_is_recorded_not_stored(tmp_path):
     assert all(row["D"] == "nan" for row in read_rows(built.csv_path))
 
 
+@pytest.mark.parametrize("address, words", [
+    ("localhost", "missing port number"), ("http://localhost:8786", "unknown address scheme"),
+])
+def test_a_malformed_scheduler_address_is_refused_before_a_client_is_made(
+        tmp_path, monkeypatch, address, words):
+    # the Client built on 'localhost' raised at once, then held the interpreter's exit for
+    # 40 s and printed a traceback: the address is now checked before a Client is made
+    distributed = pytest.importorskip("distributed")
+    from dragkit.errors import InputError
+
+    def no_client(*args, **kwargs):
+        raise AssertionError("a Client was made for a malformed address")
+
+    monkeypatch.setattr(distributed, "Client", no_client)
+    spec = load_spec(write_spec(tmp_path, h="[0.2]"))
+    with pytest.raises(InputError, match=f"cannot reach the Dask scheduler .*{words}"):
+        build_table(spec, tmp_path / "out", scheduler=address)
+
+
 def test_dask_scheduler(tmp_path):
     distributed = pytest.importorskip("distributed")
     spec = load_spec(write_spec(tmp_path, h="[0.2]"))

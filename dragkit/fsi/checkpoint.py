@@ -12,6 +12,7 @@ from __future__ import annotations
 
 import json
 import math
+import zipfile
 from dataclasses import MISSING, asdict, dataclass, fields
 from pathlib import Path
 
@@ -78,7 +79,22 @@ def save(path: str | Path, checkpoint: Checkpoint) -> None:
 
 
 def load(path: str | Path, parameters: FSIParameters) -> Checkpoint:
-    """Read a checkpoint written by :func:`save` for these ``parameters``."""
+    """Read a checkpoint written by :func:`save` for these ``parameters``.
+
+    InputError (the file is left as it is) when it is not one: damaged, truncated, of an
+    older version or of other parameters.
+    """
+    try:
+        return _read(path, parameters)
+    except InputError:
+        raise
+    except (OSError, EOFError, ValueError, KeyError, TypeError, zipfile.BadZipFile) as problem:
+        reason = str(problem).splitlines()[0] if str(problem) else type(problem).__name__
+        raise InputError(f"{path}: not a readable checkpoint of the full model ({reason}); "
+                         "delete it, or run without --resume to start afresh.") from None
+
+
+def _read(path: str | Path, parameters: FSIParameters) -> Checkpoint:
     with np.load(path, allow_pickle=False) as data:
         meta = json.loads(str(data["meta"]))
         if meta.get("version") != VERSION:

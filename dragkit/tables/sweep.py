@@ -224,6 +224,12 @@ def _run_dask(tasks: list[PointTask], scheduler: str, on_record, function=comput
         raise InputError("`--scheduler` needs dask.distributed; install it with "
                          "pip install 'dragkit[dask]'.") from None
     try:
+        # the address first: a Client built on 'host' without a port raised at once but
+        # then blocked the interpreter's exit for 40 s, printing a traceback
+        from distributed.comm.addressing import get_address_host_port, parse_address
+
+        if parse_address(scheduler)[0] != "inproc":
+            get_address_host_port(scheduler)
         client = Client(scheduler, set_as_default=False, timeout="20s")
     except (OSError, TimeoutError, ValueError) as problem:
         raise InputError(f"cannot reach the Dask scheduler at {scheduler!r} ({problem}); "
