@@ -200,6 +200,17 @@ def test_numerical_failure_exits_1_keeps_the_checkpoint_and_resume_continues(
     assert all(row["reused"] for row in json.loads(out))
 
 
+def test_a_damaged_frame_index_is_bad_input_on_resume(tmp_path):
+    # json.loads of a damaged frames.json was an internal error of --resume
+    from dragkit.errors import InputError
+    from dragkit.fsi.output import FrameWriter
+
+    (tmp_path / "frames.json").write_bytes(b"\x80 not json")
+    with pytest.raises(InputError, match="frame index of the run is damaged"):
+        FrameWriter(tmp_path, "run", resume=True)
+    assert (tmp_path / "frames.json").read_bytes() == b"\x80 not json"  # kept
+
+
 def test_a_reused_run_of_an_older_geometry_tolerance_is_noted(capsys, tmp_path, fake):
     # a result stored under an older rule (here the legacy 1e-2) is reused as it is, and
     # the user is told, with the rule of today (resolution 0: 1e-3); an up-to-date one is not

@@ -6,6 +6,8 @@ and leaves valid JSON, which the store used to trust and copy into the table.
 
 import json
 
+import pytest
+
 from dragkit.cli import main
 from dragkit.tables import build_table, load_spec
 from dragkit.tables.store import CACHE_DIR, ResultStore, record_digest
@@ -60,3 +62,18 @@ def test_an_edited_cache_record_is_recomputed_and_reported(tmp_path, capsys):
     assert ResultStore(cache).get(record_path.stem)["result"]["D"] == before
     meta = json.loads(clean.json_path.read_text())
     assert meta["sweep"]["damaged"] == [record_path.name]
+
+
+def test_damaged_registry_and_cache_records(tmp_path):
+    # a registry or a cached point that is not UTF-8 was an internal error (UnicodeDecodeError)
+    from dragkit.errors import TableError
+    from dragkit.tables.registry import read_registry
+
+    registry = tmp_path / "registry.txt"
+    registry.write_bytes(bytes(range(256)))
+    with pytest.raises(TableError, match="not UTF-8 text"):
+        read_registry(registry)
+    store = ResultStore(tmp_path / "cache")
+    store.directory.mkdir(parents=True, exist_ok=True)
+    store.path("abc").write_bytes(bytes(range(256)))
+    assert store.get("abc") is None and "abc" in store.damaged  # recomputed, not a crash

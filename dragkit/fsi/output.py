@@ -31,6 +31,7 @@ from xml.sax.saxutils import quoteattr
 
 import numpy as np
 
+from ..errors import InputError
 from ..fileio import atomic_path, write_csv_table, write_json, write_text
 from .diagnostics import bottom_wave, curve_points
 from .records import Frame, RunResult, Sample
@@ -136,7 +137,7 @@ class FrameWriter:
         self.entries: list[dict] = []
         self._resumed = False
         if resume and self.index_path.is_file():
-            self.entries = json.loads(self.index_path.read_text())
+            self.entries = _frame_entries(self.index_path)
             self._resumed = True
         elif (self.run_dir / "frames").is_dir():  # a fresh run: the old frames are not its own
             for pattern in ("fluid_*.vtu", "solid_*.vtu", "interface_*.csv"):
@@ -192,3 +193,16 @@ def _write_vtu(path: Path, points: np.ndarray, cells: np.ndarray, fields: dict) 
                        point_data=data)
     with atomic_path(path) as tmp:
         mesh.write(tmp, file_format="vtu")
+
+
+def _frame_entries(path: Path) -> list[dict]:
+    """The frame index of an interrupted run; InputError if it is damaged (kept as it is)."""
+    try:
+        entries = json.loads(path.read_bytes().decode("utf-8"))
+        if not (isinstance(entries, list) and all(isinstance(e, dict) and "index" in e
+                                                   and "t" in e for e in entries)):
+            raise ValueError("expected a list of frames with their index and time")
+    except (OSError, ValueError) as problem:  # UnicodeDecodeError and JSON errors included
+        raise InputError(f"{path}: the frame index of the run is damaged ({problem}); delete "
+                         "the run's folder, or run without --resume to start afresh.") from None
+    return entries

@@ -151,6 +151,9 @@ def _read_provenance(path: Path, meta_path: Path) -> dict:
                          ) from None
     except OSError as problem:
         raise TableError(f"{meta_path}: cannot read ({problem.strerror}).") from None
+    except UnicodeDecodeError as problem:
+        raise TableError(f"{meta_path}: not UTF-8 text ({problem.reason} at byte "
+                         f"{problem.start}); restore or regenerate it.") from None
     try:
         provenance = json.loads(text)
     except ValueError as problem:

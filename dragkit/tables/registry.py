@@ -26,7 +26,12 @@ def read_registry(path: str | Path) -> dict[str, str]:
     """{file name: sha256} from a registry file (comments and blank lines skipped)."""
     path = Path(path)
     entries = {}
-    for number, line in enumerate(path.read_text(encoding="utf-8").splitlines(), start=1):
+    try:
+        text = path.read_bytes().decode("utf-8")
+    except UnicodeDecodeError as problem:
+        raise TableError(f"{path}: not UTF-8 text ({problem.reason} at byte {problem.start}); "
+                         "restore it, or delete it to have it rebuilt.") from None
+    for number, line in enumerate(text.splitlines(), start=1):
         line = line.strip()
         if not line or line.startswith("#"):
             continue
