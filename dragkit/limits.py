@@ -301,3 +301,19 @@ MAX_GAP_FRACTION = 0.5
 # the largest tolerance of the full model's geometry iteration: the midpoint interface the fluid
 # was meshed on may differ from the one found by this fraction of the local gap (run.geometry_tol)
 MAX_GEOMETRY_TOL = 0.05
+# the full model's run time t_end, in units of the ball's shear-wave time R sqrt(rho_s / G)
+# (the paper's run: 42 of them; the rigid limit G = 1e8 to t = 1: ~1600): t_end = 1e-300
+# underflowed dt^2 (a ZeroDivisionError), and 1e300 made every step "too small"
+T_END_UNITS = (1e-6, 1e9)
+
+
+def check_fsi_time(t_end: float, radius: float, rho_s: float, G: float) -> None:
+    """Refuse a full-model t_end outside T_END_UNITS shear-wave times of its ball."""
+    unit = radius * math.sqrt(rho_s / G)
+    low, high = (bound * unit for bound in T_END_UNITS)
+    if not low <= t_end <= high:
+        raise InputError(
+            f"`t_end` = {t_end:g} must lie in [{low:.3g}, {high:.3g}]: "
+            f"{T_END_UNITS[0]:g} to {T_END_UNITS[1]:g} times the ball's shear-wave time "
+            f"R sqrt(rho_s / G) = {unit:.3g}, on which its steps are taken (the paper's run "
+            "lasts 42 of them).")

@@ -120,6 +120,9 @@ BAD = [  # (section, key, value, dotted key in the message, a fragment of the me
     ("fluid", "mu", [], "fluid.mu", "non-empty"),
     ("effects", "fluid_inertia", "yes", "effects.fluid_inertia", "true or false"),
     ("run", "resolution", 4, "run.resolution", "must be <= 3"),
+    # 1e-300 underflowed dt^2 (ZeroDivisionError); 1e300 made every step "too small"
+    ("run", "t_end", 1e-300, "run.t_end", "times the ball's shear-wave time"),
+    ("run", "t_end", 1e300, "run.t_end", "must lie in [2.83e-08, 2.83e+07]"),
     ("run", "resolution", -1, "run.resolution", "must be >= 0"),
     ("run", "resolution", 1.5, "run.resolution", "integer"),
     ("run", "surface_growth", 0.0, "run.surface_growth", "must be > 0"),

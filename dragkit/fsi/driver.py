@@ -38,7 +38,7 @@ import numpy as np
 from ..errors import InputError
 from ..estimates import truncation_radius
 from ..geometry import Sphere
-from ..limits import MAX_GAP_FRACTION, MAX_GEOMETRY_TOL
+from ..limits import MAX_GAP_FRACTION, MAX_GEOMETRY_TOL, check_fsi_time
 from ..meshing import MeshSizing
 from ..meshing.interface import Container
 from ..reference import reference_drag
@@ -207,6 +207,7 @@ def _check(params: FSIParameters) -> None:
         value = getattr(params, name)
         if not (_is_number(value) and math.isfinite(value) and value > 0):
             raise InputError(f"`{name}` must be a positive number; got {value!r}.")
+    check_fsi_time(params.t_end, params.radius, params.rho_s, params.G)
     if not (_is_number(params.mu) and math.isfinite(params.mu) and params.mu >= 0):
         raise InputError(f"`mu` must be >= 0 (0: vacuum); got {params.mu!r}.")
     if params.dim not in (2, 3):

@@ -58,8 +58,14 @@ from typing import Annotated, Literal
 
 from pydantic import Field, StrictBool, field_validator
 
-from ..errors import SpecError
-from ..limits import MAX_DAMPING, MAX_GAP_FRACTION, MAX_GEOMETRY_TOL, ball_size_max
+from ..errors import InputError, SpecError
+from ..limits import (
+    MAX_DAMPING,
+    MAX_GAP_FRACTION,
+    MAX_GEOMETRY_TOL,
+    ball_size_max,
+    check_fsi_time,
+)
 from ..specfile import NonNegative, Number, Positive, Section, number_list, read_toml, validate
 from .records import FSIParameters
 
@@ -228,6 +234,10 @@ def _cross_check(spec: SceneSpec, path: Path | None) -> None:
             raise SpecError(path, "container.height", f"the ball does not fit: its top "
                             f"(gap + 2 R = {gap + 2 * R:g}) must lie below the lid at height "
                             f"{box.height:g}; raise the box or lower initial.gap.")
+    try:
+        check_fsi_time(spec.run.t_end, R, spec.body.rho, spec.body.G)
+    except InputError as problem:
+        raise SpecError(path, "run.t_end", str(problem)) from None
     size, largest = spec.run.surface_size, ball_size_max(R, spec.run.resolution)
     if size is not None and size > largest:
         raise SpecError(path, "run.surface_size", f"must be at most the ball mesh's largest "
