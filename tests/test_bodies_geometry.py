@@ -210,6 +210,10 @@ def test_bad_profile_files(tmp_path):
         read_profile(bad)
     with pytest.raises(InputError, match="cannot read the profile"):
         read_profile(tmp_path / "missing.csv")
+    huge = tmp_path / "d.csv"  # 3e5 points took 1.6 GB and 80 s to prepare a mesh
+    huge.write_text("x,z\n" + "0.5,0.5\n" * 100_001)
+    with pytest.raises(InputError, match="at most 100000 points; got 100001"):
+        Profile(*read_profile(huge))
     binary = tmp_path / "c.csv"
     binary.write_bytes(bytes(range(256)))  # was an internal error (UnicodeDecodeError)
     with pytest.raises(InputError, match="not UTF-8 text"):

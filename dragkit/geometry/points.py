@@ -37,9 +37,12 @@ import numpy as np
 
 from ..errors import InputError
 
-__all__ = ["AXIS_TOL", "MIN_POINTS", "check_no_crossing", "check_points", "read_profile"]
+__all__ = ["AXIS_TOL", "MAX_POINTS", "MIN_POINTS", "check_no_crossing", "check_points",
+           "read_profile"]
 
 MIN_POINTS = 4  # a cubic spline with its two end conditions needs at least four points
+MAX_POINTS = 100_000  # memory and time grow with the points: 3e5 took 1.6 GB, 80 s
+_MAX_BYTES = 64 * 2**20  # a file larger than this holds more than MAX_POINTS points of ~40 B
 AXIS_TOL = 1e-12  # |x| below this (relative to the body size) counts as on the axis
 _TURN_SLOPE = 1.0  # the lower surface must turn back only where it rises at least this steeply
 
@@ -52,6 +55,9 @@ def read_profile(path: str | Path) -> tuple[np.ndarray, np.ndarray]:
     """
     path = Path(path)
     try:
+        if path.stat().st_size > _MAX_BYTES:  # before reading it all into memory
+            raise InputError(f"{path}: {path.stat().st_size / 2**20:.0f} MB is more than a "
+                             f"profile of at most {MAX_POINTS} points needs; resample it.")
         lines = path.read_text(encoding="utf-8").splitlines()
     except OSError as problem:
         raise InputError(f"cannot read the profile {path}: {problem.strerror}.") from None
@@ -94,6 +100,10 @@ def check_points(x, z) -> tuple[np.ndarray, np.ndarray, int]:
     if x.size < MIN_POINTS:
         raise InputError(f"a profile needs at least {MIN_POINTS} points (lowest point, the "
                          f"outline, the top point); got {x.size}.")
+    if x.size > MAX_POINTS:
+        raise InputError(f"a profile takes at most {MAX_POINTS} points; got {x.size}: resample "
+                         "it (the meshes have a few hundred nodes on a body; 3e5 points took "
+                         "1.6 GB and 80 s to prepare).")
     bad = np.flatnonzero(~(np.isfinite(x) & np.isfinite(z)))
     if bad.size:
         raise InputError(f"{_where(bad[0], x, z)} is not finite; every x and z must be a number.")
