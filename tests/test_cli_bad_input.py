@@ -84,6 +84,11 @@ def assert_refused(code, out, err, *fragments):
      ["does not exist", "mkdir"]),
     (["drag", "--dim", "3", "--h", "0.01", "--mesh-out", "/nonexistent/dir/x.msh"],
      ["does not exist"]),
+    # both were internal errors (a TypeError; extrapolate's ValueError after the solves)
+    (["convergence", "--scene", str(ROOT / "scenes" / "fsi-coarse.toml")],
+     ["full-model scene", "bench_fsi_convergence.py"]),
+    (["convergence", "--dim", "3", "--body", "spheroid", "--a", "1", "--b", "0.5", "--h",
+      "0.01", "--levels", "2"], ["give at least 3"]),
 ])
 def test_issue_cases_are_refused_at_once(capsys, args, fragments):
     assert_refused(*run(capsys, *args), *fragments)

@@ -131,11 +131,15 @@ def _write_drag_outputs(out_dir, stem, title, ladder, reference, rtol_rows) -> l
 
 def _scene_ladder(scene_path: Path, out_dir, as_json) -> int:
     from ..ode.study import tolerance_ladder
-    from ..scenes import load_scene
+    from ..scenes import Scene, load_scene
     from ..shipped import by_name
 
     scene_path = by_name(scene_path, "scenes") or scene_path
     scene = load_scene(scene_path)
+    if not isinstance(scene, Scene):  # a full-model scene: its convergence is a benchmark
+        raise click.UsageError(
+            f"--scene takes a reduced-model scene; {scene_path} is a full-model scene (model = "
+            '"fsi"), whose refinement study is `python benchmarks/bench_fsi_convergence.py`.')
     rows = tolerance_ladder(scene)
     files = []
     if out_dir is not None:

@@ -21,7 +21,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..controller import drag, drag_guess
-from ..errors import check_interval
+from ..errors import InputError, check_interval
 from ..estimates import extrapolate, truncation_radius
 from ..geometry import Body, Sphere
 from ..limits import MAX_BASE_SIZE, check_dim, check_gap, check_integer, check_mesh_request
@@ -78,6 +78,10 @@ def refinement_ladder(body: Body, dim: int, h: float, levels: int = 5, *, c: flo
     dim = check_dim(dim)
     h = check_gap(h, body.scale, dim)
     levels = check_integer("levels", levels, 2, MAX_LEVELS)
+    if levels < 3 and not isinstance(body, Sphere):  # see _exact
+        raise InputError(f"`levels` = {levels}: a body without an exact drag is measured "
+                         "against the Richardson value of the finest three levels; give at "
+                         "least 3 (the sphere, with its exact drag, may have 2).")
     c = check_interval("c", c, 0.0, MAX_BASE_SIZE, closed_low=False, closed_high=True,
                        hint="c is the level-0 size factor (--base-size; default 0.5).")
     check_mesh_request(h / body.scale, c, levels)  # before any meshing: bounded memory
@@ -94,7 +98,7 @@ def refinement_ladder(body: Body, dim: int, h: float, levels: int = 5, *, c: flo
     solve_stokes(to_skfem(meshes[0]), dim, solver)  # warm-up: MKL start-up is not a level's cost
     solutions = [solve_stokes(to_skfem(raw), dim, solver) for raw in meshes]
     exact = _exact(body, dim, h)
-    if exact is None:
+    if exact is None:  # (at least three levels: checked before the solves)
         name, value = "richardson", extrapolate([s.D for s in solutions]).value
     else:
         name, value = exact
