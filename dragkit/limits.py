@@ -293,6 +293,29 @@ def ball_size_max(radius: float, resolution: int) -> float:
     return BALL_SIZE_MAX * 2.0 ** (1 - int(resolution)) * radius
 
 
+BALL_SIZE_BOTTOM = 2e-3  # the ball's surface edge at the bottom point, in units of R (res. 1)
+BALL_GROWTH = 0.1  # growth of the surface edge with the distance from the bottom point (res. 1)
+# surface edges of a ball mesh: the finest shipped scene has 799 (predicted 1 076); a bottom
+# edge of 1e-7 growing at 1e-9 asked for ~6e6 and took 7.6 GB before gmsh gave up
+MAX_BALL_EDGES = 20_000
+
+
+def ball_surface_edges(radius: float, resolution: int, size_bottom: float | None = None,
+                       growth: float | None = None) -> float:
+    """An upper bound on the surface edges of the full model's ball mesh (before meshing).
+
+    The edge at arc length s from the bottom point is min(s0 + g d, s_max), d the chord,
+    d >= 2 s / pi on the half circle: so at most the integral of ds / min(s0 + 2 g s / pi,
+    s_max) over the half circumference pi R (within a factor 1.5 of the meshes).
+    """
+    factor = 2.0 ** (1 - int(resolution))
+    s0 = BALL_SIZE_BOTTOM * factor * radius if size_bottom is None else size_bottom
+    rate = 2.0 / math.pi * (BALL_GROWTH * factor if growth is None else growth)
+    s_max, length = ball_size_max(radius, resolution), math.pi * radius
+    graded = min(length, max(s_max - s0, 0.0) / rate)  # where the edges reach s_max
+    return math.log1p(rate * graded / s0) / rate + (length - graded) / s_max
+
+
 # the full model's integrator: the high-frequency damping alpha of the damped midpoint rule
 # (dragkit.solid.solid), stable for variable steps up to here (tests/test_solid_damping.py)
 MAX_DAMPING = 0.25

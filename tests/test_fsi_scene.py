@@ -156,6 +156,26 @@ def test_bad_input_names_the_file_and_the_key(section, key, value, where, fragme
     assert fragment in message and "\n" not in message
 
 
+def test_a_ball_mesh_too_fine_to_build_is_refused_before_meshing():
+    # a bottom edge of 1e-7 growing at 1e-9 asked for ~6e6 surface edges: 7.6 GB, then gmsh
+    data = changed("run", "surface_size", 1e-7)
+    data["run"]["surface_growth"] = 1e-9
+    with pytest.raises(SpecError, match=r"key `run.surface_size`: .*~6.3e\+06 surface edges"):
+        parse_scene(data, "x.toml")
+
+
+def test_the_predicted_surface_edges_bound_the_meshes():
+    from dragkit.limits import ball_surface_edges
+    from dragkit.meshing.ball import ball_mesh
+
+    # the deepest shipped scene and the default: 799 and 58 edges, predicted 1 076 and 75
+    for R, dim, resolution, s0, growth in [(0.2, 3, 0, 4e-5, 0.006), (0.2, 2, 1, None, None)]:
+        edges = ball_mesh(R, dim, resolution=resolution, size_bottom=s0,
+                          growth=growth).lines["surface"].shape[1]
+        predicted = ball_surface_edges(R, resolution, s0, growth)
+        assert edges <= predicted <= 1.5 * edges
+
+
 def test_fluid_inertia_needs_a_fluid_density_and_a_fluid():
     data = changed("effects", "fluid_inertia", True)
     data["fluid"]["rho"] = 0.0

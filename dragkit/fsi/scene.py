@@ -60,10 +60,12 @@ from pydantic import Field, StrictBool, field_validator
 
 from ..errors import InputError, SpecError
 from ..limits import (
+    MAX_BALL_EDGES,
     MAX_DAMPING,
     MAX_GAP_FRACTION,
     MAX_GEOMETRY_TOL,
     ball_size_max,
+    ball_surface_edges,
     check_fsi_time,
 )
 from ..specfile import NonNegative, Number, Positive, Section, number_list, read_toml, validate
@@ -239,6 +241,13 @@ def _cross_check(spec: SceneSpec, path: Path | None) -> None:
     except InputError as problem:
         raise SpecError(path, "run.t_end", str(problem)) from None
     size, largest = spec.run.surface_size, ball_size_max(R, spec.run.resolution)
+    edges = ball_surface_edges(R, spec.run.resolution, size if size is not None and
+                               size <= largest else None, spec.run.surface_growth)
+    if edges > MAX_BALL_EDGES:
+        key = "run.surface_size" if size is not None else "run.surface_growth"
+        raise SpecError(path, key, f"the ball mesh would have ~{edges:.2g} surface edges (at "
+                        f"most {MAX_BALL_EDGES}; the finest shipped scene ~1e3): raise "
+                        "run.surface_size or run.surface_growth.")
     if size is not None and size > largest:
         raise SpecError(path, "run.surface_size", f"must be at most the ball mesh's largest "
                         f"edge, R/8 2^(1 - resolution) = {largest:g}; got {size:g}; lower it "

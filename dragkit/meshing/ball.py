@@ -30,13 +30,19 @@ import numpy as np
 
 from ..errors import InputError
 from ..geometry import Arc
-from ..limits import ball_size_max
+from ..limits import (
+    BALL_GROWTH,
+    BALL_SIZE_BOTTOM,
+    MAX_BALL_EDGES,
+    ball_size_max,
+    ball_surface_edges,
+)
 from . import symmetry_name
 from ._gmsh import _gmsh_session, generate_p2
 from .types import RawMesh
 
-SIZE_BOTTOM = 2e-3  # surface edge length at the bottom point, in units of R (resolution 1)
-GROWTH = 0.1  # growth of the surface edge length with the distance d from the bottom point
+SIZE_BOTTOM = BALL_SIZE_BOTTOM  # surface edge at the bottom point, in units of R (res. 1)
+GROWTH = BALL_GROWTH  # growth of the surface edge length with the distance d from the bottom
 DEPTH_GROWTH = 0.4  # extra growth with the depth below the surface (interior coarsens faster)
 
 # Turek & Hron (2006), section 2.1 (geometry) and Table 1 (the structure's extent).
@@ -90,6 +96,11 @@ def ball_mesh(radius: float, dim: int, *, resolution: int = 1,
     rate = GROWTH * factor if growth is None else float(growth)
     if not (0.0 < rate <= 1.0):
         raise InputError(f"`growth` must lie in (0, 1]; got {growth!r}.")
+    edges = ball_surface_edges(radius, resolution, s0, rate)
+    if edges > MAX_BALL_EDGES:
+        raise InputError(f"a bottom edge of {s0:g} growing at {rate:g} would give the ball ~"
+                         f"{edges:.2g} surface edges (at most {MAX_BALL_EDGES}); raise "
+                         "run.surface_size or run.surface_growth.")
     circle = Arc(centre=0.0, radius=float(radius), start=-math.pi / 2, stop=math.pi / 2)
 
     def size(_dim, _tag, x, z, _y, _lc):
