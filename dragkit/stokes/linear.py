@@ -110,7 +110,8 @@ def _checked(x: np.ndarray, residual: float) -> np.ndarray:
     if residual > RESIDUAL_TOL:
         raise SolverError(
             f"the direct solve reached a backward error of {residual:.1e} only "
-            f"(needed {RESIDUAL_TOL:.0e}); the mesh may be degenerate"
+            f"(needed {RESIDUAL_TOL:.0e}); the mesh may be degenerate, or the system scaled "
+            "beyond what a double resolves (parameters many decades apart)"
         )
     return x
 
