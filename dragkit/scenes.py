@@ -44,7 +44,7 @@ from pydantic import BaseModel, ConfigDict, Field, StrictBool, create_model, fie
 from .errors import InputError, SpecError
 from .ode.assembly import assemble
 from .ode.laws import LAWS, DragLaw, LawEntry
-from .ode.model import METHODS, RTOL_RANGE, Effects, Problem
+from .ode.model import EVALUATIONS_RANGE, MAX_EVALUATIONS, METHODS, RTOL_RANGE, Effects, Problem
 from .ode.run import check_drag
 from .specfile import read_toml, validate
 
@@ -136,6 +136,8 @@ class RunSpec(_Section):
     method: Literal[tuple(METHODS)] = "LSODA"
     h_ref: Positive | None = None
     stop_height: Positive | None = None
+    max_evaluations: Annotated[int, Field(strict=True, ge=EVALUATIONS_RANGE[0],
+                                          le=EVALUATIONS_RANGE[1])] = MAX_EVALUATIONS
 
 
 class EffectsSpec(_Section):
@@ -330,6 +332,7 @@ def _problem(spec: SceneSpec, law: DragLaw, mu: float, path: Path | None,
         return Problem(law=law, mu=mu, M=body.M, m=body.m, k=body.k or 0.0, c3=spec.drag.c3,
                        h0=start.h, hdot0=start.hdot, xi0=start.xi, xidot0=start.xidot,
                        t_end=run.t_end, rtol=run.rtol, method=run.method, h_ref=run.h_ref,
-                       stop_height=run.stop_height, effects=spec.effects.effects(), label=label)
+                       stop_height=run.stop_height, effects=spec.effects.effects(), label=label,
+                       max_evaluations=run.max_evaluations)
     except InputError as problem:
         raise SpecError(path, None, str(problem)) from None

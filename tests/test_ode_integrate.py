@@ -5,6 +5,7 @@ import math
 import numpy as np
 import pytest
 
+from dragkit.errors import InputError
 from dragkit.ode import CallableLaw, Crossing, Effects, Problem, paper_problem, solve
 from dragkit.ode.assembly import assemble
 from dragkit.ode.exact import inverse_gap
@@ -148,11 +149,13 @@ def test_a_solver_that_gives_up_is_a_failed_run_that_says_where_and_what_to_try(
                                    "may get further")
 
 
-def test_a_run_beyond_the_evaluation_budget_stops_with_its_reason(monkeypatch):
+def test_a_run_beyond_its_evaluation_budget_stops_with_its_reason():
     # the guard against runs that would take hours (a shell of mass 1e-300: 1e6 evaluations
     # in 8 s without leaving t = 0), tried with a budget below a paper run's ~5e3
-    monkeypatch.setattr("dragkit.ode.integrate.MAX_EVALUATIONS", 500)
-    result = solve(paper_problem(1e-3))
+    result = solve(paper_problem(1e-3, max_evaluations=1000))
     assert result.status == -1 and not result.success
-    assert "the solver used 5e+02 right-hand-side evaluations" in result.message
-    assert "of t_end = 2" in result.message
+    assert "the solver used 1e+03 right-hand-side evaluations" in result.message
+    assert "of t_end = 2" in result.message and "raise run.max_evaluations" in result.message
+    assert solve(paper_problem(1e-3)).status == 0  # the default: 1e6, 200x a paper run
+    with pytest.raises(InputError, match="max_evaluations"):
+        paper_problem(1e-3, max_evaluations=10)

@@ -127,6 +127,7 @@ def test_parameters_of_undeclared_effects_and_contradictions(tmp_path, old, new,
     ("c3 = 7.4", "c3 = 0.0", "effects.farfield", "drag.c3 is 0"),
     ("k = 1e4", "", "body.k", "required"),
     ("[initial]", "[initial]\nhh = 1", "initial.hh", "allowed here: h, hdot, xi, xidot"),
+    ("t_end = 2.0", "t_end = 2.0\nmax_evaluations = 10", "run.max_evaluations", ">= 1000"),
 ])
 def test_bad_input_names_file_and_key(tmp_path, old, new, key, words):
     path = write(tmp_path, edit(BASE, old, new))

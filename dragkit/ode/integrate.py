@@ -24,15 +24,11 @@ from scipy.optimize import brentq
 
 from ..errors import check_choice
 from .assembly import CONTACT_S, ContactError, RunError, System, contact_message
-from .model import METHODS
+from .model import MAX_EVALUATIONS, METHODS
 
 __all__ = ["METHODS", "Crossing", "Trajectory", "integrate", "locate"]
 
 _EPS = np.finfo(float).eps  # machine epsilon: brentq's tolerances on event times
-# Right-hand-side evaluations a run may use: the shipped scenes need at most 1.1e4 (the rigid
-# paper run at mu = 1e-6); a scene that needs 100 times that (a shell of mass 1e-300, whose
-# spring mode is 1e152 times faster than the approach, or t_end = 1e300) would run for hours.
-MAX_EVALUATIONS = 1_000_000
 COUNTERS = ("nfev", "njev", "nlu")  # solve_ivp's work counters, kept by every run
 
 
@@ -81,7 +77,7 @@ class Trajectory:
 
 
 def integrate(system: System, t_end: float, rtol: float, method: str = "LSODA",
-              events=()) -> Trajectory:
+              events=(), max_evaluations: int = MAX_EVALUATIONS) -> Trajectory:
     """Integrate ``system`` on (0, t_end) with the strategy ``method``; never raises on failure.
 
     A drag law that goes negative, non-finite or overflows, or a solver that
@@ -92,7 +88,7 @@ def integrate(system: System, t_end: float, rtol: float, method: str = "LSODA",
     solver_rtol = strategy.solver_rtol(rtol)
     terminal = [event for event in events if getattr(event, "terminal", False)]
     start = time.perf_counter()
-    fun = _budgeted(system.fun, t_end)
+    fun = _budgeted(system.fun, t_end, max_evaluations)
     try:
         out = solve_ivp(fun, (0.0, t_end), system.y0, method=strategy.method,
                         rtol=solver_rtol, atol=solver_rtol * system.scale, jac=system.jac,
@@ -130,22 +126,22 @@ def integrate(system: System, t_end: float, rtol: float, method: str = "LSODA",
 
 
 class BudgetError(RunError):
-    """A run used MAX_EVALUATIONS right-hand-side evaluations before t_end."""
+    """A run used its right-hand-side evaluations (``max_evaluations``) before t_end."""
 
 
-def _budgeted(fun, t_end: float):
-    """``fun``, raising BudgetError at its (MAX_EVALUATIONS + 1)-th call."""
+def _budgeted(fun, t_end: float, budget: int):
+    """``fun``, raising BudgetError at its (budget + 1)-th call."""
     calls = 0
 
     def counted(t, y):
         nonlocal calls
         calls += 1
-        if calls > MAX_EVALUATIONS:
+        if calls > budget:
             raise BudgetError(
-                f"the solver used {MAX_EVALUATIONS:.0e} right-hand-side evaluations and "
-                f"reached t = {t:.6g} of t_end = {t_end:g} (the shipped scenes need at most "
-                "~1e4): the run is much stiffer or longer than the reduced model's; check the "
-                "masses, the spring and t_end, or try another run.method")
+                f"the solver used {budget:.0e} right-hand-side evaluations and reached "
+                f"t = {t:.6g} of t_end = {t_end:g} (the shipped scenes need at most ~1e4): "
+                "the run is much stiffer or longer than the reduced model's; check the "
+                "masses, the spring and t_end, or raise run.max_evaluations for a long run")
         return fun(t, y)
 
     return counted

@@ -33,11 +33,18 @@ from ..errors import (
     check_nonnegative,
     check_positive,
 )
+from ..limits import check_integer
 from .laws import ConstantLaw, DragLaw, FrozenShape, PaperLaw
 
 __all__ = ["METHODS", "RTOL_RANGE", "Effects", "Problem", "Strategy", "paper_problem"]
 
 RTOL_RANGE = (1e-13, 1e-3)  # requested rtol: the solver runs at most 10x tighter (>= 100 eps)
+# Right-hand-side evaluations a run may use (Problem.max_evaluations, run.max_evaluations): the
+# shipped scenes need at most 1.1e4, the hard cases of the tests 6.9e4 at rtol 1e-13; a run
+# that needs far more (a shell of mass 1e-300, whose spring mode is 1e152 times faster than
+# the approach, or t_end = 1e300) would run for hours. A long run may raise it.
+MAX_EVALUATIONS = 1_000_000
+EVALUATIONS_RANGE = (1_000, 1_000_000_000)
 _RTOL_FLOOR = 100 * sys.float_info.epsilon  # solve_ivp raises smaller tolerances to this
 
 
@@ -138,6 +145,9 @@ class Problem:
         minimum gap (a terminal event).
     label : str
         Free text carried into the results.
+    max_evaluations : int
+        Right-hand-side evaluations the run may use before it stops with its reason
+        (default ``MAX_EVALUATIONS``, 1e6: 15x the tightest hard cases at rtol 1e-13).
     """
 
     law: DragLaw
@@ -157,6 +167,7 @@ class Problem:
     h_ref: float | None = None
     stop_height: float | None = None
     label: str = ""
+    max_evaluations: int = MAX_EVALUATIONS
 
     def __post_init__(self):
         if not isinstance(self.law, DragLaw):
@@ -181,6 +192,8 @@ class Problem:
         for name, value in fix.items():
             object.__setattr__(self, name, value)
         check_choice("method", self.method, METHODS)
+        object.__setattr__(self, "max_evaluations", check_integer(
+            "max_evaluations", self.max_evaluations, *EVALUATIONS_RANGE))
         self._check_heights()
         self.energy_scale()
         if not self.effects.spring and (self.xi0 != 0.0 or self.xidot0 != 0.0):

@@ -67,7 +67,8 @@ def solve(problem: Problem, *, check_law: bool = True) -> RunResult:
         check_drag(problem, system)
     events = run_events(system)
     trajectory = integrate(system, problem.t_end, problem.rtol, problem.method,
-                           events=list(events.values()))
+                           events=list(events.values()),
+                           max_evaluations=problem.max_evaluations)
     result = diagnose(system, trajectory, events)
     result.seconds = time.perf_counter() - start
     result.work["integration_seconds"] = trajectory.seconds
