@@ -7,8 +7,8 @@ import pytest
 from skfem.quadrature import get_quadrature
 
 from dragkit.errors import InputError
-from dragkit.limits import BALL_SIZE_MAX
-from dragkit.meshing.ball import GROWTH, SIZE_BOTTOM, ball_mesh
+from dragkit.limits import BALL_GROWTH, BALL_SIZE_BOTTOM, BALL_SIZE_MAX
+from dragkit.meshing.ball import ball_mesh
 from dragkit.solid import IncompressibleNeoHooke, Solid, ball, beam
 
 R = 0.2  # the paper's radius (§4.2)
@@ -48,7 +48,8 @@ def test_surface_edges_are_graded_from_the_bottom_point(mesh):
     # the brief: ~size_bottom at the bottom point, growing ~linearly with the distance d
     solid_mesh, resolution = mesh
     factor = 2.0 ** (1 - resolution)
-    s0, rate, cap = SIZE_BOTTOM * factor * R, GROWTH * factor, BALL_SIZE_MAX * factor * R
+    s0, rate = BALL_SIZE_BOTTOM * factor * R, BALL_GROWTH * factor
+    cap = BALL_SIZE_MAX * factor * R
     start, end, _ = solid_mesh.interface_edges
     p = solid_mesh.mesh.doflocs
     length = np.hypot(*(p[:, end] - p[:, start]))

@@ -41,8 +41,8 @@ from . import symmetry_name
 from ._gmsh import _gmsh_session, generate_p2
 from .types import RawMesh
 
-SIZE_BOTTOM = BALL_SIZE_BOTTOM  # surface edge at the bottom point, in units of R (res. 1)
-GROWTH = BALL_GROWTH  # growth of the surface edge length with the distance d from the bottom
+# the surface's defaults, BALL_SIZE_BOTTOM and BALL_GROWTH, are in dragkit.limits (scene
+# validation predicts the mesh from them without gmsh)
 DEPTH_GROWTH = 0.4  # extra growth with the depth below the surface (interior coarsens faster)
 
 # Turek & Hron (2006), section 2.1 (geometry) and Table 1 (the structure's extent).
@@ -89,11 +89,11 @@ def ball_mesh(radius: float, dim: int, *, resolution: int = 1,
         raise InputError(f"`dim` must be 2 (planar disk) or 3 (axisymmetric ball); got {dim!r}.")
     factor = 2.0 ** (1 - _check_resolution(resolution))
     size_max = ball_size_max(radius, resolution)  # R/8 2^(1 - resolution)
-    s0 = SIZE_BOTTOM * factor * radius if size_bottom is None else float(size_bottom)
+    s0 = BALL_SIZE_BOTTOM * factor * radius if size_bottom is None else float(size_bottom)
     if not (0.0 < s0 <= size_max):
         raise InputError(f"`size_bottom` must lie in (0, {size_max:g}] (R/8 at resolution 1); "
                          f"got {size_bottom!r}.")
-    rate = GROWTH * factor if growth is None else float(growth)
+    rate = BALL_GROWTH * factor if growth is None else float(growth)
     if not (0.0 < rate <= 1.0):
         raise InputError(f"`growth` must lie in (0, 1]; got {growth!r}.")
     edges = ball_surface_edges(radius, resolution, s0, rate)
