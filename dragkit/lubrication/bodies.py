@@ -5,10 +5,9 @@ and the matching theory exponents."""
 from __future__ import annotations
 
 import math
-import sys
 
-from ..errors import InputError, check_positive
-from .closed_forms import power_law_drag
+from ..errors import check_positive
+from .closed_forms import power_law_drag, representable
 from .exponents import KERNEL, TheoryExponent, check_dim, theory_exponent
 
 __all__ = ["RING_EXPONENT", "body_theory_exponent", "near_contact_drag", "ring_drag",
@@ -29,7 +28,7 @@ def stefan_drag(h: float, a: float, dim: int) -> float:
     dim = check_dim(dim)
     h = check_positive("h", h, "The gap h is the distance from the wall, h > 0.")
     a = check_positive("a", a, "The radius of the flat bottom, a > 0.")
-    return _representable(lambda: (1.5 * math.pi * a**4 if dim == 3 else 8.0 * a**3) / h**3,
+    return representable(lambda: (1.5 * math.pi * a**4 if dim == 3 else 8.0 * a**3) / h**3,
                           f"Stefan's drag at h = {h:g}, a = {a:g}")
 
 
@@ -56,22 +55,9 @@ def ring_drag(h: float, x0: float, gamma: float, dim: int) -> float:
     x0 = check_positive("x0", x0, "The radius of the lowest point, x0 > 0.")
     gamma = check_positive("gamma", gamma, "The curvature psi''/2 at the lowest point, > 0.")
     c_N, k = KERNEL[dim]
-    return _representable(
+    return representable(
         lambda: c_N * x0**k * (3.0 * math.pi / 8.0) / math.sqrt(gamma) * h**RING_EXPONENT,
         f"the ring law at h = {h:g}, x0 = {x0:g}, gamma = {gamma:g}")
-
-
-def _representable(compute, what: str) -> float:
-    """``compute()``, a closed form, if it is a normal double; else InputError (it used to
-    raise OverflowError or ZeroDivisionError, e.g. Stefan's drag at h = 1e-300)."""
-    try:
-        value = compute()
-    except (OverflowError, ZeroDivisionError):
-        value = math.inf
-    if not (math.isfinite(value) and value >= sys.float_info.min):
-        raise InputError(f"{what} is beyond the range of a double; give values nearer 1 "
-                         "(a gap nearer the body's scale).")
-    return value
 
 
 def near_contact_drag(body, h: float, dim: int) -> float:

@@ -23,7 +23,7 @@ from .exponents import (
 )
 
 __all__ = ["PowerLawDrag", "drag_exponent_grid", "log10_power_law_drag", "power_law_drag",
-           "power_law_lubrication", "power_law_prefactor"]
+           "power_law_lubrication", "power_law_prefactor", "representable"]
 
 _EPS = float(np.finfo(float).eps)  # machine epsilon of a double, 2^-52
 _LOG_MAX = math.log(np.finfo(float).max)  # exp() overflows above this
@@ -35,6 +35,23 @@ def _log_prefactor(alpha: float, gamma: float, dim: int) -> float:
     s, rest = beta_arguments(alpha, dim)
     log_c = math.log(KERNEL[dim][0])
     return log_c - math.log1p(alpha) - s * math.log(gamma) + float(betaln(s, rest))
+
+
+def representable(compute, what: str) -> float:
+    """``compute()`` if it is a normal double; else InputError naming ``what``.
+
+    For results formed directly (Stefan's and the ring law, the quadrature's value in its
+    power-of-two units): an overflow, a division by an underflowed zero or a subnormal
+    result is refused instead of raising OverflowError or returning 0 or inf.
+    """
+    try:
+        value = compute()
+    except (OverflowError, ZeroDivisionError):
+        value = math.inf
+    if not (math.isfinite(value) and value >= np.finfo(float).tiny):
+        raise InputError(f"{what} is beyond the range of a double; give values nearer 1 "
+                         "(a gap nearer the body's scale).")
+    return value
 
 
 def _exp_checked(log_value: float, what: str) -> float:

@@ -16,6 +16,7 @@ from scipy.integrate import quad
 from scipy.optimize import brentq
 
 from ..errors import DivergentIntegralError, InputError, check_interval, check_positive
+from .closed_forms import representable
 from .exponents import KERNEL, check_dim
 
 __all__ = ["LubricationResult", "body_lubrication_drag", "lubrication_drag"]
@@ -26,8 +27,6 @@ _QUAD_LIMIT = 200  # subintervals per quad call
 _MAX_OCTAVES = 400  # tail pieces [r_h 2^j, r_h 2^(j+1)] tried on an infinite domain
 _RATIO_FLOOR = 1e-10  # octave ratios above 1 - this are taken as 1 (a |log|-like tail)
 _DIVERGENT_RUN = 3  # this many settled octave ratios >= 1 in a row mean divergence
-_LOG10_HUGE = math.log10(np.finfo(float).max)  # 308.3
-_LOG10_TINY = math.log10(np.finfo(float).tiny)  # -307.7: below, the result loses digits
 
 
 @dataclass(frozen=True)
@@ -219,24 +218,15 @@ def lubrication_drag(
         raise DivergentIntegralError(f"The lubrication integral is not finite ({tally.value}): "
                                      "the gap g(r) must stay positive on [0, r_max].")
     converged = tally.ok and tally.error <= 3.0 * rtol * tally.value  # pieces + tail + rounding
-    value = _in_units(c_N * tally.value, 3 * m, h)
+    size = c_N * tally.value
+    log10 = math.log10(size) + 3 * m * math.log10(2.0) if size > 0.0 else -math.inf
+    value = representable(lambda: math.ldexp(size, 3 * m),
+                          f"D_lub(h={h:g}) = 10^{log10:.1f}")
     try:
         error = math.ldexp(c_N * tally.error, 3 * m)
     except OverflowError:  # an error far above the value: not converged
         error = math.inf
     return LubricationResult(value, error, r_h, tally.pieces, converged)
-
-
-def _in_units(x: float, exponent: int, h: float) -> float:
-    """x 2^exponent, refused (InputError) when the product is beyond a double's range."""
-    if x == 0.0:
-        return 0.0
-    log10 = math.log10(x) + exponent * math.log10(2.0)
-    if not _LOG10_TINY <= log10 <= _LOG10_HUGE:
-        raise InputError(f"D_lub(h={h:g}) = 10^{log10:.1f} is beyond the range of a double "
-                         f"(10^{_LOG10_TINY:.0f} ... 10^{_LOG10_HUGE:.0f}); give a gap nearer "
-                         "the body's scale.")
-    return math.ldexp(x, exponent)
 
 
 def _octaves(r_h: float, r_max: float) -> list[float]:

@@ -96,11 +96,11 @@ class ResultStore:
     def get(self, key: str) -> dict | None:
         """The stored record, or None if absent, unreadable or damaged (then recomputed)."""
         try:
-            text = self.path(key).read_bytes()
+            raw = self.path(key).read_bytes()
         except OSError:
             return None
         try:
-            record = json.loads(text.decode("utf-8"))
+            record = json.loads(raw.decode("utf-8"))
             intact = (isinstance(record, dict) and record.get("key") == key
                       and "result" in record and record.get("sha256") == record_digest(record))
         except (ValueError, TypeError):  # not JSON, or NaN/inf that no writer produces
