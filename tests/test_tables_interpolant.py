@@ -160,6 +160,19 @@ def test_extrapolation_below_the_table_is_flagged_and_warned_once(sphere_path):
     assert np.isnan(table.error_estimate(1e-5))  # not estimated outside the grid
 
 
+def test_law_below_the_table_refuses_gaps_beyond_a_double(sphere_path):
+    # the sphere's law D ~ h^-1 has dD/dh ~ h^-2: beyond a double below h ~ 1e-154
+    table = load_table(sphere_path)
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", TableExtrapolationWarning)
+        D, D_h, _ = table.partials(1e-150)
+        assert np.isfinite(D) and np.isfinite(D_h)
+        for h in (1e-200, np.array([1e-3, 1e-300])):
+            with pytest.raises(OutOfRangeError, match=r"exceeds what a double holds; it can "
+                               r"be evaluated for h >= [0-9.]+e-15[0-9]"):
+                table(h)
+
+
 def test_extrapolation_is_continuous_at_the_smallest_gap(d1_path):
     table = load_table(d1_path)
     h_lo = table.h_range[0]

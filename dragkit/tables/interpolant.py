@@ -42,6 +42,8 @@ from .io import read_table
 __all__ = ["DragTable", "TableExtrapolationWarning", "load_table"]
 
 EDGE_RTOL = 1e-12  # queries this close (relatively) to the edge of the grid count as inside
+_LOG_MAX = math.log(np.finfo(float).max) - 1.0  # log of the largest value the law may return
+_TINY = np.finfo(float).tiny
 
 
 class TableExtrapolationWarning(UserWarning):
@@ -265,8 +267,18 @@ class _BelowLaw:
         D0, D0_xi = np.exp(f), np.exp(f) * f_xi
         (p, p_xi), (c3, c3_xi) = self._p(xi), self._c3(xi)
         log_ratio = np.log(h / h_lo)
-        r = np.exp(-p * log_ratio)
         A = D0 - c3
+        # D_h ~ p D / h is the largest of the three: it must stay within a double
+        log_D_h = np.log(np.abs(p * A) + _TINY) - p * log_ratio - np.log(h)
+        if np.any(log_D_h > _LOG_MAX):
+            worst = int(np.argmax(log_D_h))
+            h_min = h[worst] * math.exp((log_D_h[worst] - _LOG_MAX) / (p[worst] + 1.0))
+            raise OutOfRangeError(
+                f"table {table.source}: at h = {h[worst]:g} the near-contact law continuing "
+                f"the table below its smallest gap {h_lo:g} (D ~ h^-{p[worst]:.3g}) exceeds "
+                f"what a double holds; it can be evaluated for h >= {h_min:.3g}. Query larger "
+                "gaps, or stop the simulation before the gap closes that far.")
+        r = np.exp(-p * log_ratio)
         D = c3 + A * r
         D_h = -p * A * r / h
         D_xi = c3_xi + (D0_xi - c3_xi) * r - A * r * p_xi * log_ratio
