@@ -32,6 +32,19 @@ def test_vacuum_translation_is_exact_and_conserves_energy():
     assert result.remeshes == 0
 
 
+def test_a_vanishing_viscosity_is_the_vacuum_flight():
+    # The fluid rows are solved over mu (dragkit.fsi.coupled.Coupling.row_scale): unscaled,
+    # mu <= 1e-17 failed at the first step (backward errors ~1). mu -> 0 is the vacuum's
+    # exact translation (above), the fluid present.
+    result = driver.run(dataclasses.replace(PAPER, mu=1e-20, t_end=0.002))
+    assert result.status == "ok" and result.steps >= 3 and result.remeshes > 0
+    for s in result.samples:
+        assert s.h == pytest.approx(0.3 - 0.5 * s.t, rel=1e-12, abs=1e-13)
+        assert s.w_c == pytest.approx(-0.5, rel=1e-12)
+        assert s.energy_residual < 1e-11  # the Newton tolerance, as with mu = 0.1 (below)
+    assert result.energy["dissipated"] < 1e-15 * result.energy["kinetic"]
+
+
 @pytest.fixture(scope="module")
 def paper_run_checkpoint_2():
     """The paper's run as paper_run, with a checkpoint interval of 2 steps: the reference of

@@ -1,8 +1,9 @@
 """The monolithic solid-fluid system of one time step, and its Newton solve (paper §2.1).
 
-Unknowns z = [y, v_free, p_f]: the solid's y = [u_(n+1), p_s] (:mod:`dragkit.solid`), the
-fluid's interior velocity and its (kept) pressures. On the interface the fluid velocity
-IS the solid's mean velocity over the step,
+Unknowns z = [y, v_free, p_f / sigma]: the solid's y = [u_(n+1), p_s] (:mod:`dragkit.solid`),
+the fluid's interior velocity and its (kept) pressures over the fluid's scale sigma ~ mu,
+whose rows are solved divided by sigma (:meth:`Coupling.row_scale`). On the interface the
+fluid velocity IS the solid's mean velocity over the step,
 
     v_Gamma = (u_(n+1) - u_n) / dt     at the solid's interface dofs,
 
@@ -83,6 +84,23 @@ class Coupling:
             R = R + self.inertia * (self.fluid.mass() @ (v - self.previous))
         return R
 
+    def row_scale(self) -> float:
+        """sigma, the size of the velocity block relative to A: mu (+ the inertia's share).
+
+        The fluid's rows are solved divided by sigma, for the pressure unknown p / sigma:
+        [mu A, B^T; B, 0] becomes [A, B^T; B, 0], whatever mu. Unscaled, the viscous block
+        sank below the round-off of B's at mu <= 1e-17 and rose above the solid's at
+        mu >= 1e10 (G = 5e0 ... 5e8 alike): the direct solve reached backward errors ~1 and
+        the run stopped at its first step.
+        """
+        if "sigma" not in self._blocks:
+            sigma = self.mu
+            if self.inertia:
+                mass, stiffness = self.fluid.mass().diagonal(), self.fluid.A.diagonal()
+                sigma += self.inertia * float(np.max(mass) / np.max(stiffness))
+            self._blocks["sigma"] = sigma
+        return self._blocks["sigma"]
+
     def scatter(self, n_solid: int) -> sp.csr_matrix:
         """S (n_solid x 2 n_fluid): fluid interface rows onto the solid's interface rows."""
         rows = self.solid_interface.ravel()
@@ -96,18 +114,20 @@ class Coupling:
         They depend on the mesh and mu only, so they are built once per coupling and
         reused by every Newton iteration (and refactorization) on it.
         """
-        if not self._blocks:
+        if "solid" not in self._blocks:
+            sigma = self.row_scale()
             A, B = self.velocity_matrix(), self.fluid.B
             free, kept = self.fluid.free, self.fluid.pressures
             St = S.T.tocsr()[:, keep]  # d v / d y (times dt)
             Sk = S[keep]
             A_free, B_kept = A[free], B[kept]
             s = REACTION_SCALE
-            self._blocks.update(
+            self._blocks.update(  # the free rows over sigma, the pressure unknown p / sigma
                 solid=(s * (Sk @ A @ St)).tocsr(), solid_free=s * (Sk @ A[:, free]),
-                solid_pressure=s * (Sk @ B_kept.T), free_solid=A_free @ St,
-                free_free=A_free[:, free], free_pressure=B_kept[:, free].T,
-                pressure_solid=B_kept @ St, pressure_free=B_kept[:, free])
+                solid_pressure=(s * sigma) * (Sk @ B_kept.T),
+                free_solid=(A_free @ St) / sigma, free_free=A_free[:, free] / sigma,
+                free_pressure=B_kept[:, free].T, pressure_solid=B_kept @ St,
+                pressure_free=B_kept[:, free])
         return self._blocks
 
 
@@ -136,7 +156,7 @@ def solve_step(solid, coupling: Coupling, u_n: np.ndarray, v_n: np.ndarray, y0: 
     the last solve's, moved). ``chord``: the last solve's factors (``NewtonResult.solve``)
     to begin with, on a moved mesh (same unknowns, a Jacobian a few per cent away); they are
     renewed by the same rule, and at once if their first increment diverges. ``fluid0``: a
-    guess of the fluid's [v_free, p_kept] (default zero). ``lag``: the damped rule's last
+    guess of the fluid's [v_free, p_kept / sigma] (default zero). ``lag``: the damped rule's last
     velocity increment, scaled (:meth:`dragkit.solid.Solid.step_system`).
     """
     n_s = solid.n_unknowns
@@ -202,7 +222,7 @@ def _fluid_fields(coupling: Coupling, u_n, y, zf, dt):
     v[fluid.interface.ravel()] = (y[iface.ravel()] - u_n[iface.ravel()]) / dt
     v[fluid.free] = zf[: fluid.free.size]
     p = np.zeros(fluid.B.shape[0])
-    p[fluid.pressures] = zf[fluid.free.size:]
+    p[fluid.pressures] = coupling.row_scale() * zf[fluid.free.size:]  # the unknown is p / sigma
     return v, p
 
 
@@ -216,7 +236,8 @@ def _system(solid, coupling: Coupling, S, u_n, v_n, y, zf, dt, keep, jacobian=Tr
         return r_s[keep], (sp.csr_matrix(J_s)[keep][:, keep].tocsc() if jacobian else None)
     v, p = _fluid_fields(coupling, u_n, y, zf, dt)
     R_f = coupling.fluid_residual(v, p)
-    residual = np.concatenate([(r_s + REACTION_SCALE * (S @ R_f))[keep], R_f[fluid.free],
+    residual = np.concatenate([(r_s + REACTION_SCALE * (S @ R_f))[keep],
+                               R_f[fluid.free] / coupling.row_scale(),
                                (fluid.B @ v)[fluid.pressures]])
     if not jacobian:
         return residual, None
