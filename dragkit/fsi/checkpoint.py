@@ -66,6 +66,8 @@ def save(path: str | Path, checkpoint: Checkpoint) -> None:
         arrays["w"] = state.w
     if state.dv is not None:
         arrays["dv"] = state.dv
+    if state.surface_pressure is not None:
+        arrays["surface_pressure"] = state.surface_pressure
     if state.fluid is not None:
         arrays |= {"fluid_points": state.fluid.points, "fluid_cells": state.fluid.cells,
                    "fluid_velocity": state.fluid.velocity}
@@ -127,7 +129,9 @@ def _read(path: str | Path, parameters: FSIParameters) -> Checkpoint:
                       fluid_kinetic=meta.get("fluid_kinetic", 0.0),
                       transfer=meta.get("transfer", 0.0), numerical=meta.get("numerical", 0.0),
                       dv=data["dv"].copy() if "dv" in data else None,
-                      damped=meta.get("damped", 0.0))
+                      damped=meta.get("damped", 0.0),
+                      surface_pressure=(data["surface_pressure"].copy()
+                                        if "surface_pressure" in data else None))
     return Checkpoint(parameters=parameters, state=state, dt=meta["dt"], history=history,
                       frames_done=meta["frames_done"],
                       ceiling=math.inf if meta.get("ceiling") is None else meta["ceiling"],

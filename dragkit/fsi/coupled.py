@@ -145,7 +145,8 @@ def solve_step(solid, coupling: Coupling, u_n: np.ndarray, v_n: np.ndarray, y0: 
                dt: float, scale: float, fluid0: np.ndarray | None = None,
                reuse_analysis: bool = False,
                chord: Callable[[np.ndarray], np.ndarray] | None = None,
-               lag: np.ndarray | None = None) -> NewtonResult:
+               lag: np.ndarray | None = None,
+               follower: tuple[sp.spmatrix, np.ndarray] | None = None) -> NewtonResult:
     """Newton's method on the coupled system of one step, from the guess ``y0``.
 
     A chord method: the factors of the Jacobian are reused while the increments shrink by
@@ -157,7 +158,12 @@ def solve_step(solid, coupling: Coupling, u_n: np.ndarray, v_n: np.ndarray, y0: 
     to begin with, on a moved mesh (same unknowns, a Jacobian a few per cent away); they are
     renewed by the same rule, and at once if their first increment diverges. ``fluid0``: a
     guess of the fluid's [v_free, p_kept / sigma] (default zero). ``lag``: the damped rule's last
-    velocity increment, scaled (:meth:`dragkit.solid.Solid.step_system`).
+    velocity increment, scaled (:meth:`dragkit.solid.Solid.step_system`). ``follower``:
+    (K, g), the pressure's follower stiffness K = K_G / 2 in the solid's numbering
+    (:mod:`.follower`) and the guess g (the solid's unknowns) the mesh was made for: the
+    solid's rows gain -K (y - g), the first-order change of the fluid's force from the
+    meshed midpoint interface to the step's own, so that the solution is one Newton step of
+    the geometry iteration (not exact in energy: the stepper ends every step without it).
     """
     n_s = solid.n_unknowns
     fixed = np.asarray(solid.fixed_dofs, dtype=np.int64)
@@ -178,7 +184,7 @@ def solve_step(solid, coupling: Coupling, u_n: np.ndarray, v_n: np.ndarray, y0: 
         iteration += 1
         y[keep] = z[: keep.size]
         r, K = _system(solid, coupling, S, u_n, v_n, y, z[keep.size:], dt, keep,
-                       jacobian=solve is None, lag=lag)
+                       jacobian=solve is None, lag=lag, follower=follower)
         if not np.all(np.isfinite(r)):
             raise StepError("the coupled residual is not finite")
         try:
@@ -227,10 +233,15 @@ def _fluid_fields(coupling: Coupling, u_n, y, zf, dt):
 
 
 def _system(solid, coupling: Coupling, S, u_n, v_n, y, zf, dt, keep, jacobian=True,
-            lag=None):
+            lag=None, follower=None):
     """The condensed residual and (if ``jacobian``) Jacobian at (y, fluid unknowns zf)."""
     r_s, J_s = solid.step_system(u_n, v_n, y, dt, jacobian=jacobian, lag=lag)
     r_s = np.asarray(r_s, dtype=float)
+    if follower is not None:
+        K_follow, g = follower
+        r_s = r_s - K_follow @ (y - g)
+        if jacobian:
+            J_s = _sum_keeping_pattern(sp.coo_matrix(J_s), -K_follow).tocsr()
     fluid = coupling.fluid
     if fluid is None:
         return r_s[keep], (sp.csr_matrix(J_s)[keep][:, keep].tocsc() if jacobian else None)

@@ -19,18 +19,28 @@ configuration X + (u_n + u_(n+1))/2 (second order in dt, like the rule itself):
 2. mesh the fluid around the predicted midpoint interface (:mod:`dragkit.meshing.interface`:
    a new gmsh mesh when the driver asks for one (``fresh``, after each checkpoint), else
    the chain's last new mesh moved there, unless the interface has moved too far from it; a
-   quasi-static fluid carries no state between meshes) and solve the coupled step by Newton;
+   quasi-static fluid carries no state between meshes) and solve the coupled step by Newton
+   (the plain pass);
 3. if the midpoint interface so found differs from the meshed one by more than
-   ``geometry_tol`` of the local gap (the driver's rule per resolution), move the mesh onto
-   the new guess (:func:`~dragkit.meshing.interface.moved_mesh`: the same cells, so the same
-   sparsity patterns; a new gmsh mesh if the move is too large or inverts a cell) and
-   repeat: a fixed-point iteration on the geometry, relaxed by Aitken's method; Newton
-   restarts from the last solution, with the last pass's factors as its first chord. The
-   mismatch left is a force error from node to node, which the undamped stiff modes of the
-   surface carry on: the tolerance must be tight (driver.GEOMETRY_TOL).
+   ``geometry_tol`` of the local gap (the driver's rule per resolution), take a Newton step
+   of the geometry iteration on the same mesh: the coupled solve with the fluid's force
+   continued to first order from the meshed interface to the step's own, by the film
+   pressure's follower stiffness (:mod:`.follower`); move the mesh onto its result
+   (:func:`~dragkit.meshing.interface.moved_mesh`: the same cells, so the same sparsity
+   patterns; a new gmsh mesh if the move is too large or inverts a cell) and repeat, ending
+   always with a plain pass within the tolerance. A step after one that needed the Newton
+   step begins with it, from that step's film pressure (``State.surface_pressure``).
+   Until 2026-12-21 the update was the fixed point relaxed by Aitken's method (Irons &
+   Tuck 1969): near contact its map had eigenvalues down to -2.9 in the entrapped film at
+   the axis (N = 3, mu = 1e-3, dt = 3.6e-6, ~5 passes per step and a failed step every ~10,
+   which held dt at a twentieth of the step rules'); the Newton step converges in one or
+   two (mismatch 1.7e-2, 8e-6, 1e-9 of the gap). The mismatch left is a force error from
+   node to node, which the undamped stiff modes of the surface carry on: the tolerance must
+   be tight (driver.GEOMETRY_TOL).
 
 The energy identity holds exactly on whichever mesh is used (the interface velocity is
-the solid's), so the geometry iteration only decides accuracy, never energy. Each pass
+the solid's), so the geometry iteration only decides accuracy, never energy; the Newton
+step's first-order force is no part of an accepted step, which is always a plain pass. Each pass
 starts the fluid's unknowns from zero: they enter linearly, so Newton's first iteration
 finds them whatever the start (measured: carrying the last pass's fluid over, as a guess,
 left the Newton iterations and factorizations of 12 near-contact steps unchanged, 355
@@ -40,26 +50,30 @@ carried onto every new mesh.
 
 from __future__ import annotations
 
+import math
 import time
 from dataclasses import dataclass, field
 
 import numpy as np
+import scipy.sparse as sp
 
 from ..errors import InputError, SolverError
 from ..meshing import MeshSizing, symmetry_name
 from ..meshing.interface import MOVE_LIMIT, Container, fluid_mesh, moved_mesh
 from .coupled import Coupling, StepError, solve_step
 from .fluid import FluidBlocks, assemble_fluid
+from .follower import follower_stiffness
 from .transfer import FluidField, evaluate
 
 MAX_GEOMETRY_PASSES = 6
+NEWTON_CHECK = 0.1  # a geometric Newton step that moved the interface by less (of the gap)
+#                     is checked by the plain pass on the next mesh
 # A step begun on the chain's mesh moves it only while no interface node has left its place in
 # that mesh by more than this fraction of its gap (the sizes then stay near the gap rule's).
 # Measured on the N = 2 run at mu = 1e-3 (scenes/fsi-sweep-lowest.toml), against a new mesh at
 # every step (h_min 2.17742e-5): 0.25, 0.1, 0.05 gave h_min +0.51 %, +0.19 %, +0.04 % with 363,
 # 642 and 1065 new meshes in ~2300 steps; the restitution agreed to 1e-6 throughout.
 CARRY_LIMIT = 0.05
-RELAXATION = 0.7  # first relaxation factor of the geometry iteration (then Aitken's)
 
 
 class ContactError(SolverError):
@@ -83,6 +97,9 @@ class State:
     numerical: float = 0.0  # backward Euler's dissipation of the fluid's kinetic energy
     dv: np.ndarray | None = None  # v_n - v_(n-1), the damped rule's lag (solid damping > 0)
     damped: float = 0.0  # the damped rule's own dissipation so far (meridian)
+    # the fluid's pressure at the interface vertices after a step whose geometry needed the
+    # Newton correction (None: the next step begins with the plain pass; see CoupledStepper)
+    surface_pressure: np.ndarray | None = None
 
     def lag(self, dt: float) -> np.ndarray | None:
         """dv_n dt / dt_n, the damped rule's lag for a step of size dt (None: the first)."""
@@ -98,7 +115,8 @@ class State:
         return u + dt * self.w + 0.5 * dt * (dt + self.last_dt) * self.a
 
     def advanced(self, dt: float, y: np.ndarray, v: np.ndarray, dissipation: float,
-                 damped: float | None = None, **fluid) -> State:
+                 damped: float | None = None, surface_pressure: np.ndarray | None = None,
+                 **fluid) -> State:
         """The state after an accepted step of size dt to displacement y[:n].
 
         ``damped``: the step's numerical dissipation (the damped rule; then dv is kept;
@@ -111,7 +129,7 @@ class State:
         a = 2.0 * (w - (self.v if self.w is None else self.w)) / (dt + self.last_dt)
         kept = {} if damped is None else {"dv": v - self.v, "damped": self.damped + damped}
         return State(t=self.t + dt, y=y, v=v, a=a, dissipated=self.dissipated + dissipation,
-                     w=w, last_dt=dt, **kept, **fluid)
+                     w=w, last_dt=dt, surface_pressure=surface_pressure, **kept, **fluid)
 
 
 @dataclass
@@ -172,8 +190,13 @@ class CoupledStepper:
         y[: self.n] = predicted
         guess = predicted
         lag = state.lag(dt)  # None without damping: no dv is kept then
-        passes, meshes, relax, previous, coupling, result = 0, 0, RELAXATION, None, None, None
+        passes, meshes, coupling, result, mismatch = 0, 0, None, None, math.inf
+        pressure = state.surface_pressure
+        checking = pressure is None  # begin with the plain pass: the step's own system
         while True:
+            if passes == MAX_GEOMETRY_PASSES:
+                raise StepError(f"the midpoint geometry did not settle in {passes} meshes "
+                                f"(mismatch {mismatch:.2g} of the local gap)")
             passes += 1
             first = coupling is None  # the first pass: the chain's mesh, or a new one
             base = (None if fresh else self.chain) if first else coupling.fluid
@@ -182,28 +205,32 @@ class CoupledStepper:
             if first and not coupling.moved:
                 self.chain = coupling.fluid
             meshes += coupling.fluid is not None and not coupling.moved
+            if checking:
+                t0 = time.perf_counter()
+                result = solve_step(self.solid, coupling, u_n, state.v, y, dt, self.radius,
+                                    reuse_analysis=coupling.moved, lag=lag)
+                seconds["solve"] += time.perf_counter() - t0
+                y = result.y
+                mismatch = self._mismatch(0.5 * (u_n + guess), 0.5 * (u_n + y[: self.n]))
+                if coupling.fluid is None or mismatch <= self.geometry_tol:
+                    break
+                pressure = self._surface_pressure(coupling, result)
+            # a Newton step of the geometry iteration on this mesh (:mod:`.follower`)
+            target = y.copy()
+            target[: self.n] = guess
             t0 = time.perf_counter()
             result = solve_step(self.solid, coupling, u_n, state.v, y, dt, self.radius,
-                                reuse_analysis=coupling.moved,
-                                chord=result.solve if coupling.moved and result is not None
-                                else None, lag=lag)
+                                reuse_analysis=coupling.moved or checking, lag=lag,
+                                follower=(self._follower(u_n, guess, pressure), target))
             seconds["solve"] += time.perf_counter() - t0
             y = result.y
+            pressure = self._surface_pressure(coupling, result)
             mismatch = self._mismatch(0.5 * (u_n + guess), 0.5 * (u_n + y[: self.n]))
-            if coupling.fluid is None or mismatch <= self.geometry_tol:
-                break
-            if passes == MAX_GEOMETRY_PASSES:
-                raise StepError(f"the midpoint geometry did not settle in {passes} meshes "
-                                f"(mismatch {mismatch:.2g} of the local gap)")
-            # Aitken's dynamic relaxation of the fixed point guess -> u_(n+1)(guess) (Irons &
-            # Tuck 1969; Kuettler & Wall 2008): the near-contact pressure makes the plain
-            # iteration oscillate once dt exceeds the bottom's elastic response time
-            residual = y[: self.n] - guess
-            if previous is not None:
-                change = residual - previous
-                relax = -relax * float(previous @ change) / max(float(change @ change), 1e-300)
-                relax = min(max(relax, 0.05), 1.0)
-            guess, previous = guess + relax * residual, residual
+            guess = y[: self.n].copy()
+            # it converges quadratically (measured near contact: 1.7e-2, 8e-6, 1e-9 of the
+            # gap), so the new guess is checked by the plain pass on its own mesh unless the
+            # Newton step was large
+            checking = mismatch <= NEWTON_CHECK
         u_new = y[: self.n]
         v_new = self.solid.velocity_after(u_n, state.v, u_new, dt, lag)
         error = u_new - predicted
@@ -218,8 +245,22 @@ class CoupledStepper:
         new = state.advanced(dt, y, v_new, dt * result.dissipation,
                              self.solid.numerical_dissipation(state.v, v_new, lag)
                              if self.solid.damping else None,
+                             surface_pressure=None if coupling.fluid is None or passes == 1
+                             else self._surface_pressure(coupling, result),
                              **self._fluid_state(state, coupling, result.velocity))
         return new, info
+
+    def _surface_pressure(self, coupling: Coupling, result) -> np.ndarray:
+        """The fluid's pressure at the interface's vertices (v0, v1, ...)."""
+        return result.pressure[coupling.fluid.interface[0][0::2]]
+
+    def _follower(self, u_n: np.ndarray, guess: np.ndarray, pressure: np.ndarray):
+        """K_G / 2 of the midpoint interface of ``guess`` in the solid's numbering."""
+        K = follower_stiffness(self.interface(0.5 * (u_n + guess)), pressure,
+                               self.solid.dim).tocoo()
+        flat = self.iface.ravel()  # [x of every interface node, then z]: K's order
+        size = self.solid.n_unknowns
+        return sp.csr_matrix((0.5 * K.data, (flat[K.row], flat[K.col])), shape=(size, size))
 
     def rms(self, u: np.ndarray) -> float:
         """The mass-weighted RMS sqrt(u.M u / m) of a displacement field.
