@@ -39,11 +39,8 @@ def follower_stiffness(points: np.ndarray, pressure: np.ndarray, dim: int) -> sp
     of m = 2k+1 interface nodes ``points`` (2, m) (v0, m0, v1, ...) under the pressure
     ``pressure`` (k+1,) at its vertices, held fixed."""
     m = points.shape[1]
-    k = (m - 1) // 2
-    nodes = 2 * np.arange(k)[:, None] + np.arange(3)[None, :]  # (k, 3): v, m, v of each edge
-    X, Z = points[0, nodes], points[1, nodes]  # (k, 3)
-    p = np.outer(pressure[:-1], 1 - _XI) + np.outer(pressure[1:], _XI)  # (k, q)
-    x, dx, dz = X @ _N, X @ _DN, Z @ _DN  # (k, q)
+    nodes, p, x, dx, dz = _edges(points, pressure)
+    k = nodes.shape[0]
     weight, slope = (x, 1.0) if dim == 3 else (np.ones_like(x), 0.0)  # w and dw/dx
     pw = p * _W  # the quadrature weights times p
     # (k, 3, 3) blocks: d G_x,a / d Z_b, d G_x,a / d X_b, d G_z,a / d X_b
@@ -62,13 +59,18 @@ def follower_stiffness(points: np.ndarray, pressure: np.ndarray, dim: int) -> sp
 def pressure_force(points: np.ndarray, pressure: np.ndarray, dim: int) -> np.ndarray:
     """G (2m,): the pressure force on the interface nodes, [G_x..., G_z...] (for checks)."""
     m = points.shape[1]
-    k = (m - 1) // 2
-    nodes = 2 * np.arange(k)[:, None] + np.arange(3)[None, :]
-    X, Z = points[0, nodes], points[1, nodes]
-    p = np.outer(pressure[:-1], 1 - _XI) + np.outer(pressure[1:], _XI)
-    x, dx, dz = X @ _N, X @ _DN, Z @ _DN
+    nodes, p, x, dx, dz = _edges(points, pressure)
     weight = x if dim == 3 else np.ones_like(x)
     G = np.zeros(2 * m)
     np.add.at(G, nodes, np.einsum("eq,aq->ea", -p * dz * weight * _W, _N))
     np.add.at(G, m + nodes, np.einsum("eq,aq->ea", p * dx * weight * _W, _N))
     return G
+
+
+def _edges(points: np.ndarray, pressure: np.ndarray):
+    """Per edge of the chain and Gauss point: its nodes (k, 3) (v, m, v), p, x, x' and z'."""
+    k = (points.shape[1] - 1) // 2
+    nodes = 2 * np.arange(k)[:, None] + np.arange(3)[None, :]
+    X, Z = points[0, nodes], points[1, nodes]  # (k, 3)
+    p = np.outer(pressure[:-1], 1 - _XI) + np.outer(pressure[1:], _XI)  # (k, q)
+    return nodes, p, X @ _N, X @ _DN, Z @ _DN
