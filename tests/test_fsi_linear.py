@@ -169,13 +169,16 @@ def test_a_failed_linear_solve_is_a_retried_step(monkeypatch):
                            np.zeros(2), np.zeros(2), 1e-3, 1.0)
 
 
-def test_newton_starts_from_an_earlier_pass_factors_and_drops_them_when_they_diverge():
-    # a later geometry pass begins its chord iterations with the last pass's factors (a
-    # moved mesh: a Jacobian a few per cent away); factors that send Newton off are replaced
+def test_the_follower_term_enters_the_residual_and_the_jacobian_alike():
+    # solve_step(follower=(K, g)) solves r(y) - K (y - g) = 0: for a linear r = A y - b that
+    # is (A - K) y = b - K g, reached in one Newton iteration (an exact Jacobian); without
+    # the term, A y = b
     from dragkit.fsi import coupled
 
     A = np.array([[4.0, 1.0], [1.0, 3.0]])
     b = np.array([1.0, 2.0])
+    K = sp.csr_matrix(np.array([[0.5, -0.2], [0.3, 0.1]]))
+    g = np.array([0.2, -0.1])
 
     class Solid:  # a linear residual A y - b
         n_unknowns, n_displacement, fixed_dofs = 2, 2, []
@@ -183,18 +186,16 @@ def test_newton_starts_from_an_earlier_pass_factors_and_drops_them_when_they_div
         def step_system(self, u_n, v_n, y, dt, jacobian=True, lag=None):
             return A @ y - b, sp.csr_matrix(A) if jacobian else None
 
-    def step(chord=None):
+    def step(follower=None):
         return coupled.solve_step(Solid(), coupled.Coupling(None, 0.0, np.empty((2, 0))),
-                                  np.zeros(2), np.zeros(2), np.zeros(2), 1e-3, 1.0, chord=chord)
+                                  np.zeros(2), np.zeros(2), np.zeros(2), 1e-3, 1.0,
+                                  follower=follower)
 
-    exact = np.linalg.solve(A, b)
-    fresh = step()
-    near = step(chord=lambda r: np.linalg.solve(1.05 * A, r))
-    wild = step(chord=lambda r: 1e3 * np.linalg.solve(A, r))
-    for result in (fresh, near, wild):
-        np.testing.assert_allclose(result.y, exact, rtol=1e-9)
-    assert near.iterations > fresh.iterations  # the chord converges linearly, and it did
-    assert wild.iterations == fresh.iterations + 1  # one wasted iteration, then fresh factors
+    plain, followed = step(), step((K, g))
+    np.testing.assert_allclose(plain.y, np.linalg.solve(A, b), rtol=1e-12)
+    np.testing.assert_allclose(followed.y, np.linalg.solve(A - K.toarray(), b - K @ g),
+                               rtol=1e-12)
+    assert followed.iterations == plain.iterations == 2  # one step, one to see it converged
 
 
 def test_an_older_solve_refactorizes_once_the_solver_has_moved_on(real_pardiso):

@@ -32,7 +32,6 @@ Jacobian and a sparse direct solve of the whole coupled system.
 from __future__ import annotations
 
 import math
-from collections.abc import Callable
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -138,14 +137,11 @@ class NewtonResult:
     pressure: np.ndarray | None  # (m,) fluid pressure at the vertices
     iterations: int
     dissipation: float  # mu v^T A v (meridian): the power the fluid dissipates
-    solve: Callable[[np.ndarray], np.ndarray] | None = None  # the last factors (a chord)
 
 
 def solve_step(solid, coupling: Coupling, u_n: np.ndarray, v_n: np.ndarray, y0: np.ndarray,
                dt: float, scale: float, fluid0: np.ndarray | None = None,
-               reuse_analysis: bool = False,
-               chord: Callable[[np.ndarray], np.ndarray] | None = None,
-               lag: np.ndarray | None = None,
+               reuse_analysis: bool = False, lag: np.ndarray | None = None,
                follower: tuple[sp.spmatrix, np.ndarray] | None = None) -> NewtonResult:
     """Newton's method on the coupled system of one step, from the guess ``y0``.
 
@@ -154,12 +150,10 @@ def solve_step(solid, coupling: Coupling, u_n: np.ndarray, v_n: np.ndarray, y0: 
     little within a step; the fluid is linear). A renewal keeps PARDISO's analysis of the
     first factorization (one mesh, one sparsity pattern; :func:`.linear.factorize`), and
     with ``reuse_analysis`` the first one may keep the last solve's (the coupling's mesh is
-    the last solve's, moved). ``chord``: the last solve's factors (``NewtonResult.solve``)
-    to begin with, on a moved mesh (same unknowns, a Jacobian a few per cent away); they are
-    renewed by the same rule, and at once if their first increment diverges. ``fluid0``: a
-    guess of the fluid's [v_free, p_kept / sigma] (default zero). ``lag``: the damped rule's last
-    velocity increment, scaled (:meth:`dragkit.solid.Solid.step_system`). ``follower``:
-    (K, g), the pressure's follower stiffness K = K_G / 2 in the solid's numbering
+    the last solve's, moved). ``fluid0``: a guess of the fluid's [v_free, p_kept / sigma]
+    (default zero). ``lag``: the damped rule's last velocity increment, scaled
+    (:meth:`dragkit.solid.Solid.step_system`). ``follower``: (K, g), the pressure's follower
+    stiffness K = K_G / 2 in the solid's numbering
     (:mod:`.follower`) and the guess g (the solid's unknowns) the mesh was made for: the
     solid's rows gain -K (y - g), the first-order change of the fluid's force from the
     meshed midpoint interface to the step's own, so that the solution is one Newton step of
@@ -179,7 +173,7 @@ def solve_step(solid, coupling: Coupling, u_n: np.ndarray, v_n: np.ndarray, y0: 
     y = np.asarray(y0, dtype=float).copy()
     moving = np.flatnonzero(keep < solid.n_displacement)  # displacements among the unknowns
     iteration, previous, factored = 0, math.inf, reuse_analysis
-    solve, carried = chord, chord is not None
+    solve = None
     while iteration < MAX_NEWTON:
         iteration += 1
         y[keep] = z[: keep.size]
@@ -197,12 +191,9 @@ def solve_step(solid, coupling: Coupling, u_n: np.ndarray, v_n: np.ndarray, y0: 
         except SolverError as problem:  # an unsolvable system: retry the step smaller
             raise StepError(f"the linear solve failed: {problem}") from problem
         step = float(np.max(np.abs(dz[moving]), initial=0.0))
-        if carried and not (np.isfinite(step) and step <= 10.0 * scale):
-            solve, carried = None, False  # the earlier factors do not serve: fresh ones
-            continue
         z += dz
         if step > REFACTOR * previous:
-            solve, carried = None, False
+            solve = None
         previous = step
         if not np.isfinite(step) or step > 10.0 * scale:
             raise StepError(f"Newton diverged (increment {step:.2g})")
@@ -214,10 +205,10 @@ def solve_step(solid, coupling: Coupling, u_n: np.ndarray, v_n: np.ndarray, y0: 
     y[keep] = z[: keep.size]
     if fluid is None:
         return NewtonResult(y=y, velocity=None, pressure=None, iterations=iteration,
-                            dissipation=0.0, solve=solve)
+                            dissipation=0.0)
     v, p = _fluid_fields(coupling, u_n, y, z[keep.size:], dt)
     return NewtonResult(y=y, velocity=v, pressure=p, iterations=iteration,
-                        dissipation=coupling.mu * float(v @ (fluid.A @ v)), solve=solve)
+                        dissipation=coupling.mu * float(v @ (fluid.A @ v)))
 
 
 def _fluid_fields(coupling: Coupling, u_n, y, zf, dt):
