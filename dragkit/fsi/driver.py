@@ -20,7 +20,7 @@ Step size. After every accepted step the next dt is the smallest of
 
 a step that exceeds twice a rule is retried with the dt the rules give; a step whose
 Newton, mesh or geometry iteration fails is retried with dt / 2, and dt then stays below
-0.8 times the failed step, a ceiling that rises by 10 % per accepted step (without it,
+0.8 times the failed step, a ceiling that rises by 2 % per accepted step (without it,
 the growth by 2 after each success met the same failure every other step near contact);
 below DT_MIN t_end the run stops with status "failed" (or "contact" when the interface
 could not resolve the gap) and the reason. Steps also land exactly on the frame times.
