@@ -2,7 +2,7 @@
 
 Unknowns z = [y, v_free, p_f / sigma]: the solid's y = [u_(n+1), p_s] (:mod:`dragkit.solid`),
 the fluid's interior velocity and its (kept) pressures over the fluid's scale sigma ~ mu,
-whose rows are solved divided by sigma (:meth:`Coupling.row_scale`). On the interface the
+whose rows are solved divided by sigma (:attr:`Coupling.row_scale`). On the interface the
 fluid velocity IS the solid's mean velocity over the step,
 
     v_Gamma = (u_(n+1) - u_n) / dt     at the solid's interface dofs,
@@ -31,6 +31,7 @@ Jacobian and a sparse direct solve of the whole coupled system.
 
 from __future__ import annotations
 
+import functools
 import math
 from dataclasses import dataclass, field
 
@@ -83,6 +84,7 @@ class Coupling:
             R = R + self.inertia * (self.fluid.mass() @ (v - self.previous))
         return R
 
+    @functools.cached_property
     def row_scale(self) -> float:
         """sigma, the size of the velocity block relative to A: mu (+ the inertia's share).
 
@@ -92,13 +94,10 @@ class Coupling:
         mu >= 1e10 (G = 5e0 ... 5e8 alike): the direct solve reached backward errors ~1 and
         the run stopped at its first step.
         """
-        if "sigma" not in self._blocks:
-            sigma = self.mu
-            if self.inertia:
-                mass, stiffness = self.fluid.mass().diagonal(), self.fluid.A.diagonal()
-                sigma += self.inertia * float(np.max(mass) / np.max(stiffness))
-            self._blocks["sigma"] = sigma
-        return self._blocks["sigma"]
+        if not self.inertia:
+            return self.mu
+        mass, stiffness = self.fluid.mass().diagonal(), self.fluid.A.diagonal()
+        return self.mu + self.inertia * float(np.max(mass) / np.max(stiffness))
 
     def scatter(self, n_solid: int) -> sp.csr_matrix:
         """S (n_solid x 2 n_fluid): fluid interface rows onto the solid's interface rows."""
@@ -113,8 +112,8 @@ class Coupling:
         They depend on the mesh and mu only, so they are built once per coupling and
         reused by every Newton iteration (and refactorization) on it.
         """
-        if "solid" not in self._blocks:
-            sigma = self.row_scale()
+        if not self._blocks:
+            sigma = self.row_scale
             A, B = self.velocity_matrix(), self.fluid.B
             free, kept = self.fluid.free, self.fluid.pressures
             St = S.T.tocsr()[:, keep]  # d v / d y (times dt)
@@ -219,7 +218,7 @@ def _fluid_fields(coupling: Coupling, u_n, y, zf, dt):
     v[fluid.interface.ravel()] = (y[iface.ravel()] - u_n[iface.ravel()]) / dt
     v[fluid.free] = zf[: fluid.free.size]
     p = np.zeros(fluid.B.shape[0])
-    p[fluid.pressures] = coupling.row_scale() * zf[fluid.free.size:]  # the unknown is p / sigma
+    p[fluid.pressures] = coupling.row_scale * zf[fluid.free.size:]  # the unknown is p / sigma
     return v, p
 
 
@@ -239,7 +238,7 @@ def _system(solid, coupling: Coupling, S, u_n, v_n, y, zf, dt, keep, jacobian=Tr
     v, p = _fluid_fields(coupling, u_n, y, zf, dt)
     R_f = coupling.fluid_residual(v, p)
     residual = np.concatenate([(r_s + REACTION_SCALE * (S @ R_f))[keep],
-                               R_f[fluid.free] / coupling.row_scale(),
+                               R_f[fluid.free] / coupling.row_scale,
                                (fluid.B @ v)[fluid.pressures]])
     if not jacobian:
         return residual, None
