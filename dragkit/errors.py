@@ -35,6 +35,13 @@ class SpecError(InputError):
         self.problem = problem
 
 
+class IntegrityError(InputError):
+    """A file dragkit wrote fails its content check (edited, truncated or not dragkit's).
+
+    The file is kept as it is and never trusted; the message names it.
+    """
+
+
 class TableError(InputError):
     """A drag table is missing, corrupted, or does not cover a query."""
 

@@ -9,6 +9,13 @@ Python's shortest round-trip form (reading gives the same doubles), NaN as
 ``# key: value`` lines above the header carry what the figure needs to know
 (title, source, reference). :func:`read_csv_table` reads them back. Plots and
 the computing code both use this layer; it imports neither.
+
+Files that dragkit reads back as state (checkpoints, finished results) are plain data:
+:func:`write_sealed` stores a JSON header and numeric arrays in one npz file, sealed by
+the sha256 of its canonical content; :func:`read_sealed` loads it without pickle and
+refuses it (:class:`~dragkit.errors.IntegrityError`, the file kept as it is) unless the
+seal matches. Nothing dragkit did not write is trusted. :func:`read_limited` reads at
+most a bound, whatever size the file claims (``/dev/zero`` included).
 """
 
 from __future__ import annotations
@@ -20,11 +27,14 @@ import json
 import math
 import os
 import tempfile
+import zipfile
 from collections.abc import Iterable, Iterator, Mapping, Sequence
 from contextlib import contextmanager
 from pathlib import Path
 
 import numpy as np
+
+from .errors import InputError, IntegrityError
 
 
 @contextmanager
@@ -46,6 +56,86 @@ def atomic_path(path: str | os.PathLike) -> Iterator[Path]:
     finally:
         if tmp.exists():
             tmp.unlink()
+
+
+def read_limited(path: str | os.PathLike, limit: int, what: str) -> bytes:
+    """The bytes of ``path``, reading at most ``limit`` + 1 of them.
+
+    Raises InputError if the file holds more than ``limit`` bytes (``what`` names the
+    kind of file in the message); OSError as ``open`` raises it.
+    """
+    with open(path, "rb") as handle:
+        data = handle.read(limit + 1)
+    if len(data) > limit:
+        raise InputError(f"{path}: more than {limit / 2**20:g} MiB, more than any {what} "
+                         f"holds; give the path of a {what}.")
+    return data
+
+
+SEALED_LIMIT = 2**30  # bytes: the largest sealed record read back (checkpoints are < 50 MiB)
+
+
+def seal(meta_text: str, arrays: Mapping[str, np.ndarray]) -> str:
+    """sha256 of a sealed record's content: its JSON text, then each array by sorted name
+    with its dtype, shape and bytes (C order)."""
+    digest = hashlib.sha256(meta_text.encode("utf-8"))
+    for name in sorted(arrays):
+        array = np.ascontiguousarray(arrays[name])
+        digest.update(f"\0{name}\0{array.dtype.str}\0{array.shape}\0".encode())
+        digest.update(array.tobytes())
+    return digest.hexdigest()
+
+
+def write_sealed(path: str | os.PathLike, meta: Mapping, arrays: Mapping[str, np.ndarray]
+                 ) -> None:
+    """Write ``meta`` (JSON, see :func:`jsonable`) and numeric ``arrays`` as one sealed npz,
+    atomically. Raises TypeError for an array of Python objects (it would need pickle)."""
+    arrays = {name: np.asarray(value) for name, value in arrays.items()}
+    reserved = {"meta", "sha256"} & set(arrays)
+    if reserved:
+        raise TypeError(f"array names {sorted(reserved)} are the record's own")
+    for name, array in arrays.items():
+        if array.dtype.hasobject:
+            raise TypeError(f"array `{name}` holds Python objects; a sealed record is numbers")
+    text = json.dumps(jsonable(dict(meta)), sort_keys=True, separators=(",", ":"),
+                      allow_nan=False)
+    with atomic_path(path) as tmp:
+        with open(tmp, "wb") as handle:
+            np.savez(handle, meta=np.array(text), sha256=np.array(seal(text, arrays)),
+                     **arrays)
+            handle.flush()
+            os.fsync(handle.fileno())
+
+
+def read_sealed(path: str | os.PathLike, what: str, *, limit: int = SEALED_LIMIT
+                ) -> tuple[dict, dict[str, np.ndarray]]:
+    """(meta, arrays) of a record written by :func:`write_sealed`.
+
+    Raises IntegrityError naming the file when it is not such a record or fails its
+    seal (it is left in place, never deleted and never used); OSError as ``open``.
+    """
+    raw = read_limited(path, limit, what)
+    keep = ("it is kept as it is and not used: move it away or delete it to start afresh, "
+            "or run without --resume")
+    try:
+        with np.load(io.BytesIO(raw), allow_pickle=False) as data:
+            arrays = {name: data[name] for name in data.files}
+        meta_text, stored = str(arrays.pop("meta")), str(arrays.pop("sha256"))
+    except (ValueError, OSError, EOFError, KeyError, zipfile.BadZipFile) as problem:
+        reason = str(problem).splitlines()[0] if str(problem) else type(problem).__name__
+        raise IntegrityError(f"{path}: not a {what} written by dragkit ({reason}); "
+                             f"{keep}.") from None
+    actual = seal(meta_text, arrays)
+    if actual != stored:
+        raise IntegrityError(f"{path}: the {what} fails its sha256 check (content "
+                             f"{actual[:12]}..., seal {stored[:12]}...): it was changed after "
+                             f"dragkit wrote it; {keep}.")
+    try:
+        meta = json.loads(meta_text)
+    except ValueError as problem:  # a seal over bad JSON: not written here
+        raise IntegrityError(f"{path}: the {what}'s header is not JSON ({problem}); "
+                             f"{keep}.") from None
+    return meta, arrays
 
 
 def _umask() -> int:

@@ -129,8 +129,10 @@ def test_json_has_one_object_per_mu_with_the_issues_keys(capsys, tmp_path, fake)
         assert row["restitution"] == pytest.approx(fsi_fake.E)
     assert [call["frame_times"] for call in fake.CALLS] == [(0.3, 0.5, 0.9)] * 2
     # without --out, the finished runs are stored beside the scene (for --resume)
+    # (and whose parameters the runs of those names are: the owner records; the locks are gone)
     assert sorted(p.name for p in (tmp_path / "fake.checkpoints").iterdir()) == [
-        "fake_mu0.01.done", "fake_mu0.1.done"]
+        "fake_mu0.01.done", "fake_mu0.01.owner.json", "fake_mu0.1.done",
+        "fake_mu0.1.owner.json"]
 
 
 def test_out_writes_series_frames_profiles_and_figures(capsys, tmp_path, fake):

@@ -9,10 +9,10 @@ import numpy as np
 import pytest
 from fsi_kill import KilledError, killed_then_resumed
 
-from dragkit.errors import InputError
+from dragkit.errors import InputError, IntegrityError
 from dragkit.fsi import driver
 from dragkit.fsi.diagnostics import bottom_wave, gap, shape_fit
-from dragkit.fsi.records import LEGACY_GEOMETRY_TOL, FSIParameters
+from dragkit.fsi.records import FSIParameters
 
 PAPER = FSIParameters(dim=2, radius=0.2, rho_s=1001.0, G=5e4, nu=None, mu=0.1, rho_f=1.0,
                       container="box", width=0.8, height=0.8, gap0=0.3, velocity0=-0.5,
@@ -145,7 +145,7 @@ def test_a_damaged_checkpoint_is_bad_input_and_kept(tmp_path, content):
 
     path = tmp_path / "run.ckpt"
     path.write_bytes(content)
-    with pytest.raises(InputError, match="not a readable checkpoint of the full model"):
+    with pytest.raises(IntegrityError, match="not a checkpoint of the full model written"):
         checkpoint.load(path, PAPER)
     assert path.read_bytes() == content
 
@@ -220,27 +220,21 @@ def test_a_resumed_run_keeps_the_geometry_tolerance_it_began_with(paper_run_chec
     assert resumed.geometry_tol == reference.geometry_tol
     assert [dataclasses.astuple(s) for s in resumed.samples] == \
         [dataclasses.astuple(s) for s in reference.samples]
+    # a checkpoint edited after it was written (here: its tolerance) fails its seal: bad
+    # input, kept as it is, never used
     with pytest.raises(KilledError):
         driver.run(PAPER, checkpoint=path, progress=kill, frame_times=(0.01,))
     with np.load(path) as data:
         arrays = {k: data[k] for k in data.files}
     meta = json.loads(str(arrays["meta"]))
-    del meta["geometry_tol"]
+    meta["geometry_tol"] = 0.02
     arrays["meta"] = np.array(json.dumps(meta))
     with open(path, "wb") as handle:
         np.savez(handle, **arrays)
-    legacy = driver.run(PAPER, checkpoint=path, resume=True, frame_times=(0.01,))
-    assert legacy.geometry_tol == LEGACY_GEOMETRY_TOL == 0.01
-
-
-def test_samples_of_a_checkpoint_without_the_damped_column_load(paper_run):
-    # checkpoints written before the series gained its last column (damped) still resume
-    from dragkit.fsi.history import History
-
-    result, _ = paper_run
-    table = History(gap0=0.3, speed0=0.5, energy0=1.0, samples=result.samples).table()
-    old = History.samples_from(table[:, :-1])
-    assert old == result.samples  # damped = 0 by default, as the undamped run has it
+    edited = path.read_bytes()
+    with pytest.raises(IntegrityError, match="fails its sha256 check"):
+        driver.run(PAPER, checkpoint=path, resume=True, frame_times=(0.01,))
+    assert path.read_bytes() == edited
 
 
 @pytest.mark.parametrize("dim, nu", [(3, None), (2, 0.45)])

@@ -28,8 +28,10 @@ LEGEND = ("outcome: done = reached t_end, stopped = ended by the stop_height eve
 @click.argument("scene", type=click.Path(dir_okay=False, path_type=Path))
 @JSON
 @click.option("--out", "out_dir", type=OUTPUT_DIR,
-              help="Write a CSV time series per run (t, h, hdot, xi, xidot at the accepted "
-                   "steps) and one PNG of h(t) of all the runs into DIR.")
+              help="Write the runs' files into DIR. Reduced model: a CSV time series per run "
+                   "(t, h, hdot, xi, xidot at the accepted steps) and one PNG of h(t). Full "
+                   "model: a folder per run (series.csv, run.json, VTU frames with a .pvd, "
+                   "profiles), the scene's JSON and figures, and DIR/checkpoints.")
 @click.option("--explain", is_flag=True,
               help="List the terms that will run, and exit without integrating.")
 @click.option("--resume", is_flag=True,
@@ -40,8 +42,11 @@ LEGEND = ("outcome: done = reached t_end, stopped = ended by the stop_height eve
                    f"most {MAX_JOBS}).")
 @click.option("--scheduler", default=None, metavar="ADDRESS",
               help="Full model: run the viscosities on a Dask cluster, e.g. tcp://host:8786.")
+@click.option("--force", is_flag=True,
+              help="Full model: replace stored runs of other parameters under the same names "
+                   "(without it such a rerun is refused).")
 def command(scene: Path, as_json: bool, out_dir: Path | None, explain: bool, resume: bool,
-            jobs: int | None, scheduler: str | None) -> int:
+            jobs: int | None, scheduler: str | None, force: bool) -> int:
     """Run SCENE (one run per viscosity) and report each run.
 
     SCENE is a TOML file or the name of a shipped scene (paper-deformable,
@@ -64,12 +69,13 @@ def command(scene: Path, as_json: bool, out_dir: Path | None, explain: bool, res
         from .simulate_fsi import run_fsi
 
         return run_fsi({"model": model, **data}, scene, as_json=as_json, out_dir=out_dir,
-                       explain=explain, resume=resume, jobs=jobs or 1, scheduler=scheduler)
+                       explain=explain, resume=resume, jobs=jobs or 1, scheduler=scheduler,
+                       force=force)
     if model != "reduced":
         raise SpecError(scene, "model", f"must be 'fsi' (the full model) or 'reduced' (the "
                         f"default); got {model!r}.")
     stray = [name for name, value in [("--resume", resume), ("--jobs", jobs),
-                                      ("--scheduler", scheduler)] if value]
+                                      ("--scheduler", scheduler), ("--force", force)] if value]
     if stray:
         raise click.UsageError(f"{', '.join(stray)} applies to full-model scenes "
                                "(model = \"fsi\") only.")

@@ -26,7 +26,8 @@ DRIVER: str | None = None  # None: dragkit.fsi.worker.DRIVER, the real core
 
 
 def run_fsi(data: dict, scene_path: Path, *, as_json: bool, out_dir: Path | None,
-            explain: bool, resume: bool, jobs: int, scheduler: str | None) -> int:
+            explain: bool, resume: bool, jobs: int, scheduler: str | None,
+            force: bool = False) -> int:
     """Validate, explain or run the full-model scene given as parsed TOML; return the exit code."""
     from ..fsi.runs import checkpoint_dir, simulate
     from ..fsi.scene import parse_scene
@@ -40,7 +41,7 @@ def run_fsi(data: dict, scene_path: Path, *, as_json: bool, out_dir: Path | None
     with closing(_Bars(enabled=not as_json)) as bars:
         try:
             runs = simulate(scene, out_dir, jobs=jobs, scheduler=scheduler, resume=resume,
-                            driver=DRIVER or REAL_DRIVER, progress=bars)
+                            driver=DRIVER or REAL_DRIVER, progress=bars, force=force)
         except KeyboardInterrupt:
             bars.close()
             click.echo(f"dragkit: interrupted; the finished runs and the last checkpoints are "

@@ -1,7 +1,9 @@
-"""Checkpoints of a full-model run: one versioned record in one npz file, written atomically.
+"""Checkpoints of a full-model run: one versioned, sealed record in one npz, written atomically.
 
 The file holds the arrays (the solid's state, the samples, the interface at h_min, the
-profiles) and a JSON string ``meta`` with the scalars, the parameters and VERSION. The
+profiles, the frame at the minimum so far) and a JSON header with the scalars, the
+parameters and VERSION, sealed by the sha256 of the content (:func:`dragkit.fileio.
+write_sealed`): no pickle, and a file changed after it was written is refused. The
 driver continues from it exactly as it would have gone on (the fluid mesh is rebuilt
 from the interface; the quasi-static fluid has no state of its own, and with fluid_inertia
 the fluid velocity field at t is stored with its mesh), so a resumed run is bit-identical to
@@ -10,24 +12,21 @@ an uninterrupted one.
 
 from __future__ import annotations
 
-import json
 import math
-import zipfile
-from dataclasses import MISSING, asdict, dataclass, fields
+from dataclasses import asdict, dataclass, fields
 from pathlib import Path
 
 import numpy as np
 
-from ..errors import InputError
-from ..fileio import atomic_path, jsonable
-from .history import History
-from .records import LEGACY_GEOMETRY_TOL, FSIParameters
+from ..errors import IntegrityError
+from ..fileio import read_sealed, write_sealed
+from .history import History, samples_from
+from .records import LEGACY_GEOMETRY_TOL, Frame, FSIParameters, same_parameters
 from .stepper import State
 from .transfer import FluidField
 
-VERSION = 2  # 2: the predictor state (w, last_dt) and the fluid_inertia state (the damped
-#              rule's dv and damped, added later, default to None and 0 when absent, and the
-#              geometry tolerance to LEGACY_GEOMETRY_TOL)
+VERSION = 3  # 3: a sealed record (its sha256) with the frame at the minimum so far
+FRAME_ARRAYS = tuple(f.name for f in fields(Frame) if f.name not in ("t", "index"))
 
 
 @dataclass
@@ -42,11 +41,12 @@ class Checkpoint:
     ceiling: float = math.inf  # the step-size ceiling after a failed step
     # the geometry iteration's tolerance the run uses (older checkpoints: the legacy one)
     geometry_tol: float = LEGACY_GEOMETRY_TOL
+    frame_at_min: Frame | None = None  # the fields at the lowest sample so far (with frames)
     version: int = VERSION
 
 
 def save(path: str | Path, checkpoint: Checkpoint) -> None:
-    """Write ``checkpoint`` to ``path`` atomically (an npz file whatever the suffix)."""
+    """Write ``checkpoint`` to ``path`` atomically, as a sealed npz (:func:`.write_sealed`)."""
     history, state = checkpoint.history, checkpoint.state
     meta = {
         "version": checkpoint.version, "parameters": asdict(checkpoint.parameters),
@@ -60,79 +60,88 @@ def save(path: str | Path, checkpoint: Checkpoint) -> None:
             "gap0", "speed0", "energy0", "restitution", "steps", "remeshes", "rejected",
             "seconds", "cost")},
         "profile_times": list(history.profiles),
+        "frame_at_min_t": (None if checkpoint.frame_at_min is None
+                           else checkpoint.frame_at_min.t),
     }
     arrays = {"y": state.y, "v": state.v, "a": state.a, "samples": history.table()}
-    if state.w is not None:
-        arrays["w"] = state.w
-    if state.dv is not None:
-        arrays["dv"] = state.dv
-    if state.surface_pressure is not None:
-        arrays["surface_pressure"] = state.surface_pressure
+    optional = {"w": state.w, "dv": state.dv, "surface_pressure": state.surface_pressure,
+                "profile_at_h_min": history.profile_at_h_min}
+    arrays |= {name: value for name, value in optional.items() if value is not None}
     if state.fluid is not None:
         arrays |= {"fluid_points": state.fluid.points, "fluid_cells": state.fluid.cells,
                    "fluid_velocity": state.fluid.velocity}
-    if history.profile_at_h_min is not None:
-        arrays["profile_at_h_min"] = history.profile_at_h_min
     for k, profile in enumerate(history.profiles.values()):
         arrays[f"profile_{k}"] = profile
-    with atomic_path(path) as tmp:
-        with open(tmp, "wb") as handle:
-            np.savez(handle, meta=np.array(json.dumps(jsonable(meta))), **arrays)
+    if checkpoint.frame_at_min is not None:
+        arrays |= {f"frame_{name}": getattr(checkpoint.frame_at_min, name)
+                   for name in FRAME_ARRAYS}
+    write_sealed(path, meta, arrays)
 
 
 def load(path: str | Path, parameters: FSIParameters) -> Checkpoint:
     """Read a checkpoint written by :func:`save` for these ``parameters``.
 
-    InputError (the file is left as it is) when it is not one: damaged, truncated, of an
-    older version or of other parameters.
+    IntegrityError (an InputError; the file is left as it is) when it is not one: not
+    dragkit's, edited, truncated, of an older version or of other parameters.
     """
+    meta, arrays = read_sealed(path, "checkpoint of the full model")
     try:
-        return _read(path, parameters)
-    except InputError:
+        return _read(path, parameters, meta, arrays)
+    except IntegrityError:
         raise
-    except (OSError, EOFError, ValueError, KeyError, TypeError, zipfile.BadZipFile) as problem:
+    except (ValueError, KeyError, TypeError, IndexError) as problem:
         reason = str(problem).splitlines()[0] if str(problem) else type(problem).__name__
-        raise InputError(f"{path}: not a readable checkpoint of the full model ({reason}); "
-                         "delete it, or run without --resume to start afresh.") from None
+        raise IntegrityError(f"{path}: not a readable checkpoint of the full model ({reason}); "
+                             "it is kept as it is: delete it, or run without --resume to start "
+                             "afresh.") from None
 
 
-def _read(path: str | Path, parameters: FSIParameters) -> Checkpoint:
-    with np.load(path, allow_pickle=False) as data:
-        meta = json.loads(str(data["meta"]))
-        if meta.get("version") != VERSION:
-            raise InputError(f"{path}: checkpoint version {meta.get('version')} is not "
+def _read(path, parameters: FSIParameters, meta: dict, data: dict) -> Checkpoint:
+    if meta.get("version") != VERSION:
+        raise IntegrityError(f"{path}: checkpoint version {meta.get('version')} is not "
                              f"{VERSION}; delete it to start the run afresh.")
-        # a parameter added after the checkpoint was written had its default value then
-        defaults = {f.name: f.default for f in fields(FSIParameters)
-                    if f.default is not MISSING}
-        if {**jsonable(defaults), **meta["parameters"]} != jsonable(asdict(parameters)):
-            raise InputError(f"{path}: the checkpoint belongs to other parameters; delete "
-                             f"it or resume with the parameters it was written for.")
-        h = meta["history"]
-        history = History(gap0=h["gap0"], speed0=h["speed0"], energy0=h["energy0"],
-                          samples=History.samples_from(data["samples"]),
-                          profile_at_h_min=(data["profile_at_h_min"].copy()
-                                            if "profile_at_h_min" in data else None),
-                          profiles={float(t): data[f"profile_{k}"].copy()
-                                    for k, t in enumerate(meta["profile_times"])},
-                          restitution=h["restitution"], steps=h["steps"],
-                          remeshes=h["remeshes"], rejected=h["rejected"],
-                          seconds=h["seconds"], cost=h["cost"])
-        state = State(t=meta["t"], y=data["y"].copy(), v=data["v"].copy(),
-                      a=data["a"].copy(), dissipated=meta["dissipated"],
-                      w=data["w"].copy() if "w" in data else None,
-                      last_dt=meta.get("last_dt", 0.0),
-                      fluid=(FluidField(points=data["fluid_points"].copy(),
-                                        cells=data["fluid_cells"].copy(),
-                                        velocity=data["fluid_velocity"].copy())
-                             if "fluid_points" in data else None),
-                      fluid_kinetic=meta.get("fluid_kinetic", 0.0),
-                      transfer=meta.get("transfer", 0.0), numerical=meta.get("numerical", 0.0),
-                      dv=data["dv"].copy() if "dv" in data else None,
-                      damped=meta.get("damped", 0.0),
-                      surface_pressure=(data["surface_pressure"].copy()
-                                        if "surface_pressure" in data else None))
-    return Checkpoint(parameters=parameters, state=state, dt=meta["dt"], history=history,
-                      frames_done=meta["frames_done"],
-                      ceiling=math.inf if meta.get("ceiling") is None else meta["ceiling"],
-                      geometry_tol=meta.get("geometry_tol", LEGACY_GEOMETRY_TOL))
+    if not same_parameters(meta["parameters"], parameters):
+        raise IntegrityError(f"{path}: the checkpoint belongs to other parameters; delete "
+                             "it or resume with the parameters it was written for.")
+    h = meta["history"]
+    history = History(gap0=h["gap0"], speed0=h["speed0"], energy0=h["energy0"],
+                      samples=samples_from(data["samples"]),
+                      profile_at_h_min=data.get("profile_at_h_min"),
+                      profiles={float(t): data[f"profile_{k}"]
+                                for k, t in enumerate(meta["profile_times"])},
+                      restitution=h["restitution"], steps=h["steps"],
+                      remeshes=h["remeshes"], rejected=h["rejected"],
+                      seconds=h["seconds"], cost=h["cost"])
+    state = State(t=meta["t"], y=data["y"], v=data["v"], a=data["a"],
+                  dissipated=meta["dissipated"], w=data.get("w"), last_dt=meta["last_dt"],
+                  fluid=(FluidField(points=data["fluid_points"], cells=data["fluid_cells"],
+                                    velocity=data["fluid_velocity"])
+                         if "fluid_points" in data else None),
+                  fluid_kinetic=meta["fluid_kinetic"], transfer=meta["transfer"],
+                  numerical=meta["numerical"], dv=data.get("dv"), damped=meta["damped"],
+                  surface_pressure=data.get("surface_pressure"))
+    frame = None
+    if meta["frame_at_min_t"] is not None:
+        frame = Frame(t=meta["frame_at_min_t"],
+                      **{name: data[f"frame_{name}"] for name in FRAME_ARRAYS})
+    checkpoint = Checkpoint(parameters=parameters, state=state, dt=meta["dt"],
+                            history=history, frames_done=meta["frames_done"],
+                            ceiling=math.inf if meta["ceiling"] is None else meta["ceiling"],
+                            geometry_tol=meta["geometry_tol"], frame_at_min=frame)
+    _check_state(path, checkpoint)
+    return checkpoint
+
+
+def _check_state(path, checkpoint: Checkpoint) -> None:
+    """Refuse a state no run can have written: non-finite numbers, velocity and acceleration
+    of other shapes (the driver checks the sizes against its solid)."""
+    state, history = checkpoint.state, checkpoint.history
+    finite = all(np.all(np.isfinite(a)) for a in (state.y, state.v, state.a))
+    scalars = (state.t, state.dissipated, checkpoint.dt, history.energy0, history.gap0)
+    if not finite or not all(math.isfinite(x) for x in scalars) or not checkpoint.dt > 0:
+        raise IntegrityError(f"{path}: the checkpoint's state is not finite (or its step not "
+                             "positive) as a run's must be; it is kept as it is: delete it to "
+                             "start the run afresh.")
+    if state.a.shape != state.v.shape:
+        raise IntegrityError(f"{path}: the checkpoint's arrays do not fit together; it is kept "
+                             "as it is: delete it to start the run afresh.")

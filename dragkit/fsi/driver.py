@@ -31,11 +31,12 @@ from __future__ import annotations
 import math
 import numbers
 import time
+from dataclasses import replace
 from pathlib import Path
 
 import numpy as np
 
-from ..errors import InputError
+from ..errors import InputError, IntegrityError
 from ..estimates import truncation_radius
 from ..geometry import Sphere
 from ..limits import MAX_GAP_FRACTION, MAX_GEOMETRY_TOL, check_fsi_time
@@ -259,9 +260,10 @@ def run(params: FSIParameters, *, checkpoint: Path | None = None, resume: bool =
                     if 0 < t < params.t_end})
     if resume and checkpoint is not None and Path(checkpoint).exists():
         saved = ckpt.load(checkpoint, params)
+        _check_sizes(checkpoint, saved.state, setup.solid)
         state, dt, history, frames_done = saved.state, saved.dt, saved.history, \
             saved.frames_done
-        ceiling = saved.ceiling
+        ceiling, frame_at_min = saved.ceiling, saved.frame_at_min
         # continue with the tolerance the run began with (bit-identical resumption)
         setup.stepper.geometry_tol = saved.geometry_tol
     else:
@@ -271,12 +273,21 @@ def run(params: FSIParameters, *, checkpoint: Path | None = None, resume: bool =
                           energy0=e["kinetic"] + e["elastic"] + e["potential"])
         history.add(setup.sample(state, 0.0, 0, history.energy0),
                     profile(setup.stepper.interface(state.y)))
-        dt, frames_done, ceiling = setup.first_dt(), 0, math.inf
+        dt, frames_done, ceiling, frame_at_min = setup.first_dt(), 0, math.inf, None
     loop = _Loop(setup, history, state, dt, frames_done, times, checkpoint, progress,
                  observer, start)
-    loop.ceiling = ceiling
+    loop.ceiling, loop.frame_at_min = ceiling, frame_at_min
     status, message = loop.march()
     return loop.result(status, message)
+
+
+def _check_sizes(path, state: State, solid: Solid) -> None:
+    """A checkpoint's state has the sizes of this run's solid (else it is not this run's)."""
+    if state.y.size != solid.n_unknowns or state.v.size != solid.n_displacement:
+        raise IntegrityError(
+            f"{path}: the checkpoint's state has {state.y.size} unknowns and "
+            f"{state.v.size} velocities, this run's solid {solid.n_unknowns} and "
+            f"{solid.n_displacement}; it is kept as it is: delete it to start the run afresh.")
 
 
 class _Loop:
@@ -361,7 +372,7 @@ class _Loop:
                 new.t >= self.times[self.frames_done] * (1 - 1e-12):
             history.profiles[self.times[self.frames_done]] = profile(interface)
             if self.observer is not None:
-                self.observer(setup.frame(new, info))
+                self.observer(replace(setup.frame(new, info), index=self.frames_done))
             self.frames_done += 1
         if self.progress is not None:
             self.progress(new.t)
@@ -371,7 +382,7 @@ class _Loop:
         ckpt.save(self.checkpoint, ckpt.Checkpoint(
             parameters=self.setup.params, state=self.state, dt=self.dt,
             history=self.history, frames_done=self.frames_done, ceiling=self.ceiling,
-            geometry_tol=self.setup.geometry_tol))
+            geometry_tol=self.setup.geometry_tol, frame_at_min=self.frame_at_min))
 
     def result(self, status: str, message: str) -> RunResult:
         setup, history = self.setup, self.history
@@ -379,12 +390,15 @@ class _Loop:
         if status != "ok" and self.checkpoint is not None:
             self._save()
         if self.observer is not None:
+            # numbered after the frame times delivered, as in an uninterrupted run
+            index = self.frames_done
             if self.frame_at_min is not None:
-                self.observer(self.frame_at_min)
+                self.observer(replace(self.frame_at_min, index=index))
+                index += 1
             # a resumed run that ends before accepting a step has no fluid fields of its own
             # to show: its last frame was written by the run it resumes
             if self.info is not None or setup.params.mu == 0.0:
-                self.observer(setup.frame(self.state, self.info))
+                self.observer(replace(setup.frame(self.state, self.info), index=index))
         h_min, t_min = history.minimum()
         last = history.samples[-1]
         energy = setup.energy(self.state)

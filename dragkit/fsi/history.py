@@ -79,11 +79,24 @@ class History:
 
     def table(self) -> np.ndarray:
         """The samples as a (steps, fields) array (for checkpoints)."""
-        return np.array([astuple(s) for s in self.samples], dtype=float).reshape(
-            -1, len(SAMPLE_FIELDS))
+        return samples_table(self.samples)
 
     @staticmethod
     def samples_from(table: np.ndarray) -> list[Sample]:
-        kinds = {f.name: f.type for f in fields(Sample)}
-        return [Sample(**{name: (int(v) if kinds[name] in (int, "int") else float(v))
-                          for name, v in zip(SAMPLE_FIELDS, row)}) for row in table]
+        return samples_from(table)
+
+
+def samples_table(samples: list[Sample]) -> np.ndarray:
+    """Samples as a (steps, fields) float array, columns in SAMPLE_FIELDS order."""
+    return np.array([astuple(s) for s in samples], dtype=float).reshape(-1, len(SAMPLE_FIELDS))
+
+
+def samples_from(table: np.ndarray) -> list[Sample]:
+    """The samples of :func:`samples_table`'s array; ValueError if its shape is not one."""
+    table = np.asarray(table, dtype=float)
+    if table.ndim != 2 or table.shape[1] != len(SAMPLE_FIELDS):
+        raise ValueError(f"a table of samples has {len(SAMPLE_FIELDS)} columns; got shape "
+                         f"{table.shape}")
+    kinds = {f.name: f.type for f in fields(Sample)}
+    return [Sample(**{name: (int(v) if kinds[name] in (int, "int") else float(v))
+                      for name, v in zip(SAMPLE_FIELDS, row)}) for row in table]

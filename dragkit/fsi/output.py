@@ -34,7 +34,7 @@ import numpy as np
 from ..errors import InputError
 from ..fileio import atomic_path, write_csv_table, write_json, write_text
 from .diagnostics import bottom_wave, curve_points
-from .records import Frame, RunResult, Sample
+from .records import Frame, RunResult, Sample, parameters_digest
 
 __all__ = ["SERIES_COLUMNS", "FrameWriter", "summary", "write_profile", "write_pvd",
            "write_run", "write_series"]
@@ -97,7 +97,8 @@ def write_run(run_dir: str | Path, result: RunResult, name: str) -> list[Path]:
     meta = {"run": name, "mu": repr(p.mu), "dim": str(p.dim), "radius": repr(p.radius),
             "gap0": repr(p.gap0), "velocity0": repr(p.velocity0), "status": result.status}
     written = [write_series(run_dir / "series.csv", result.samples, meta)]
-    record = {"run": name, **summary(result), "parameters": asdict(p)}
+    record = {"run": name, **summary(result), "parameters": asdict(p),
+              "parameters_sha256": parameters_digest(p)}
     write_json(run_dir / "run.json", record)
     written.append(run_dir / "run.json")
     if result.profile_at_h_min is not None:
@@ -125,10 +126,12 @@ def write_pvd(path: str | Path, entries: list[dict]) -> Path:
 class FrameWriter:
     """The driver's observer: each Frame -> two VTU files, the interface CSV, index and .pvd.
 
-    With ``resume``, the index of the interrupted run is read back; the first
-    frame that arrives drops the entries after it (written past the last
-    checkpoint, they are computed again) and the numbering continues. Without,
-    the frame files of an earlier run in the same folder are removed.
+    A frame is numbered by its ``index`` in the run's sequence (the driver's), or in
+    the order of arrival when it has none. With ``resume``, the index of the
+    interrupted run is read back; the first frame that arrives drops the entries
+    from its number on (written past the last checkpoint, they are computed again),
+    so that the resumed run's files are those of an uninterrupted one. Without, the
+    frame files of an earlier run in the same folder are removed.
     """
 
     def __init__(self, run_dir: str | Path, name: str, resume: bool = False):
@@ -153,14 +156,15 @@ class FrameWriter:
 
     def __call__(self, frame: Frame) -> None:
         t = float(frame.t)
-        stale = [e for e in self.entries if _same(e["t"], t) or (self._resumed and e["t"] > t)]
+        n = frame.index if frame.index >= 0 else self._next
+        stale = [e for e in self.entries if _same(e["t"], t) or e["index"] == n
+                 or (self._resumed and e["index"] >= n)]
         self._resumed = False
         for entry in stale:
             self.entries.remove(entry)
             for kind in ("fluid", "solid", "interface"):
                 (self.run_dir / entry[kind]).unlink(missing_ok=True)
-        n = self._next
-        self._next += 1
+        self._next = n + 1
         entry = {"t": t, "index": n, "fluid": f"frames/fluid_{n:04d}.vtu",
                  "solid": f"frames/solid_{n:04d}.vtu",
                  "interface": f"frames/interface_{n:04d}.csv"}

@@ -9,9 +9,13 @@ N = 3, both halves for N = 2, per unit length).
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
+import hashlib
+import json
+from dataclasses import MISSING, asdict, dataclass, field, fields
 
 import numpy as np
+
+from ..fileio import jsonable
 
 # The geometry iteration's tolerance of every run made before the driver had a rule for it
 # (dragkit.fsi.driver.GEOMETRY_TOL): the value of a result or checkpoint that records none.
@@ -57,6 +61,24 @@ class FSIParameters:
     geometry_tol: float | None = None
 
 
+def parameters_record(params: FSIParameters) -> dict:
+    """The parameters as plain JSON data (non-finite floats as None)."""
+    return jsonable(asdict(params))
+
+
+def parameters_digest(params: FSIParameters) -> str:
+    """sha256 of the parameters' canonical JSON: the identity of a run's physics and numerics."""
+    text = json.dumps(parameters_record(params), sort_keys=True, separators=(",", ":"))
+    return hashlib.sha256(text.encode()).hexdigest()
+
+
+def same_parameters(stored: dict, params: FSIParameters) -> bool:
+    """Whether ``stored`` (a :func:`parameters_record`, maybe older) describes ``params``:
+    a parameter added after it was written had its default value then."""
+    defaults = {f.name: f.default for f in fields(FSIParameters) if f.default is not MISSING}
+    return {**jsonable(defaults), **stored} == parameters_record(params)
+
+
 @dataclass(frozen=True)
 class Sample:
     """One row of the time series (one accepted step)."""
@@ -92,6 +114,9 @@ class Frame:
     displacement: np.ndarray  # (2, ns)
     solid_velocity: np.ndarray  # (2, ns)
     interface: np.ndarray  # (2, k) interface nodes, bottom point on the axis to top point
+    # its place in the run's sequence of frames (the driver's; -1: not numbered), so that a
+    # resumed run numbers its frames as the uninterrupted one
+    index: int = -1
 
 
 @dataclass

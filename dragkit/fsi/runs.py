@@ -9,9 +9,17 @@ machinery of the drag tables (one MKL thread per worker).
 Every run checkpoints to ``CHECKPOINTS/RUN.ckpt`` (the driver's format), where
 CHECKPOINTS is ``OUT/checkpoints`` with an output folder, else the folder
 ``SCENE.checkpoints`` beside the scene file. A finished run stores its result as
-``RUN.done`` there (and drops the checkpoint); with ``resume`` a finished run is
-reused and an interrupted one continues from its checkpoint. A failed run keeps
-its checkpoint.
+``RUN.done`` there (a sealed record, :mod:`.result_file`; and drops the checkpoint);
+with ``resume`` a finished run is reused and an interrupted one continues from its
+checkpoint. A failed run keeps its checkpoint. A shipped scene (one in dragkit's own
+``scenes/`` folder) keeps its checkpoints in the working folder instead, never in the
+installed package.
+
+One writer per run: ``simulate`` holds ``CHECKPOINTS/RUN.lock`` (:mod:`dragkit.lockfile`)
+for every run of the scene while it runs, and a second process that wants one of them
+is refused, naming the holder. ``CHECKPOINTS/RUN.owner.json`` records the sha256 of the
+run's parameters; a run of other parameters under the same name (another scene of the
+same name, an edited scene) is refused unless ``force`` replaces the old one.
 """
 
 from __future__ import annotations
@@ -22,7 +30,8 @@ from dataclasses import asdict, dataclass
 from pathlib import Path
 
 from ..errors import InputError
-from .records import RunResult
+from ..fileio import write_json
+from .records import RunResult, parameters_digest
 from .scene import FSIScene
 from .worker import DRIVER, RunTask, run_task
 
@@ -56,7 +65,16 @@ def checkpoint_dir(scene: FSIScene, out_dir: str | Path | None) -> Path:
     if out_dir is not None:
         return Path(out_dir) / "checkpoints"
     folder = scene.path.parent if scene.path is not None else Path.cwd()
+    if _is_shipped(folder):
+        folder = Path.cwd()
     return folder / f"{scene.name}.checkpoints"
+
+
+def _is_shipped(folder: Path) -> bool:
+    from ..shipped import shipped_dir
+
+    shipped = shipped_dir("scenes")
+    return shipped is not None and folder.resolve() == shipped.resolve()
 
 
 def ended(scene: FSIScene, out_dir: str | Path) -> tuple:
@@ -90,7 +108,7 @@ def make_tasks(scene: FSIScene, out_dir: str | Path | None = None, *, resume: bo
 
 def simulate(scene: FSIScene, out_dir: str | Path | None = None, *, jobs: int = 1,
              scheduler: str | None = None, resume: bool = False, driver: str = DRIVER,
-             progress: Progress | None = None) -> list[FSIRun]:
+             progress: Progress | None = None, force: bool = False) -> list[FSIRun]:
     """Run every viscosity of ``scene``; with ``out_dir`` write the files of every run.
 
     Parameters
@@ -102,12 +120,60 @@ def simulate(scene: FSIScene, out_dir: str | Path | None = None, *, jobs: int = 
     driver : "module:function" of the time driver (default ``dragkit.fsi.driver:run``).
     progress : ``progress(label, t, t_end)`` after each step (in this process) or after
         each finished run (workers).
+    force : replace runs of other parameters stored under the same names (else refused).
 
-    Returns the runs in the scene's order. Failure is data: see ``FSIRun.ok``.
+    Returns the runs in the scene's order. Failure is data: see ``FSIRun.ok``. Raises
+    LockError (an InputError) if another process is writing one of the runs, InputError
+    if a run of other parameters is stored under one of their names (without ``force``).
     """
+    from ..lockfile import hold_all
+
     if jobs < 1:
         raise InputError(f"`jobs` must be >= 1; got {jobs}.")
     tasks = make_tasks(scene, out_dir, resume=resume, driver=driver)
+    locks = {f"the run {task.label} in {Path(task.checkpoint).parent}":
+             Path(task.checkpoint).with_suffix(".lock") for task in tasks}
+    with hold_all(locks):
+        for task in tasks:
+            _claim(task, force)
+        return _run_tasks(tasks, jobs, scheduler, progress)
+
+
+def _claim(task: RunTask, force: bool) -> None:
+    """Record this task's parameters as its run's; refuse (or, with force, clear) another's."""
+    import shutil
+
+    owner = Path(task.checkpoint).with_suffix(".owner.json")
+    digest = parameters_digest(task.parameters)
+    stored = _stored_digest(owner, "parameters_sha256")
+    if stored is None and task.run_dir is not None:  # a run written before owner files
+        stored = _stored_digest(Path(task.run_dir) / "run.json", "parameters_sha256")
+    if stored not in (None, digest):
+        if not force:
+            raise InputError(
+                f"{owner.parent}: the run {task.label} there has other parameters (sha256 "
+                f"{stored[:12]}..., this scene's {digest[:12]}...); give another --out or scene "
+                f"name, or pass --force to replace it.")
+        for stale in (Path(task.checkpoint), Path(task.done)):
+            stale.unlink(missing_ok=True)
+        if task.run_dir is not None:
+            shutil.rmtree(task.run_dir, ignore_errors=True)
+    if stored != digest:
+        write_json(owner, {"run": task.label, "parameters_sha256": digest})
+
+
+def _stored_digest(path: Path, key: str) -> str | None:
+    import json
+
+    try:
+        value = json.loads(path.read_text(encoding="utf-8")).get(key)
+    except (OSError, ValueError, AttributeError):
+        return None
+    return value if isinstance(value, str) else None
+
+
+def _run_tasks(tasks: list[RunTask], jobs: int, scheduler: str | None,
+               progress: Progress | None) -> list[FSIRun]:
     records: dict[str, dict] = {}
     if jobs == 1 and scheduler is None:
         for task in tasks:

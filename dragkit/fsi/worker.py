@@ -14,7 +14,6 @@ from __future__ import annotations
 
 import importlib
 import os
-import pickle
 import platform
 import time
 from dataclasses import dataclass
@@ -35,7 +34,7 @@ class RunTask:
     driver: str  # "module:function"
     run_dir: str | None  # the run's output folder; None: no files
     checkpoint: str  # the driver's checkpoint file
-    done: str  # the finished result (pickled), reused with resume
+    done: str  # the finished result (a sealed record: .result_file), reused with resume
     resume: bool
 
 
@@ -54,6 +53,7 @@ def run_task(task: RunTask, progress=None) -> dict:
     """
     from ..errors import DragkitError, InputError
     from .output import FrameWriter, write_run
+    from .result_file import load_result, save_result
 
     params = task.parameters
     done, checkpoint = Path(task.done), Path(task.checkpoint)
@@ -61,7 +61,7 @@ def run_task(task: RunTask, progress=None) -> dict:
     record = {"key": task.key, "label": task.label, "resumed": False, "reused": False,
               "worker": {"host": platform.node(), "pid": os.getpid()}}
     if task.resume and done.is_file():
-        result = _load_done(done, params)
+        result = load_result(done, params)
         if result is not None:
             if run_dir is not None:
                 write_run(run_dir, result, task.label)
@@ -82,7 +82,7 @@ def run_task(task: RunTask, progress=None) -> dict:
     if run_dir is not None:
         write_run(run_dir, result, task.label)
     if result.status == "ok":
-        _store_done(done, result)
+        save_result(done, result)
         checkpoint.unlink(missing_ok=True)  # the finished result replaces it
     return {**record, "result": result, "resumed": resume}
 
@@ -96,18 +96,3 @@ def _failed(params, message: str, seconds: float):
                      energy_residual=nan, energy={}, steps=0, remeshes=0, seconds=seconds,
                      geometry_tol=None)
 
-
-def _store_done(path: Path, result) -> None:
-    from ..fileio import atomic_path
-
-    with atomic_path(path) as tmp:
-        tmp.write_bytes(pickle.dumps(result, protocol=pickle.HIGHEST_PROTOCOL))
-
-
-def _load_done(path: Path, params):
-    """The stored result if it is readable and belongs to these very parameters."""
-    try:
-        result = pickle.loads(path.read_bytes())
-    except (OSError, pickle.UnpicklingError, EOFError, AttributeError, ImportError):
-        return None
-    return result if getattr(result, "parameters", None) == params else None
