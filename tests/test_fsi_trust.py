@@ -298,3 +298,29 @@ def test_the_stored_result_carries_every_field_of_a_run_result(tmp_path):
 
     stored = {"parameters", "samples", "profile_at_h_min", "profiles", *result_file._SCALARS}
     assert {f.name for f in fields(RunResult)} == stored
+
+
+def test_a_frame_index_never_names_the_files_it_deletes(tmp_path):
+    # the writer deletes the files of stale frames: a crafted index naming another file
+    # (here a file outside the run) must not make it delete that file
+    from dragkit.fsi.output import FrameWriter
+    from dragkit.fsi.records import Frame
+
+    victim = tmp_path / "precious.txt"
+    victim.write_text("keep me")
+    run_dir = tmp_path / "run"
+    run_dir.mkdir()
+    (run_dir / "frames.json").write_text(json.dumps(
+        [{"t": 0.5, "index": 0, "fluid": "../precious.txt", "solid": "../precious.txt",
+          "interface": "../precious.txt"}]))
+    writer = FrameWriter(run_dir, "run", resume=True)
+    assert writer.entries[0]["fluid"] == "frames/fluid_0000.vtu"
+    # one P2 triangle for the fluid and the solid: frame 0 again replaces the stale entry
+    points = np.array([[0, 1, 0, 0.5, 0.5, 0], [0, 0, 1, 0, 0.5, 0.5]], dtype=float)
+    cells = np.arange(6).reshape(6, 1)
+    writer(Frame(t=0.5, fluid_points=points, fluid_cells=cells, velocity=points,
+                 pressure=points[0], solid_points=points, solid_cells=cells,
+                 displacement=points, solid_velocity=points, interface=points[:, :3],
+                 index=0))
+    assert victim.read_text() == "keep me"
+    assert (run_dir / "frames" / "fluid_0000.vtu").is_file()

@@ -25,6 +25,7 @@ the frames of a run that fails later are kept; the .pvd is rewritten after each.
 from __future__ import annotations
 
 import json
+import math
 from dataclasses import asdict
 from pathlib import Path
 from xml.sax.saxutils import quoteattr
@@ -165,9 +166,7 @@ class FrameWriter:
             for kind in ("fluid", "solid", "interface"):
                 (self.run_dir / entry[kind]).unlink(missing_ok=True)
         self._next = n + 1
-        entry = {"t": t, "index": n, "fluid": f"frames/fluid_{n:04d}.vtu",
-                 "solid": f"frames/solid_{n:04d}.vtu",
-                 "interface": f"frames/interface_{n:04d}.csv"}
+        entry = _entry(t, n)
         _write_vtu(self.run_dir / entry["fluid"], frame.fluid_points, frame.fluid_cells,
                    {"velocity": frame.velocity, "pressure": frame.pressure})
         _write_vtu(self.run_dir / entry["solid"], frame.solid_points, frame.solid_cells,
@@ -199,14 +198,28 @@ def _write_vtu(path: Path, points: np.ndarray, cells: np.ndarray, fields: dict) 
         mesh.write(tmp, file_format="vtu")
 
 
+def _entry(t: float, n: int) -> dict:
+    """The index entry of frame ``n`` at time ``t``: its files are named by ``n`` alone."""
+    return {"t": t, "index": n, "fluid": f"frames/fluid_{n:04d}.vtu",
+            "solid": f"frames/solid_{n:04d}.vtu", "interface": f"frames/interface_{n:04d}.csv"}
+
+
 def _frame_entries(path: Path) -> list[dict]:
-    """The frame index of an interrupted run; InputError if it is damaged (kept as it is)."""
+    """The frame index of an interrupted run; InputError if it is damaged (kept as it is).
+
+    Only each entry's time and number are read: the file names follow from the number
+    (a name in the file is never trusted: the writer deletes the files of stale frames).
+    """
     try:
         entries = json.loads(path.read_bytes().decode("utf-8"))
-        if not (isinstance(entries, list) and all(isinstance(e, dict) and "index" in e
-                                                   and "t" in e for e in entries)):
-            raise ValueError("expected a list of frames with their index and time")
+        if not isinstance(entries, list):
+            raise ValueError("expected a list of frames")
+        for e in entries:
+            if not (isinstance(e, dict) and isinstance(e.get("index"), int)
+                    and not isinstance(e["index"], bool) and 0 <= e["index"] < 10**6
+                    and isinstance(e.get("t"), int | float) and math.isfinite(e["t"])):
+                raise ValueError(f"expected frames with their number and time; got {e!r:.80}")
     except (OSError, ValueError) as problem:  # UnicodeDecodeError and JSON errors included
         raise InputError(f"{path}: the frame index of the run is damaged ({problem}); delete "
                          "the run's folder, or run without --resume to start afresh.") from None
-    return entries
+    return [_entry(float(e["t"]), e["index"]) for e in entries]
