@@ -44,6 +44,12 @@ DESCRIPTIONS = {
     "calibrate-fsi-snapshots": "The paper's exponent law fitted to the full model's own "
                                "interfaces.",
     "csm": "The elastic solid on Turek and Hron's CSM benchmarks.",
+    "csm3-": "The elastic solid's time series on Turek and Hron's CSM3 benchmark, per mesh "
+             "size and time step.",
+    "fsi-paper-fig2-distance": "The paper's full-model run against the reduced model "
+                               "(Fig. 2): the distance of their gaps h(t).",
+    "fsi-paper-profile_h_min": "The interface of the paper's full-model run at its minimal "
+                               "gap, in the profile format.",
     "fsi-paper-resolution1": "The paper's full-model run at resolution 1.",
     "fsi_convergence": "The paper's full-model run at successive resolutions: h_min, its time "
                        "and the restitution per level.",
@@ -101,12 +107,13 @@ def write_pages(json_dirs: list[Path], csv_dirs: list[Path], benchmarks: Path | 
          "Checks of the solvers against exact results, literature benchmarks and each other, "
          "as recorded by the benchmark scripts in `benchmarks/`. Every table on these pages is "
          "generated from the results files when the documentation is built; rerun a benchmark "
-         "to refresh its page."),
+         "to refresh its page. Each page shows the machine, date, versions and command that "
+         "its file records, and \"not recorded\" for those it lacks."),
         ("performance", "Performance",
          "What a computation costs: seconds, unknowns and memory against the accuracy reached, "
          "as recorded by the benchmark scripts in `benchmarks/`. Every table on these pages is "
          "generated from the results files when the documentation is built. Times depend on "
-         "the machine each file names."),
+         "the machine each file names (\"not recorded\" where a file lacks it)."),
     ):
         mine = [e for e in entries if e[0] == kind]
         lines = [f"# {title}", "", intro, "",
