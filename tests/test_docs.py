@@ -9,6 +9,7 @@ from __future__ import annotations
 import json
 import os
 import re
+import shlex
 import subprocess
 import sys
 from pathlib import Path
@@ -97,6 +98,56 @@ def test_link_check_finds_missing_files_and_anchors(tmp_path):
     problems = check_links.broken_links(tmp_path)
     assert problems == ["index.html: sub/page.html#gone: no anchor #gone",
                         "index.html: missing.html: no such file"]
+
+
+def _documented_commands() -> list[tuple[str, str]]:
+    """Every ``dragkit ...`` line of the ``sh`` blocks of the README and the docs pages."""
+    pages = [ROOT / "README.md", *sorted((ROOT / "docs").glob("*.md")),
+             *sorted((ROOT / "docs" / "guide").glob("*.md"))]
+    found = []
+    for page in pages:
+        for block in re.findall(r"```sh\n(.*?)```", page.read_text(encoding="utf-8"), re.S):
+            for line in block.splitlines():
+                line = line.split(" #")[0].strip()
+                line = line.split("&&", 1)[1].strip() if "&& dragkit" in line else line
+                if line.startswith("dragkit "):
+                    found.append((page.relative_to(ROOT).as_posix(), line))
+    return found
+
+
+def test_documented_commands_parse(tmp_path, monkeypatch):
+    """Each documented command names real subcommands and options with valid values.
+
+    Parsed, not run (click's own parsing and the option types' checks): the commands that run
+    in seconds are run by the examples and the CLI tests. Placeholder files of the examples
+    (``snapshot.csv``, ``spec.toml``) are made empty in a scratch folder beside links to the
+    shipped ``scenes/`` and ``tables/``.
+    """
+    import click
+
+    from dragkit.cli import cli
+
+    for folder in ("scenes", "tables"):
+        (tmp_path / folder).symlink_to(ROOT / folder)
+    for placeholder in ("snapshot.csv", "spec.toml"):
+        (tmp_path / placeholder).write_text("")
+    monkeypatch.chdir(tmp_path)
+    commands = _documented_commands()
+    assert len(commands) > 20
+    for page, line in commands:
+        args = shlex.split(line)[1:]
+        parent = click.Context(cli, info_name="dragkit")
+        command = cli
+        while isinstance(command, click.Group):
+            name, args = args[0], args[1:]
+            command = command.get_command(parent, name)
+            assert command is not None, f"{page}: {line!r}: no command {name!r}"
+            if isinstance(command, click.Group):
+                parent = click.Context(command, info_name=name, parent=parent)
+        try:
+            command.make_context(name, args, parent=parent)
+        except click.ClickException as problem:
+            pytest.fail(f"{page}: {line!r}: {problem.format_message()}")
 
 
 @pytest.mark.slow
