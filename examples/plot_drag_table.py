@@ -46,7 +46,9 @@ print(f"fit on {fit['h_min']:g} <= h <= {fit['h_max']:.3g}: D = {fit['C']:.4f} h
 fig, (left, right) = plt.subplots(1, 2, figsize=(9, 3.6), layout="constrained")
 left.semilogx(h, D * h, "-", label="table")
 left.semilogx(table.grid_h, table.D_grid[:, 0] * table.grid_h, "o", ms=3, label="nodes")
-left.semilogx(h, (fit["C"] * h ** -fit["p"] + fit["c3"]) * h, ":", label="near-contact fit")
+window = h <= fit["h_max"]
+left.semilogx(h[window], (fit["C"] * h[window] ** -fit["p"] + fit["c3"]) * h[window], "-",
+              lw=3, alpha=0.5, label="near-contact fit (its window)")
 left.axhline(6 * np.pi, color="k", ls=":", label=r"$6\pi$")
 left.set(xlabel="h / R", ylabel="D h", title="the shipped sphere table")
 left.legend()
