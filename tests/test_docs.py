@@ -71,6 +71,21 @@ def test_results_page_shows_provenance_or_not_recorded(tmp_path):
     assert "| 0 | 0.0007 |" in csv_page
 
 
+def test_results_page_reads_structured_provenance(tmp_path):
+    results = tmp_path / "results"
+    results.mkdir()
+    (results / "run.json").write_text(json.dumps({
+        "provenance": {"date": "the date", "versions": {"numpy": "2.4", "scipy": "1.17"},
+                       "command": ["python", "benchmarks/run.py", "--fast"]},
+        "value": 1.0}))
+    dragkit_results.write_pages([results], [], None, tmp_path / "out")
+    page = (tmp_path / "out" / "results" / "results-run-json.md").read_text()
+    assert "| versions | numpy 2.4, scipy 1.17 |" in page
+    assert "| command | python benchmarks/run.py --fast |" in page
+    assert "| date | the date |" in page and "| machine | not recorded |" in page
+    assert "## provenance" not in page  # shown once, in the provenance table
+
+
 def test_every_results_file_gets_a_page(tmp_path):
     results = ROOT / "benchmarks" / "results"
     pages = dragkit_results.write_pages([results], [], ROOT / "benchmarks", tmp_path)

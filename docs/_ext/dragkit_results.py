@@ -22,6 +22,7 @@ import math
 from pathlib import Path
 
 PROVENANCE = ("machine", "date", "versions", "command")
+NESTED = ("provenance", "meta", "metadata")  # where a file may keep those keys instead
 NOT_RECORDED = "not recorded"
 MAX_LIST = 12  # list entries shown in a table cell before "... (n entries)"
 MAX_STRING = 400  # characters of a string shown in a table cell
@@ -143,12 +144,32 @@ def _json_entry(path: Path, scripts: dict[str, str]):
                 [f"This file could not be read: {_escape(str(problem))}."])
     provenance = {}
     if isinstance(data, dict):
-        provenance = {key: data[key] for key in PROVENANCE if key in data}
-        data = {key: value for key, value in data.items() if key not in PROVENANCE}
+        provenance = _provenance(data)
+        data = {key: value for key, value in data.items()
+                if key not in PROVENANCE and not (key in NESTED and isinstance(value, dict))}
     provenance["written by"] = _writer(path.name, scripts)
     body: list[str] = []
     _render(data, 2, body, "")
     return _kind(stem), stem, source, provenance, body
+
+
+def _provenance(data: dict) -> dict:
+    """The provenance keys of a results file: top-level, or in a nested provenance dict."""
+    found = {}
+    for holder in [data, *(data[k] for k in NESTED if isinstance(data.get(k), dict))]:
+        for key in PROVENANCE:
+            if key in holder and key not in found:
+                found[key] = _provenance_text(holder[key])
+    return found
+
+
+def _provenance_text(value) -> str:
+    """A provenance value as one line: versions {name: version}, a command as argv."""
+    if isinstance(value, dict):
+        return ", ".join(f"{name} {version}" for name, version in value.items())
+    if isinstance(value, list):
+        return " ".join(str(v) for v in value)
+    return str(value)
 
 
 def _csv_entry(path: Path, scripts: dict[str, str]):
