@@ -32,6 +32,9 @@ from .limits import (
     MAX_BASE_SIZE,
     MIN_LEVELS,
     base_size,
+    bem_reachable,
+    check_bem_reachable,
+    check_bem_request,
     check_request,
 )
 from .meshing import MeshSizing, build_meshes, refine, symmetry_name
@@ -91,6 +94,9 @@ class DragResult:
     levels: list[Level] = field(default_factory=list)
     sampling_error: float = 0.0  # a profile's spline against the sampled shape (absolute)
     solution: StokesSolution | None = field(default=None, repr=False, compare=False)
+    # "fem" (this module) or "bem" (dragkit.bem: dofs = 2 per node, D_check nan, L inf)
+    discretization: str = "fem"
+    bem_levels: list = field(default_factory=list)  # BEM: (nodes, panels, D, seconds) per level
 
     @property
     def relative_error_estimate(self) -> float:
@@ -98,7 +104,10 @@ class DragResult:
 
     @property
     def check_gap(self) -> float:
-        """|D_check - D_finest| / D: how far the traction integral is from the dissipation."""
+        """|D_check - D_finest| / D: how far the traction integral is from the dissipation.
+
+        nan for the BEM, whose D is the traction integral itself.
+        """
         return abs(self.D_check - self.D_finest) / abs(self.D_finest)
 
     def to_dict(self) -> dict:
@@ -221,9 +230,42 @@ def _ladder(body, h, dim, rtol, L, solver, max_unknowns, keep_solution) -> dict:
     )
 
 
+METHODS = ("auto", "fem", "bem")  # drag(method=...): "auto" picks the BEM where it applies
+BEM_KINDS = ("sphere", "spheroid")  # the bodies "auto" gives the BEM (verified against exact D)
+
+
+def choose_method(body: Body, h: float, dim: int, rtol: float, method: str, *,
+                  fem_only: bool = False) -> str:
+    """"fem" or "bem" for a request; "auto" takes the BEM for a verified body within its floor.
+
+    ``fem_only``: an option that only the FEM has was given (keep_solution, a solver,
+    max_unknowns); "auto" then takes the FEM and "bem" is refused.
+    """
+    if method not in METHODS:
+        raise InputError(f"`method` must be one of {', '.join(METHODS)}; got {method!r}.")
+    if method == "auto":
+        reachable = bem_reachable(rtol, h / body.scale, dim)
+        return "bem" if body.kind in BEM_KINDS and reachable and not fem_only else "fem"
+    if method == "bem":
+        if fem_only:
+            raise InputError("keep_solution, solver and max_unknowns are FEM options; drop them "
+                             "for method=\"bem\", or use method=\"fem\".")
+        check_bem_reachable(rtol, h / body.scale, dim)
+    return method
+
+
+def compute_bem_drag(body: Body, h: float, dim: int, rtol: float) -> DragResult:
+    """D(h) by the boundary-integral method (:mod:`dragkit.bem`), as a DragResult."""
+    from .bem import bem_drag_record
+
+    return DragResult(h=h, dim=dim, body=body.params(), rtol=rtol,
+                      **bem_drag_record(body, h, dim, rtol))
+
+
 def drag(
     body: Body | str, h: float, *, dim: int, rtol: float = DEFAULT_RTOL, solver: str = "auto",
-    max_unknowns: int = DEFAULT_MAX_UNKNOWNS, keep_solution: bool = False, **shape,
+    max_unknowns: int = DEFAULT_MAX_UNKNOWNS, keep_solution: bool = False, method: str = "fem",
+    **shape,
 ) -> DragResult:
     """The Stokes drag coefficient D(h) of a body approaching the wall, to relative accuracy rtol.
 
@@ -250,6 +292,13 @@ def drag(
         Largest refinement level allowed; beyond it the result says ``converged=False``.
     keep_solution
         Keep the finest-level velocity and pressure in ``result.solution``.
+    method
+        "fem" (default: the finite elements of this module), "bem" (boundary integrals,
+        :mod:`dragkit.bem`; rigid bodies, refused below its accuracy floor
+        :func:`dragkit.limits.bem_floor`) or "auto" (the BEM for a sphere or spheroid
+        within its floor, else the FEM). ``solver``, ``max_unknowns`` and
+        ``keep_solution`` are FEM options: given with "auto" they select the FEM.
+        ``result.discretization`` names the method used.
 
     Returns
     -------
@@ -267,5 +316,10 @@ def drag(
     elif shape:
         raise InputError(f"shape keywords {sorted(shape)} are only accepted with a body name; "
                          "a Body carries its own shape.")
+    fem_only = keep_solution or solver != "auto" or max_unknowns != DEFAULT_MAX_UNKNOWNS
+    if method != "fem":
+        h, dim, rtol = check_bem_request(body, h, dim, rtol)
+        if choose_method(body, h, dim, rtol, method, fem_only=fem_only) == "bem":
+            return compute_bem_drag(body, h, dim, rtol)
     return compute_drag(body, h, dim, rtol, solver=solver, max_unknowns=max_unknowns,
                         keep_solution=keep_solution)

@@ -40,7 +40,8 @@ from .errors import InputError, check_finite, check_interval
 
 __all__ = [
     "DEFAULT_MAX_UNKNOWNS", "DEFAULT_RTOL", "H_RATIO_MAX", "H_RATIO_MIN", "MAX_UNKNOWNS",
-    "RTOL_MAX", "RTOL_MIN", "SIZE_MAX", "SIZE_MIN", "base_size", "check_aspect", "check_body",
+    "RTOL_MAX", "RTOL_MIN", "SIZE_MAX", "SIZE_MIN", "base_size", "bem_floor", "bem_reachable",
+    "check_aspect", "check_bem_reachable", "check_bem_request", "check_body",
     "check_dim", "check_gap", "check_size",
     "check_integer", "check_max_unknowns", "check_mesh_request", "check_reachable",
     "check_request", "check_rtol", "predicted_ladder", "predicted_unknowns",
@@ -49,7 +50,7 @@ __all__ = [
 DEFAULT_RTOL = 1e-5  # requested relative accuracy of D when none is given
 RTOL_MAX = 0.1  # looser requests are refused: three levels always cost about the same
 # Tighter requests are refused: a decade below the tightest rtol measured (1e-9 at h/R =
-# 0.01: estimate 4.2e-10, true error 3e-10, 637 539 unknowns, 2026-12-15). Double precision
+# 0.01: estimate 4.2e-10, true error 3e-10, 637 539 unknowns). Double precision
 # is not the limit there (PARDISO and SuperLU agree on D to 1.2e-15 at 138 123 unknowns);
 # the order-4 model behind the estimate and the prediction is unmeasured below.
 RTOL_MIN = 1e-10
@@ -80,7 +81,7 @@ CALIBRATION_E = (9e-9, 6.9e-8, 7.5e-7, 1.8e-6, 3.2e-6, 5.3e-6, 3.9e-6, 3.6e-6, 3
 
 # Level-0 unknowns of the sphere/cylinder mesh (the larger of N = 2 and 3) at the size
 # factors SIZE_C (rows: h/R in SIZE_H), with the solver's domain for rtol 1e-5; measured
-# with meshing.build_meshes (2026-12-15). Interpolated in log-log; beyond the measured c,
+# with meshing.build_meshes. Interpolated in log-log; beyond the measured c,
 # extrapolated with the slope -2 of an isotropic mesh (c < 0.2) or held (c > 1).
 SIZE_H = (1e-9, 1e-7, 1e-4, 1e-2, 1.0, 10.0, 100.0)
 SIZE_C = (0.2, 0.5, 1.0)
@@ -235,6 +236,13 @@ def check_mesh_request(h_ratio: float, c: float, levels: int,
             f"than the {max_unknowns:.2g} allowed; use fewer levels or a larger size factor.")
 
 
+def check_bem_request(body, h, dim, rtol) -> tuple[float, int, float]:
+    """Validate a BEM request (dim, body, h, rtol) before any work; return (h, dim, rtol)."""
+    dim = check_dim(dim)
+    check_body(body)
+    return check_gap(h, body.scale, dim), dim, check_rtol(rtol)
+
+
 def check_request(body, h, dim, rtol, max_unknowns) -> tuple[float, int, float, int]:
     """Validate one drag request before any work; return (h, dim, rtol, max_unknowns).
 
@@ -269,6 +277,36 @@ def _tightest_reachable(h_ratio: float, max_unknowns: int) -> float:
         if predicted_ladder(10.0**-exponent, h_ratio)[1] > max_unknowns:
             return 10.0 ** -(exponent - 1)
     return RTOL_MIN
+
+
+# --- the boundary-integral method (dragkit.bem) ----------------------------------------
+# Its ladder converges exponentially until a floor that no density removes: the single layer
+# across a gap g balances a force density ~ g^-2 against U = 1, so the quadrature's last
+# digits are amplified. Measured on the sphere and the cylinder (tests/test_bem_sphere.py,
+# benchmarks/bench_bem.py): the floor is BEM_FLOOR[N] (R/h)^1.5, R the body scale.
+BEM_FLOOR = {2: 5e-14, 3: 2e-14}  # the floor's coefficient per N (2D 1.6e-6, 3D 6e-7 at 1e-5)
+BEM_FLOOR_EXPONENT = 1.5  # the floor grows like (R/h)^1.5 (measured 1.5-1.6 per decade)
+BEM_FLOOR_SAFETY = 3.0  # the estimate adds this many floors (its spread over bodies: 2x)
+BEM_ROUNDOFF = 1e-13  # relative floor of the assembled and solved system far from the wall
+
+
+def bem_floor(h_ratio: float, dim: int) -> float:
+    """The BEM's estimated relative accuracy floor at gap h/R (what no refinement removes)."""
+    return BEM_FLOOR_SAFETY * max(BEM_FLOOR[dim] * h_ratio**-BEM_FLOOR_EXPONENT, BEM_ROUNDOFF)
+
+
+def bem_reachable(rtol: float, h_ratio: float, dim: int) -> bool:
+    """True if the BEM's floor leaves at least half of ``rtol`` to its ladder."""
+    return bem_floor(h_ratio, dim) <= 0.5 * rtol
+
+
+def check_bem_reachable(rtol: float, h_ratio: float, dim: int) -> None:
+    """Refuse an rtol below what the BEM can reach at this gap (then the FEM is the method)."""
+    if not bem_reachable(rtol, h_ratio, dim):
+        raise InputError(
+            f"`rtol` = {rtol:g} at h/R = {h_ratio:g} is below what the BEM reaches there "
+            f"(its floor {bem_floor(h_ratio, dim):.1e} must be at most rtol / 2); use "
+            "method=\"fem\" (or \"auto\", which picks it), or loosen rtol.")
 
 
 def _number(name: str, value) -> None:

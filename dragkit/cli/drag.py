@@ -1,4 +1,4 @@
-"""dragkit drag: the FEM drag D(h) with its error estimate."""
+"""dragkit drag: the drag D(h) with its error estimate, by the FEM or the BEM."""
 
 from __future__ import annotations
 
@@ -24,8 +24,10 @@ from .common import (
 COLUMNS = [
     ("h", "h", ".6g"), ("D", "D", ".10g"), ("error_estimate", "+-", ".2e"),
     ("rel_error", "rel.err", ".1e"), ("D_check", "D_check", ".8g"), ("dofs", "dofs", "d"),
-    ("L", "L", ".3g"), ("seconds", "seconds", ".2f"), ("status", "status", "s"),
+    ("L", "L", ".3g"), ("seconds", "seconds", ".2f"), ("discretization", "method", "s"),
+    ("status", "status", "s"),
 ]
+FEM_ONLY = "FEM only: with --method auto it selects the FEM, with --method bem it is refused."
 
 
 def _numbered(path: Path | None, h: float, many: bool) -> Path | None:
@@ -42,18 +44,27 @@ def _numbered(path: Path | None, h: float, many: bool) -> Path | None:
                    f"{H_RANGE_HELP}; repeatable.")
 @click.option("--rtol", type=RTOL, default=None,
               help=f"Requested relative accuracy of D, {RTOL_RANGE_HELP}.")
+@click.option("--method", type=click.Choice(["fem", "bem", "auto"]), default="fem",
+              show_default=True,
+              help="fem: finite elements; bem: boundary integrals (rigid bodies, refused "
+                   "below its accuracy floor, dragkit.limits.bem_floor; dofs = 2 per node, "
+                   "D_check nan); auto: the BEM for a sphere or spheroid within its floor, "
+                   "else the FEM.")
+@click.option("--check", is_flag=True,
+              help="Run both methods and report their distance against both estimates "
+                   "(exit code 1 if it exceeds their sum).")
 @click.option("--solver", type=click.Choice(["auto", "superlu", "pardiso", "minres"]),
-              default="auto", show_default=True, help="Linear solver.")
+              default="auto", show_default=True, help=f"Linear solver. {FEM_ONLY}")
 @click.option("--max-unknowns", type=MAX_UNKNOWNS_TYPE, default=None,
-              help=f"Largest refinement level allowed, {UNKNOWNS_HELP}.")
+              help=f"Largest refinement level allowed, {UNKNOWNS_HELP}. {FEM_ONLY}")
 @JSON
 @click.option("--vtu", type=click.Path(dir_okay=False, path_type=Path), default=None,
               help="Write velocity and pressure of the finest level (.vtu) for ParaView; "
-                   "its directory must exist.")
+                   f"its directory must exist. {FEM_ONLY}")
 @click.option("--mesh-out", type=click.Path(dir_okay=False, path_type=Path), default=None,
               help="Write the finest mesh with its named boundaries (.msh or .vtu); its "
-                   "directory must exist.")
-def command(dim, body, hs, rtol, solver, max_unknowns, as_json,
+                   f"directory must exist. {FEM_ONLY}")
+def command(dim, body, hs, rtol, method, check, solver, max_unknowns, as_json,
             vtu, mesh_out):
     """Stokes drag D(h) = 2 int |D s_h|^2 of a body approaching the wall (force for mu = 1).
 
@@ -66,20 +77,26 @@ def command(dim, body, hs, rtol, solver, max_unknowns, as_json,
 
     Example: dragkit drag --dim 3 --body sphere --h 0.01 --rtol 1e-6
     """
-    from ..limits import DEFAULT_MAX_UNKNOWNS, DEFAULT_RTOL, check_request
+    from ..limits import DEFAULT_MAX_UNKNOWNS, DEFAULT_RTOL, check_bem_request, check_request
 
     shape = body
     rtol = DEFAULT_RTOL if rtol is None else rtol
     max_unknowns = DEFAULT_MAX_UNKNOWNS if max_unknowns is None else max_unknowns
     for h in hs:  # every request is checked before the first solve (and the FEM imports)
-        check_request(shape, h, int(dim), rtol, max_unknowns)
+        if method == "bem" and not check:
+            check_bem_request(shape, h, int(dim), rtol)
+        else:
+            check_request(shape, h, int(dim), rtol, max_unknowns)
     from ..controller import drag
+
+    if check:
+        return _check(shape, hs, int(dim), rtol, as_json)
     from ..stokes.output import check_suffix
 
     check_suffix(output_file(vtu, "--vtu"), "solution")
     check_suffix(output_file(mesh_out, "--mesh-out"), "mesh")
     options = dict(dim=int(dim), rtol=rtol, solver=solver, max_unknowns=max_unknowns,
-                   keep_solution=vtu is not None or mesh_out is not None)
+                   keep_solution=vtu is not None or mesh_out is not None, method=method)
     rows, failed = [], 0
     for h in hs:
         result = drag(shape, h, **options)
@@ -95,6 +112,30 @@ def command(dim, body, hs, rtol, solver, max_unknowns, as_json,
     else:
         click.echo(f"# {shape.kind} {shape.label()}, N={dim}; D per unit length" if dim == "2"
                    else f"# {shape.kind} {shape.label()}, N={dim}")
+        echo_table(rows, COLUMNS)
+    return 1 if failed else 0
+
+
+def _check(shape, hs, dim: int, rtol: float, as_json: bool) -> int:
+    """Both methods at every h: |D_fem - D_bem| against e_fem + e_bem."""
+    from ..controller import drag
+
+    rows, failed = [], 0
+    for h in hs:
+        fem = drag(shape, h, dim=dim, rtol=rtol, method="fem")
+        bem = drag(shape, h, dim=dim, rtol=rtol, method="bem")
+        distance = abs(fem.D - bem.D)
+        allowed = fem.error_estimate + bem.error_estimate
+        rows += [_row(fem), _row(bem)]
+        ok = distance <= allowed
+        failed += not ok
+        click.echo(f"dragkit: h={h:g}: |D_fem - D_bem| = {distance:.2e} = "
+                   f"{distance / allowed:.2f} x (e_fem {fem.error_estimate:.2e} + e_bem "
+                   f"{bem.error_estimate:.2e}): {'consistent' if ok else 'INCONSISTENT'}",
+                   err=True)
+    if as_json:
+        echo_json(rows)
+    else:
         echo_table(rows, COLUMNS)
     return 1 if failed else 0
 

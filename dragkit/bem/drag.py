@@ -1,0 +1,71 @@
+"""D(h) by the boundary-integral method to a requested rtol: the ladder driver.
+
+Levels of increasing panel density (:mod:`dragkit.bem.ladder`) until the
+estimate -- the ladder's tail, plus the floor of :func:`dragkit.limits.bem_floor`,
+plus a profile's sampling error -- is below rtol |D|, at least MIN_LEVELS
+levels, or the next level would exceed MAX_NODES (then ``converged`` is False and
+the message says why). The fields returned are those of
+:class:`dragkit.controller.DragResult`; ``dofs`` counts the unknowns (2 per node)
+and ``D_check`` is the FEM's traction integral, which the BEM does not have
+(nan).
+"""
+
+from __future__ import annotations
+
+import math
+import time
+
+from ..limits import bem_floor
+from .ladder import DENSITY_0, RATIO, ladder_estimate
+from .solve import solve_density
+
+__all__ = ["MAX_NODES", "MIN_LEVELS", "bem_drag_record"]
+
+MIN_LEVELS = 3  # the contraction needs three levels
+MAX_NODES = 3000  # the finest level allowed (a dense 6000^2 system: ~0.3 GB, ~10 s)
+
+
+def bem_drag_record(body, h: float, dim: int, rtol: float, null: str = "constraint") -> dict:
+    """The ladder for (body, h, dim, rtol); a dict of DragResult fields (no h, dim, body)."""
+    start = time.perf_counter()
+    floor = bem_floor(h / body.scale, dim)
+    levels, values = [], []
+    density = DENSITY_0
+    while True:
+        level = solve_density(body, h, dim, density, null)
+        levels.append(level)
+        values.append(level.D)
+        if len(values) >= 2:
+            estimate = ladder_estimate(values)
+            D = estimate.value
+            sampling = body.sampling_error(h, dim) * abs(D)
+            total = estimate.error + floor * abs(D) + sampling
+            converged = len(values) >= MIN_LEVELS and total <= rtol * abs(D)
+            next_nodes = round(level.nodes * RATIO)
+            if converged or next_nodes > MAX_NODES or sampling > rtol * abs(D):
+                break
+        density *= RATIO
+    message = _message(converged, total / abs(D), rtol, len(levels), sampling / abs(D),
+                       next_nodes)
+    return dict(
+        D=D, D_check=math.nan, error_estimate=total, dofs=2 * level.nodes,
+        seconds=time.perf_counter() - start, converged=converged, message=message,
+        D_finest=level.D, discretization_error=estimate.error, truncation_error=0.0,
+        observed_order=estimate.contraction, method="bem-ladder", L=math.inf,
+        solver=f"lapack dense LU ({null})", seconds_mesh=0.0, levels=[],
+        sampling_error=sampling, discretization="bem",
+        bem_levels=[(lv.nodes, lv.panels, lv.D, lv.seconds) for lv in levels],
+    )
+
+
+def _message(converged, relative, rtol, count, sampling, next_nodes) -> str:
+    if converged:
+        return (f"converged (BEM): estimated relative error {relative:.1e} <= rtol {rtol:g} "
+                f"with {count} levels")
+    if sampling > rtol:
+        return (f"not converged (BEM): the profile's sampling error alone, estimated "
+                f"{sampling:.1e} relative, exceeds rtol {rtol:g}; give more points or loosen "
+                "rtol")
+    return (f"not converged (BEM): estimated relative error {relative:.1e} > rtol {rtol:g}; "
+            f"the next level would need {next_nodes} nodes (at most {MAX_NODES}); use "
+            "method=\"fem\" or loosen rtol")

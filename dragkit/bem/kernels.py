@@ -1,0 +1,201 @@
+"""The wall-bounded Stokeslet: Blake's image system, point (N = 2) and ring (N = 3) forms.
+
+A point force F at y above the plane wall z = 0 (no slip) drives, in a fluid
+of viscosity mu = 1, the velocity (Blake 1971; Pozrikidis 1992, sec. 2.5)
+
+    u_i(x) = c_N G_ij(x, y) F_j,   c_3 = 1/(8 pi),  c_2 = 1/(4 pi),
+    G_ij = S_ij(x - y) - S_ij(X) + 2 h T_ij(X),     X = x - y*,  y* = image of y,
+    T_ij = (+Phi_ij for j horizontal, -Phi_ij for j = z),
+    Phi_ik = d/dX_k [ h X_i / |X|^N  -  S_iz(X) ],  h = y_z,
+
+with the free Stokeslet S_ij(d) = delta_ij / |d| + d_i d_j / |d|^3 (N = 3) or
+-delta_ij ln|d| + d_i d_j / |d|^2 (N = 2). G vanishes on the wall and is
+symmetric, G_ij(x, y) = G_ji(y, x) (tests/test_bem_kernels.py checks both).
+
+For N = 3 and axisymmetric forces (radial and axial components on a ring of
+radius s at height z_s), the azimuthal integrals reduce to
+
+    H_n^m = int_0^{2 pi} e^m (delta^2 + b e)^(-n/2) dphi,   e = 1 - cos(phi),
+    delta^2 = (r - s)^2 + dz^2,  b = 2 r s,
+
+for n = 1, 3, 5 and m = 0, 1, 2, in complete elliptic integrals K, E of the
+parameter 1 - p, p = delta^2 / ((r + s)^2 + dz^2). Written in e (not cos phi)
+no O(1/delta^2) terms cancel as the ring meets the target. Where p is large
+(far rings, or near the axis) the recurrences in e lose digits, and the
+periodic trapezoidal rule, exponentially accurate there, is used instead.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from scipy.special import ellipe, ellipkm1
+
+__all__ = ["point_kernel_2d", "point_kernel_3d", "ring_integrals", "ring_kernel"]
+
+TRAPEZOID_P = 0.5  # p above which the trapezoidal rule replaces the elliptic recurrences
+TRAPEZOID_NODES = 48  # azimuths of that rule on [0, 2 pi): error ~ exp(-1.7 * 48) at p = 0.5
+COINCIDENT = 1e-13  # distances below this fraction of the coordinates count as this fraction
+
+
+# --- N = 3: ring integrals ---------------------------------------------------------------
+
+def ring_integrals(delta2: np.ndarray, b: np.ndarray) -> dict:
+    """H[n][m] for n in (1, 3, 5), m in (0, 1, 2) (see the module docstring)."""
+    p = delta2 / (delta2 + 2.0 * b)  # 1 - k^2, with (r + s)^2 + dz^2 = delta^2 + 2 b
+    H = {n: [np.empty_like(delta2) for _ in range(3)] for n in (1, 3, 5)}
+    near = p <= TRAPEZOID_P
+    if np.any(near):
+        _elliptic(delta2[near], b[near], p[near], H, near)
+    if not np.all(near):
+        _trapezoid(delta2[~near], b[~near], H, ~near)
+    return H
+
+
+def _elliptic(delta2, b, p, H, mask) -> None:
+    total = delta2 + 2.0 * b  # (r + s)^2 + dz^2
+    root = np.sqrt(total)
+    K, E = ellipkm1(p), ellipe(1.0 - p)
+    a = delta2 + b  # r^2 + s^2 + dz^2
+    F = {1: 4.0 * K / root, 3: 4.0 * E / (delta2 * root), -1: 4.0 * root * E}
+    F[5] = (2.0 * a * F[3] - 0.5 * F[1]) / (1.5 * delta2 * total)
+    F[-3] = (2.0 * a * F[-1] - 0.5 * delta2 * total * F[1]) / 1.5
+    # H_n^(m+1) = (H_(n-2)^m - delta^2 H_n^m) / b, with e = (w - delta^2) / b
+    one = {n: (F[n - 2] - delta2 * F[n]) / b for n in (-1, 1, 3, 5)}
+    one[3] = 4.0 * (K - E) / (b * root)  # the same, without the difference of two large terms
+    for n in (1, 3, 5):
+        H[n][0][mask] = F[n]
+        H[n][1][mask] = one[n]
+        H[n][2][mask] = (one[n - 2] - delta2 * one[n]) / b
+
+
+def _trapezoid(delta2, b, H, mask) -> None:
+    phi = (np.arange(TRAPEZOID_NODES) + 0.5) * (2.0 * np.pi / TRAPEZOID_NODES)
+    e = (1.0 - np.cos(phi))[:, None]
+    w = delta2[None, :] + b[None, :] * e
+    weight = 2.0 * np.pi / TRAPEZOID_NODES
+    for n in (1, 3, 5):
+        base = w ** (-0.5 * n) * weight
+        for m in range(3):
+            H[n][m][mask] = np.sum(base * e**m, axis=0)
+
+
+def _integrate(H: dict, n: int, poly) -> np.ndarray:
+    """sum_m poly[m] H_n^m: the azimuthal integral of a polynomial in e over |d|^n."""
+    return sum(c * H[n][m] for m, c in enumerate(poly) if c is not None)
+
+
+def _mul(p, q):
+    out = [0.0] * (len(p) + len(q) - 1)
+    for i, a in enumerate(p):
+        for j, b in enumerate(q):
+            out[i + j] = out[i + j] + a * b
+    return out
+
+
+def ring_kernel(r, zt, s, zs, wall: bool = True) -> np.ndarray:
+    """M[alpha, beta] (alpha, beta in (radial, axial)): velocity at (r, zt) per ring force.
+
+    u_alpha(target) = (1/(8 pi)) int M_alpha_beta f_beta s dl over the meridian, with f
+    the force density (per area) on the ring at (s, zs). Shape (2, 2, n).
+    """
+    r, zt, s, zs = np.broadcast_arrays(*(np.asarray(v, dtype=float) for v in (r, zt, s, zs)))
+    dr, b = r - s, 2.0 * r * s
+    A, B, c = [dr, s], [dr, -r], [1.0, -1.0]  # e_x.d, e_phi.d and e_x.e_phi as polys in e
+    AB = _mul(A, B)
+    floor = (COINCIDENT * (r + s + np.abs(zt) + np.abs(zs))) ** 2  # a quadrature point at t
+    M = _stokeslet(ring_integrals(np.maximum(dr * dr + (zt - zs) ** 2, floor), b), zt - zs,
+                   A, B, AB, c)
+    if not wall:
+        return M
+    Z = zt + zs
+    H = ring_integrals(dr * dr + Z * Z, b)
+    M -= _stokeslet(H, Z, A, B, AB, c)
+    I3c, I5AB, I3A, I5A = (_integrate(H, 3, c), _integrate(H, 5, AB), _integrate(H, 3, A),
+                           _integrate(H, 5, A))
+    I3B, I5B = _integrate(H, 3, B), _integrate(H, 5, B)
+    h = zs
+    phi_rr = zt * (3.0 * I5AB - I3c)
+    phi_rz = (3.0 * Z * (Z - h)) * I5A - I3A
+    phi_zr = (3.0 * Z * (Z - h)) * I5B + I3B
+    phi_zz = zt * (3.0 * Z * Z * H[5][0] - H[3][0])
+    M[0, 0] += 2.0 * h * phi_rr
+    M[0, 1] -= 2.0 * h * phi_rz
+    M[1, 0] += 2.0 * h * phi_zr
+    M[1, 1] -= 2.0 * h * phi_zz
+    return M
+
+
+def _stokeslet(H, d3, A, B, AB, c) -> np.ndarray:
+    """The free Stokeslet's ring kernel for axial offset d3 (integrals H of that offset)."""
+    return np.array([
+        [_integrate(H, 1, c) + _integrate(H, 3, AB), d3 * _integrate(H, 3, A)],
+        [d3 * _integrate(H, 3, B), H[1][0] + d3 * d3 * H[3][0]],
+    ])
+
+
+# --- point kernels (N = 2, and N = 3 as the slow reference) ------------------------------
+
+def point_kernel_3d(x, y) -> np.ndarray:
+    """G_ij(x, y) of the module docstring for N = 3; x, y of shape (3, n). Shape (3, 3, n)."""
+    return _point_kernel(np.asarray(x, float), np.asarray(y, float), 3)
+
+
+def point_kernel_2d(x, y) -> np.ndarray:
+    """G_ij(x, y) for N = 2 (coordinates (x, z), wall z = 0); shape (2, 2, n).
+
+    S(x - y) - S(X) is formed from |X|^2 - |x - y|^2 = 4 z_x z_y, exactly: across a
+    thin gap both are ~ ln|x - y| and their difference is ~ (g / |x - y|)^2.
+    """
+    x, y = np.asarray(x, float), np.asarray(y, float)
+    dx, zt, zs = x[0] - y[0], x[1], y[1]
+    d3, Z = zt - zs, zt + zs
+    size = np.abs(x[0]) + np.abs(y[0]) + np.abs(zt) + np.abs(zs)
+    r2 = np.maximum(dx * dx + d3 * d3, (COINCIDENT * size) ** 2)
+    R2 = dx * dx + Z * Z
+    four = 4.0 * zt * zs
+    both = r2 * R2
+    G = np.empty((2, 2) + dx.shape)
+    log_term = 0.5 * np.log1p(four / r2)
+    G[0, 0] = log_term + dx * dx * four / both
+    G[0, 1] = G[1, 0] = -2.0 * zs * dx * (dx * dx - d3 * Z) / both
+    G[1, 1] = log_term - four * dx * dx / both
+    # 2 h T_ij: Phi_ik = d/dX_k [h X_i/|X|^2 + delta_iz ln|X| - X_i X_z/|X|^2], T = Phi diag(1, -1)
+    R4 = R2 * R2
+    phi_xx = -zt / R2 + 2.0 * dx * dx * zt / R4
+    phi_xz = -dx / R2 + 2.0 * dx * Z * (Z - zs) / R4
+    phi_zx = dx / R2 + 2.0 * dx * Z * (Z - zs) / R4
+    phi_zz = -zt / R2 + 2.0 * zt * Z * Z / R4
+    G[0, 0] += 2.0 * zs * phi_xx
+    G[0, 1] -= 2.0 * zs * phi_xz
+    G[1, 0] += 2.0 * zs * phi_zx
+    G[1, 1] -= 2.0 * zs * phi_zz
+    return G
+
+
+def _free(d, N, size):
+    rho = np.maximum(np.sqrt(np.sum(d * d, axis=0)), COINCIDENT * size)
+    eye = np.eye(N)[:, :, None]
+    if N == 3:
+        return eye / rho + d[:, None] * d[None, :] / rho**3
+    return -eye * np.log(rho) + d[:, None] * d[None, :] / rho**2
+
+
+def _point_kernel(x, y, N):
+    image = y.copy()
+    image[-1] = -y[-1]
+    X = x - image
+    h = y[-1]
+    rho = np.sqrt(np.sum(X * X, axis=0))
+    eye = np.eye(N)[:, :, None]
+    vert = eye[-1]  # delta_iz as (N, 1)
+    Xz = X[-1]
+    # Phi_ik = d/dX_k [h X_i/|X|^N - S_iz(X)]
+    phi = (h * (eye / rho**N - N * X[:, None] * X[None, :] / rho ** (N + 2))
+           - (-(vert[:, None] * X[None, :]) / rho**N if N == 3 else
+              -(vert[:, None] * X[None, :]) / rho**2)
+           - (eye * Xz + X[:, None] * vert[None, :]) / rho**N
+           + N * X[:, None] * Xz * X[None, :] / rho ** (N + 2))
+    sign = np.ones(N)
+    sign[-1] = -1.0
+    size = np.sum(np.abs(x) + np.abs(y), axis=0)
+    return _free(x - y, N, size) - _free(X, N, size) + 2.0 * h * phi * sign[None, :, None]

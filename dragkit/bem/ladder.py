@@ -1,0 +1,58 @@
+"""The error estimate of the BEM: a ladder in the panel density, and its floor.
+
+Levels k = 0, 1, ... solve with densities DENSITY_0 RATIO^k. On the graded
+panels D_k converges exponentially, e_k ~ C rho^k, until the floor of
+:func:`dragkit.limits.bem_floor`. From the last two changes d_(k-1), d_k the
+observed contraction is rho = |d_k / d_(k-1)|, and the finest level's error is
+
+    SAFETY |d_k| max(rho, RHO_MIN) / (1 - rho)          (rho < 1),
+
+the geometric tail of the remaining changes with a safety factor (and never
+below RHO_MIN of the last change: a ladder that seems to stop is not trusted
+to have stopped). Changes that do not shrink (rho >= 1) give SAFETY times the
+larger of the two and no convergence. Calibrated on the sphere and the
+cylinder, 1e-4 <= h/R <= 10 (tests/test_bem_sphere.py): estimate / true error
+between 1.5 and 1e4 where the floor does not dominate.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Sequence
+from dataclasses import dataclass
+
+__all__ = ["DENSITY_0", "RATIO", "LadderEstimate", "ladder_estimate"]
+
+DENSITY_0 = 0.25  # the coarsest level's panel density (panels ~ 0.5 x_h / density at the gap)
+RATIO = 2.0**0.5  # density ratio between levels (panels x 1.41, matrix x 2)
+SAFETY = 3.0  # multiplies the geometric tail of the ladder
+RHO_MIN = 0.1  # the smallest contraction per level the estimate assumes
+
+
+@dataclass(frozen=True)
+class LadderEstimate:
+    value: float
+    error: float  # absolute, without the floor
+    contraction: float  # rho, nan with fewer than three levels
+
+
+def ladder_estimate(values: Sequence[float]) -> LadderEstimate:
+    """The finest value and its estimated error (module docstring); two levels at least.
+
+    >>> e = ladder_estimate([1.0 + 1e-3, 1.0 + 1e-5, 1.0 + 1e-7])
+    >>> round(e.value, 7), f"{e.error:.1e}", round(e.contraction, 3)
+    (1.0000001, '3.0e-06', 0.01)
+    """
+    if len(values) < 2:
+        raise ValueError(f"`values` needs at least two levels; got {len(values)}.")
+    last = float(values[-1]) - float(values[-2])
+    if len(values) == 2:
+        return LadderEstimate(float(values[-1]), SAFETY * abs(last), math.nan)
+    previous = float(values[-2]) - float(values[-3])
+    if previous == 0.0:
+        return LadderEstimate(float(values[-1]), SAFETY * abs(last), math.nan)
+    rho = abs(last / previous)
+    if rho >= 1.0:
+        return LadderEstimate(float(values[-1]), SAFETY * max(abs(last), abs(previous)), rho)
+    error = SAFETY * abs(last) * max(rho, RHO_MIN) / (1.0 - rho)
+    return LadderEstimate(float(values[-1]), error, rho)

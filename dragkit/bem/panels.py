@@ -1,0 +1,130 @@
+"""Gauss-Legendre panels on the meridian curve, graded towards the gap and the joints.
+
+The panel length wanted at a point P of the curve is
+
+    l(P) = min(L_MAX scale, min_f GRADING (lambda_f + SLOPE |P - F_f|)) / density,
+
+over the foci F_f of :func:`dragkit.bem.curve.focus_points` (the lowest
+point with lambda = x_h, the lubrication radius; joints and singular axes
+with small lambda: a geometric mesh there). Each piece gets
+ceil(int dl / l) panels, equidistributed in that integral, so ``density``
+scales the panel count of the whole curve (the refinement ladder).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from functools import cached_property
+
+import numpy as np
+
+from .curve import focus_points, pieces_of
+
+__all__ = ["NODES", "Panels", "build_panels", "gauss_rule"]
+
+NODES = 12  # Gauss-Legendre nodes per panel
+L_MAX = 0.25  # largest panel, in units of the body scale (at density 1)
+GRADING = 0.5  # the panel near a focus, in units of its lambda (at density 1)
+SLOPE = 0.5  # growth of the panel length with the distance from a focus
+_FINE = 64  # initial samples of each piece for the integral of 1/l
+_SPLIT = 0.05  # a sample interval holds at most this fraction of a panel
+
+
+def gauss_rule(n: int):
+    """Gauss-Legendre nodes and weights on [-1, 1] (numpy's)."""
+    return np.polynomial.legendre.leggauss(n)
+
+
+@dataclass(frozen=True)
+class Panels:
+    """Panels k: piece ``piece[k]``, parameter interval [u_a[k], u_b[k]]; nodes per panel."""
+
+    curve: tuple
+    piece: np.ndarray
+    u_a: np.ndarray
+    u_b: np.ndarray
+    h: float
+    nodes: int = NODES
+
+    @property
+    def count(self) -> int:
+        return len(self.piece)
+
+    def evaluate(self, panel: np.ndarray, sigma: np.ndarray):
+        """x, z (absolute, z includes h), and dx/dsigma, dz/dsigma at local coordinates."""
+        panel = np.asarray(panel)
+        half = 0.5 * (self.u_b[panel] - self.u_a[panel])
+        u = self.u_a[panel] + half * (sigma + 1.0)
+        out = [np.empty_like(u) for _ in range(4)]
+        for k, piece in enumerate(self.curve):
+            mine = self.piece[panel] == k
+            if np.any(mine):
+                for o, v in zip(out, piece.evaluate(u[mine]), strict=True):
+                    o[mine] = v
+        x, z, dx, dz = out
+        return x, z + self.h, dx * half, dz * half
+
+    @cached_property
+    def rule(self):
+        return gauss_rule(self.nodes)
+
+    @cached_property
+    def node_data(self) -> dict:
+        """Nodes of every panel (panel-major): x, z, the Jacobian |dP/dsigma|, w J, normals."""
+        sigma, weight = self.rule
+        panel = np.repeat(np.arange(self.count), self.nodes)
+        s = np.tile(sigma, self.count)
+        x, z, dx, dz = self.evaluate(panel, s)
+        jac = np.hypot(dx, dz)
+        return dict(x=x, z=z, jac=jac, wj=np.tile(weight, self.count) * jac,
+                    nx=dz / jac, nz=-dx / jac, panel=panel, sigma=s)
+
+    @cached_property
+    def lengths(self) -> np.ndarray:
+        return self.node_data["wj"].reshape(self.count, self.nodes).sum(axis=1)
+
+    @cached_property
+    def centres(self) -> tuple[np.ndarray, np.ndarray]:
+        x, z, _, _ = self.evaluate(np.arange(self.count), np.zeros(self.count))
+        return x, z
+
+
+def build_panels(body, h: float, density: float, nodes: int | None = None) -> Panels:
+    """The graded panels of ``body`` at gap h for a given ``density`` (module docstring)."""
+    curve = pieces_of(body)
+    foci = focus_points(body, h)
+    cap = L_MAX * body.scale
+    pieces, starts, stops = [], [], []
+    for k, piece in enumerate(curve):
+        u, count = _equidistributed(piece, foci, cap, density)
+        pieces.append(np.full(len(u) - 1, k))
+        starts.append(u[:-1])
+        stops.append(u[1:])
+    return Panels(curve, np.concatenate(pieces), np.concatenate(starts), np.concatenate(stops),
+                  h, NODES if nodes is None else nodes)
+
+
+def _wanted_length(x, z, foci, cap):
+    best = np.full_like(x, cap)
+    for fx, fz, lam in foci:
+        best = np.minimum(best, GRADING * (lam + SLOPE * np.hypot(x - fx, z - fz)))
+    return best
+
+
+def _equidistributed(piece, foci, cap, density):
+    """Breakpoints of one piece: equal shares of int |dP| / l(P) du."""
+    u = np.linspace(piece.u0, piece.u1, _FINE + 1)
+    for _ in range(60):
+        x, z, dx, dz = piece.evaluate(u)
+        rate = np.hypot(dx, dz) / _wanted_length(x, z, foci, cap) * density
+        share = 0.5 * (rate[1:] + rate[:-1]) * np.diff(u)
+        coarse = share > _SPLIT
+        if not np.any(coarse):
+            break
+        u = np.sort(np.concatenate([u, 0.5 * (u[1:] + u[:-1])[coarse]]))
+    total = np.concatenate([[0.0], np.cumsum(share)])
+    count = max(1, math.ceil(total[-1] - 1e-9))
+    breaks = np.interp(np.linspace(0.0, total[-1], count + 1), total, u)
+    breaks[0], breaks[-1] = piece.u0, piece.u1
+    return breaks, count

@@ -1,0 +1,126 @@
+"""Quadrature of the single layer on one panel, for targets near it or on it.
+
+A target t is *near* a panel when one of its four copies -- itself, its wall
+image (x, -z), its axis mirror (-x, z) and the mirror's image -- lies within
+NEAR_FACTOR panel lengths of the panel's centre: the kernel is then
+singular (the self panel: ln|s - t|) or nearly singular (the wall image at
+distance 2 g across a gap g, the axis mirror at 2 x) on that panel, and the
+panel's own Gauss nodes do not integrate it. The panel is then split
+adaptively, in its local coordinate sigma in [-1, 1]:
+
+* an interval of length L is accepted when every copy of t is at least
+  ACCEPT * L from its midpoint: a QUAD_NODES-point Gauss rule then integrates
+  a singularity at that distance to ~ (2 + sqrt 3)^(-2 QUAD_NODES) ~ 1e-14;
+* an interval that ends at t itself (the self panel is split at t) is cut at
+  a third of its length from t, geometrically, down to LOG_FRACTION of the
+  panel; that last interval takes the rule u = L v^4, exact to ~1e-9 of its
+  own (tiny) share for A(u) ln u + B(u) (8 nodes left 1e-10 of it: too much in a gap).
+* any other interval is halved.
+
+The result is the matrix of the integrals of the kernel against each
+Lagrange basis function of the panel's nodes (product integration).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from .panels import gauss_rule
+
+__all__ = ["near_pairs", "near_rules"]
+
+NEAR_FACTOR = 1.5  # target copies within this many panel lengths of the centre are near
+ACCEPT = 1.0  # accepted interval: all target copies at least this many lengths from its midpoint
+QUAD_NODES = 12  # Gauss nodes per accepted interval
+LOG_NODES = 16  # Gauss nodes of the innermost interval at a self target (u = L v^4)
+LOG_FRACTION = 1e-5  # the innermost interval, as a fraction of the panel's parameter length
+MAX_DEPTH = 60  # splits per interval before it is accepted regardless (a guard)
+
+
+def target_copies(x, z):
+    """The four copies of targets (x, z): (4, 2, n)."""
+    return np.array([[x, z], [x, -z], [-x, z], [-x, -z]])
+
+
+def near_pairs(panels, x, z) -> tuple[np.ndarray, np.ndarray]:
+    """(target, panel) index pairs that need the adaptive rule."""
+    cx, cz = panels.centres
+    copies = target_copies(x, z)
+    reach = NEAR_FACTOR * panels.lengths
+    near = np.zeros((len(x), panels.count), dtype=bool)
+    for tx, tz in copies:
+        near |= np.hypot(tx[:, None] - cx[None, :], tz[:, None] - cz[None, :]) < reach[None, :]
+    return np.nonzero(near)
+
+
+def near_rules(panels, x, z, target, panel, self_sigma):
+    """Quadrature points (pair index, sigma, weight) of the adaptive rule for each pair.
+
+    ``self_sigma`` is the target's own local coordinate where the pair is a self pair
+    (its node lies on the panel), else nan.
+    """
+    copies = target_copies(x[target], z[target])  # (4, 2, pairs)
+    is_self = np.isfinite(self_sigma)
+    pair = np.concatenate([np.flatnonzero(~is_self), np.flatnonzero(is_self),
+                           np.flatnonzero(is_self)])
+    a = np.concatenate([np.full((~is_self).sum(), -1.0), np.full(is_self.sum(), -1.0),
+                        self_sigma[is_self]])
+    b = np.concatenate([np.full((~is_self).sum(), 1.0), self_sigma[is_self],
+                        np.full(is_self.sum(), 1.0)])
+    end = np.concatenate([np.zeros((~is_self).sum()), np.ones(is_self.sum()),
+                          -np.ones(is_self.sum())])  # +1: singular at b, -1: at a
+    regular, logs = [], []
+    for _ in range(MAX_DEPTH):
+        if pair.size == 0:
+            break
+        ok, small = _accepted(panels, panel[pair], a, b, end, copies[:, :, pair])
+        last = _ == MAX_DEPTH - 1
+        done = ok | (small & (end != 0)) | last
+        regular.append((pair[done & (end == 0)], a[done & (end == 0)], b[done & (end == 0)]))
+        sing = done & (end != 0)
+        logs.append((pair[sing], a[sing], b[sing], end[sing]))
+        pair, a, b, end = pair[~done], a[~done], b[~done], end[~done]
+        pair, a, b, end = _split(pair, a, b, end)
+    return _points(regular, logs)
+
+
+def _accepted(panels, panel, a, b, end, copies):
+    xa, za, _, _ = panels.evaluate(panel, a)
+    xb, zb, _, _ = panels.evaluate(panel, b)
+    xm, zm, dxm, dzm = panels.evaluate(panel, 0.5 * (a + b))
+    length = np.maximum(np.hypot(xb - xa, zb - za), 0.5 * (b - a) * np.hypot(dxm, dzm))
+    gap = np.min(np.hypot(copies[:, 0] - xm, copies[:, 1] - zm), axis=0)
+    ok = (end == 0) & (gap >= ACCEPT * length)
+    small = (b - a) <= 2.0 * LOG_FRACTION
+    return ok, small
+
+
+def _split(pair, a, b, end):
+    """Halve regular intervals; cut singular ones a third of the way from the target."""
+    third_a = np.where(end == -1, a + (b - a) / 3.0, b - (b - a) / 3.0)
+    cut = np.where(end == 0, 0.5 * (a + b), third_a)
+    # the part touching the singular end keeps its flag, the other part is regular
+    left_end = np.where(end == 1, 0.0, end)
+    right_end = np.where(end == -1, 0.0, end)
+    return (np.concatenate([pair, pair]), np.concatenate([a, cut]), np.concatenate([cut, b]),
+            np.concatenate([left_end, right_end]))
+
+
+def _points(regular, logs):
+    sigma_q, weight_q = gauss_rule(QUAD_NODES)
+    v, wv = gauss_rule(LOG_NODES)
+    v, wv = 0.5 * (v + 1.0), 0.5 * wv
+    pairs, sigmas, weights = [], [], []
+    for pair, a, b in regular:
+        half = 0.5 * (b - a)
+        pairs.append(np.repeat(pair, QUAD_NODES))
+        sigmas.append((0.5 * (a + b) + half * sigma_q[:, None]).T.ravel())
+        weights.append((half * weight_q[:, None]).T.ravel())
+    for pair, a, b, end in logs:
+        length = b - a
+        start = np.where(end == -1, a, b)  # the singular end
+        sign = np.where(end == -1, 1.0, -1.0)
+        pairs.append(np.repeat(pair, LOG_NODES))
+        sigmas.append((start + sign * length * v[:, None] ** 4).T.ravel())
+        weights.append((length * 4.0 * v[:, None] ** 3 * wv[:, None]).T.ravel())
+    return np.concatenate(pairs), np.concatenate(sigmas), np.concatenate(weights)

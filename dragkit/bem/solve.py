@@ -1,0 +1,89 @@
+"""One BEM solve: the force density of a body translating towards the wall, and D.
+
+The single layer has the null vector n (a normal force density gives no
+velocity on a closed body), so the collocation system A f = e_z is singular
+up to the discretisation. Two ways to fix f, both leave D unchanged
+(int n_z dS = 0 on a closed body; tests/test_bem_solve.py compares them):
+
+* "constraint" (default): the bordered system [[A, n], [(W n)^T, 0]], i.e.
+  int f.n dS = 0 with a multiplier along n;
+* "deflation": (A + n (W n)^T) f = e_z (Wielandt's shift of the zero eigenvalue).
+
+Rows and columns are equilibrated first (the traction in a gap g scales
+like g^-2, the operator's entries like the panel lengths): the LU then
+solves a system of condition ~1e5 instead of ~1e11 at h/R = 1e-5.
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from dataclasses import dataclass
+
+import numpy as np
+import scipy.linalg
+
+from .operator import assemble
+from .panels import build_panels
+
+__all__ = ["BemSolution", "solve_density"]
+
+_EQUILIBRATION_SWEEPS = 4  # alternating row/column max-norm scalings (Ruiz)
+
+
+@dataclass(frozen=True)
+class BemSolution:
+    """The force density at the nodes and the drag of one panel level."""
+
+    D: float
+    nodes: int
+    panels: int
+    density: float
+    seconds: float
+    fx: np.ndarray
+    fz: np.ndarray
+
+
+def solve_density(body, h: float, dim: int, density: float, null: str = "constraint",
+                  nodes: int | None = None) -> BemSolution:
+    """Solve one level; D = int f_z dS (N = 3: 2 pi int f_z x dl; N = 2: 2 int f_z dl)."""
+    start = time.perf_counter()
+    panels = build_panels(body, h, density, nodes)
+    data = panels.node_data
+    A = assemble(panels, dim)
+    weight = data["wj"] * (data["x"] if dim == 3 else 1.0)
+    f = _solve(A, data["nx"], data["nz"], weight, null)
+    fx, fz = f[0::2], f[1::2]
+    D = (2.0 * math.pi if dim == 3 else 2.0) * float(np.dot(weight, fz))
+    return BemSolution(D, len(weight), panels.count, density, time.perf_counter() - start,
+                       fx, fz)
+
+
+def _solve(A, nx, nz, weight, null: str) -> np.ndarray:
+    n = len(weight)
+    normal = np.empty(2 * n)
+    normal[0::2], normal[1::2] = nx, nz
+    moment = np.repeat(weight, 2) * normal  # f -> int f.n dS
+    rhs = np.zeros(2 * n)
+    rhs[1::2] = 1.0
+    if null == "deflation":
+        A = A + np.outer(normal, moment)
+    elif null == "constraint":
+        A = np.block([[A, normal[:, None]], [moment[None, :], np.zeros((1, 1))]])
+        rhs = np.append(rhs, 0.0)
+    else:
+        raise ValueError(f"`null` must be 'constraint' or 'deflation'; got {null!r}.")
+    r, c = _equilibrate(A)
+    y = scipy.linalg.solve(r[:, None] * A * c[None, :], r * rhs, check_finite=False)
+    return (c * y)[: 2 * n]
+
+
+def _equilibrate(A):
+    r, c = np.ones(A.shape[0]), np.ones(A.shape[1])
+    magnitude = np.abs(A)
+    for _ in range(_EQUILIBRATION_SWEEPS):
+        scaled = magnitude * r[:, None] * c[None, :]
+        r /= np.sqrt(np.maximum(scaled.max(axis=1), 1e-300))
+        scaled = magnitude * r[:, None] * c[None, :]
+        c /= np.sqrt(np.maximum(scaled.max(axis=0), 1e-300))
+    return r, c
