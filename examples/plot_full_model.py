@@ -73,12 +73,15 @@ right.set(xlabel="t", ylabel="energy", title="the energy balance")
 right.legend()
 
 # %%
-# The paper's Fig. 7 as the run drew it from its own frames: the velocity magnitude and the
-# interface moving down, at the rebound and moving up.
-figure = work / "out" / run["label"] / "fig7-velocity.png"
-fig, ax = plt.subplots(figsize=(9, 4), layout="constrained")
-ax.imshow(plt.imread(figure))
-ax.set_axis_off()
+# The paper's Figs. 7-9 as the run drew them from its own frames and series: the velocity
+# magnitude and the interface moving down, at the rebound and moving up (Fig. 7); the
+# pressure at the rebound and along the wall (Fig. 8); the exponent :math:`a` of the bottom's
+# shape :math:`d_1 + |x|^a / (2R)` against the gap (Fig. 9).
+for name in ("fig7-velocity", "fig8-pressure", "fig9-exponent"):
+    figure = work / "out" / run["label"] / f"{name}.png"
+    fig, ax = plt.subplots(figsize=(9, 4), layout="constrained")
+    ax.imshow(plt.imread(figure))
+    ax.set_axis_off()
 plt.show()
 
 shutil.rmtree(work)
