@@ -32,6 +32,8 @@ estimate = np.array([table.error_estimate(x, 0.0) for x in h])  # relative
 print(f"largest relative error {error.max():.1e}; the estimate covers it at "
       f"{np.mean(estimate >= error):.0%} of the points")
 
+assert np.all(estimate >= error), "the table's estimate must bound its true error"
+
 # %%
 # The near-contact fit recorded with the table (``dragkit fit sphere`` prints the same).
 [fit] = table.fits  # one fit per xi

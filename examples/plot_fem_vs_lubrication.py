@@ -32,6 +32,10 @@ for r in rows:
     print(f"h = {r.h:7.1e}  D = {r.D:12.6g}  D/D_lub = {r.D / r.D_lub:.5f}  "
           f"local slope {r.slope:.5f}")
 
+# Theorems 2.3-2.4: near contact the local slope is the theory exponent (the tests assert
+# 1e-3 for h <= 1e-5).
+assert abs(rows[0].slope - comparison.theory_exponent) < 1e-3
+
 # %%
 # Left: the drags. Right: the local slope :math:`d \log D / d \log h` of the FEM drag, with
 # its error bar, approaching the theory exponent as :math:`h \to 0`; at larger gaps the

@@ -36,6 +36,11 @@ for name, results in runs.items():
         print(f"{name:10s} mu = {r.mu:7.0e}  h_min = {r.h_min:.3e} at t = {r.t_min:.4f}  "
               f"rebound {r.rebound}  energy residual {r.energy_residual:.1e}")
 
+# Theorem 3.2: the rigid shell does not rebound; Theorem 3.3: the deformable one does, at
+# every viscosity. The energy identity holds to the integrator's tolerance.
+assert not any(r.rebound for r in runs["rigid"]) and all(r.rebound for r in runs["deformable"])
+assert all(r.energy_residual < 1e-6 for results in runs.values() for r in results)
+
 # %%
 # :math:`h(t)` of every run. Left, the rigid shell: as :math:`\mu \to 0` it converges to the
 # hit-and-stick limit :math:`H(t) = \max(0, h_0 + \dot h_0 t)` (dashed) and stays at the

@@ -59,6 +59,11 @@ for name, r in (("this run", run), ("stored, resolution 1", stored)):
           f"rebound {r['rebound']}, steps {r['steps']}, "
           f"energy residual {r['energy_residual']:.1e}")
 
+# The solid's rule conserves energy, so the balance closes to Newton's tolerance; the
+# paper's ball comes back up without touching the wall.
+assert run["energy_residual"] < 1e-8 and not run["contact"]
+assert FAST or run["rebound"]
+
 # %%
 # Left: the minimal gap :math:`h(t)`. Right: the energies. The solid's integrator conserves
 # energy exactly, so what the ball loses is the fluid's dissipation.
