@@ -143,8 +143,9 @@ def point_kernel_3d(x, y) -> np.ndarray:
 def point_kernel_2d(x, y) -> np.ndarray:
     """G_ij(x, y) for N = 2 (coordinates (x, z), wall z = 0); shape (2, 2, n).
 
-    S(x - y) - S(X) is formed from |X|^2 - |x - y|^2 = 4 z_x z_y, exactly: across a
-    thin gap both are ~ ln|x - y| and their difference is ~ (g / |x - y|)^2.
+    Written with the leading terms of S(x - y) - S(X) and 2 h T cancelled by hand:
+    across a thin gap g, at a distance d >> g, each term is ~ g^2 / d^2 but their sum
+    ~ g^4 / d^4 (zz) or g^3 / d^3 (xz, zx). |X|^2 - |x - y|^2 = 4 z_x z_y is exact.
     """
     x, y = np.asarray(x, float), np.asarray(y, float)
     dx, zt, zs = x[0] - y[0], x[1], y[1]
@@ -153,23 +154,27 @@ def point_kernel_2d(x, y) -> np.ndarray:
     r2 = np.maximum(dx * dx + d3 * d3, (COINCIDENT * size) ** 2)
     R2 = dx * dx + Z * Z
     four = 4.0 * zt * zs
-    both = r2 * R2
+    q = four / r2
+    both, R4 = r2 * R2, R2 * R2
     G = np.empty((2, 2) + dx.shape)
-    log_term = 0.5 * np.log1p(four / r2)
-    G[0, 0] = log_term + dx * dx * four / both
-    G[0, 1] = G[1, 0] = -2.0 * zs * dx * (dx * dx - d3 * Z) / both
-    G[1, 1] = log_term - four * dx * dx / both
-    # 2 h T_ij: Phi_ik = d/dX_k [h X_i/|X|^2 + delta_iz ln|X| - X_i X_z/|X|^2], T = Phi diag(1, -1)
-    R4 = R2 * R2
-    phi_xx = -zt / R2 + 2.0 * dx * dx * zt / R4
-    phi_xz = -dx / R2 + 2.0 * dx * Z * (Z - zs) / R4
-    phi_zx = dx / R2 + 2.0 * dx * Z * (Z - zs) / R4
-    phi_zz = -zt / R2 + 2.0 * zt * Z * Z / R4
-    G[0, 0] += 2.0 * zs * phi_xx
-    G[0, 1] -= 2.0 * zs * phi_xz
-    G[1, 0] += 2.0 * zs * phi_zx
-    G[1, 1] -= 2.0 * zs * phi_zz
+    log_term = 0.5 * np.log1p(q)
+    G[0, 0] = log_term + four * dx * dx / both - 0.5 * four / R2 + four * dx * dx / R4
+    G[0, 1] = four * dx * (d3 / both - Z / R4)
+    G[1, 0] = four * dx * (d3 / both + Z / R4)
+    far = q < 1.0  # the cancelled form; near the source its terms ~ q cancel instead
+    qf = np.where(far, q, 0.0)
+    G[1, 1] = np.where(
+        far, _half_log1p_minus(qf) + 0.5 * four * (d3 * d3 + Z * Z) / both - four * Z * Z / R4,
+        log_term - four * dx * dx / both + 0.5 * four / R2 - four * Z * Z / R4)
     return G
+
+
+def _half_log1p_minus(q):
+    """(ln(1 + q) - q) / 2 without cancellation for small q."""
+    small = q < 0.1
+    qs = np.where(small, q, 0.0)
+    series = sum((-1.0) ** (k + 1) * qs**k / k for k in range(2, 18))  # 0.1^18: below eps
+    return 0.5 * np.where(small, series, np.log1p(q) - q)
 
 
 def _free(d, N, size):

@@ -58,20 +58,63 @@ def _near_blocks(panels, dim, x, z, target, panel) -> np.ndarray:
     m = panels.nodes
     own = panels.node_data["panel"][target] == panel
     self_sigma = np.where(own, panels.node_data["sigma"][target], np.nan)
-    pair, sigma, weight = near_rules(panels, x, z, target, panel, self_sigma)
-    order = np.argsort(pair, kind="stable")
-    pair, sigma, weight = pair[order], sigma[order], weight[order]
+    pair, sigma, weight, log, log_pair, log_length, log_sign = near_rules(
+        panels, x, z, target, panel, self_sigma)
+    jac_t = panels.node_data["jac"][target]
     blocks = np.zeros((len(target), 2, 2, m))
     nodes_sigma = panels.rule[0]
     bary = _barycentric_weights(nodes_sigma)
     for start in range(0, len(pair), _CHUNK):
-        p, s, w = (v[start:start + _CHUNK] for v in (pair, sigma, weight))
+        p, s, w, lg = (v[start:start + _CHUNK] for v in (pair, sigma, weight, log))
         xs, zs, dx, dz = panels.evaluate(panel[p], s)
-        K = source_kernel(dim, x[target[p]], z[target[p]], xs, zs) * (w * np.hypot(dx, dz))
+        K = source_kernel(dim, x[target[p]], z[target[p]], xs, zs)
+        # the innermost intervals: the logarithm subtracted (added back exactly below)
+        subtract = np.where(lg, np.log(jac_t[p] * np.abs(s - np.nan_to_num(self_sigma[p])))
+                            / (4.0 * math.pi), 0.0)
+        K[0, 0] += subtract
+        K[1, 1] += subtract
+        K *= w * np.hypot(dx, dz)
         L = _lagrange(nodes_sigma, bary, s)  # (points, m)
         contribution = K.transpose(2, 0, 1)[:, :, :, None] * L[:, None, None, :]
         np.add.at(blocks, p, contribution)
+    exact = _log_moments(panels, target[log_pair], panel[log_pair], log_length, log_sign, bary)
+    for axis in (0, 1):
+        np.add.at(blocks[:, axis, axis], log_pair, exact)
     return blocks
+
+
+def _log_moments(panels, target, panel, eps, sign, bary) -> np.ndarray:
+    """-1/(4 pi) int_0^eps ln(J_t u) L_j(s_t + sign u) J(s_t + sign u) du, per basis j.
+
+    L_j J is replaced by its first two Taylor terms at the target (the next is
+    ~ eps^3 ln(eps) L_j'' ~ 1e-16 of the panel for eps = 1e-7).
+    """
+    nodes_sigma = panels.rule[0]
+    s_t = panels.node_data["sigma"][target]
+    own = np.searchsorted(nodes_sigma, s_t - 1e-12)
+    J = panels.node_data["jac"][target]
+    step = 1e-4  # the Jacobian's derivative by central differences (J is smooth on panels)
+    _, _, dx1, dz1 = panels.evaluate(panel, s_t + step)
+    _, _, dx0, dz0 = panels.evaluate(panel, s_t - step)
+    dJ = (np.hypot(dx1, dz1) - np.hypot(dx0, dz0)) / (2.0 * step)
+    diff = _differentiation_row(nodes_sigma, bary, own)  # L_j'(s_t), (pairs, m)
+    g0 = np.zeros_like(diff)
+    g0[np.arange(len(own)), own] = J
+    g1 = sign[:, None] * (diff * J[:, None] + (g0 / J[:, None]) * dJ[:, None])
+    log_end = np.log(J * eps)[:, None]
+    eps = eps[:, None]
+    return -(g0 * eps * (log_end - 1.0) + g1 * 0.5 * eps**2 * (log_end - 0.5)) / (4.0 * math.pi)
+
+
+def _differentiation_row(nodes, bary, own) -> np.ndarray:
+    """L_j'(nodes[own]) for every j (the rows ``own`` of the differentiation matrix)."""
+    diff = nodes[own][:, None] - nodes[None, :]
+    exact = diff == 0.0
+    diff[exact] = 1.0
+    row = (bary[None, :] / bary[own][:, None]) / diff
+    row[exact] = 0.0
+    row[np.arange(len(own)), own] = -row.sum(axis=1)
+    return row
 
 
 def _barycentric_weights(nodes: np.ndarray) -> np.ndarray:

@@ -13,8 +13,13 @@ adaptively, in its local coordinate sigma in [-1, 1]:
   a singularity at that distance to ~ (2 + sqrt 3)^(-2 QUAD_NODES) ~ 1e-14;
 * an interval that ends at t itself (the self panel is split at t) is cut at
   a third of its length from t, geometrically, down to LOG_FRACTION of the
-  panel; that last interval takes the rule u = L v^4, exact to ~1e-9 of its
-  own (tiny) share for A(u) ln u + B(u) (8 nodes left 1e-10 of it: too much in a gap).
+  panel. On that last interval the kernel's logarithm -ln|Q - t| / (4 pi)
+  (the same for N = 2 and the ring, whose meridian looks planar up close) is
+  subtracted and integrated exactly against the first two Taylor terms of the
+  basis function times the Jacobian (:mod:`dragkit.bem.operator`); the
+  bounded rest takes a Gauss rule. A rule u = L v^4 on the whole interval
+  instead kept ~1e-9 of its share: across a gap, where the force density is
+  ~ g^-2, that alone was a relative error of D of ~1e-6 at h/R = 1e-5.
 * any other interval is halved.
 
 The result is the matrix of the integrals of the kernel against each
@@ -32,8 +37,8 @@ __all__ = ["near_pairs", "near_rules"]
 NEAR_FACTOR = 1.5  # target copies within this many panel lengths of the centre are near
 ACCEPT = 1.0  # accepted interval: all target copies at least this many lengths from its midpoint
 QUAD_NODES = 12  # Gauss nodes per accepted interval
-LOG_NODES = 16  # Gauss nodes of the innermost interval at a self target (u = L v^4)
-LOG_FRACTION = 1e-5  # the innermost interval, as a fraction of the panel's parameter length
+LOG_NODES = 8  # Gauss nodes of the innermost interval at a self target (the bounded rest)
+LOG_FRACTION = 1e-7  # the innermost interval, as a fraction of the panel's parameter length
 MAX_DEPTH = 60  # splits per interval before it is accepted regardless (a guard)
 
 
@@ -54,7 +59,7 @@ def near_pairs(panels, x, z) -> tuple[np.ndarray, np.ndarray]:
 
 
 def near_rules(panels, x, z, target, panel, self_sigma):
-    """Quadrature points (pair index, sigma, weight) of the adaptive rule for each pair.
+    """Quadrature points of the adaptive rule for each pair (see :func:`_points`).
 
     ``self_sigma`` is the target's own local coordinate where the pair is a self pair
     (its node lies on the panel), else nan.
@@ -107,20 +112,29 @@ def _split(pair, a, b, end):
 
 
 def _points(regular, logs):
+    """(pair, sigma, weight, log) of every point; ``log`` marks the innermost intervals,
+    returned also as (pair, length) per interval for the exact logarithm."""
     sigma_q, weight_q = gauss_rule(QUAD_NODES)
     v, wv = gauss_rule(LOG_NODES)
-    v, wv = 0.5 * (v + 1.0), 0.5 * wv
-    pairs, sigmas, weights = [], [], []
+    v, wv = 0.5 * (v + 1.0), 0.5 * wv  # on [0, 1]
+    pairs, sigmas, weights, flags, log_pairs, log_lengths, log_signs = [], [], [], [], [], [], []
     for pair, a, b in regular:
         half = 0.5 * (b - a)
         pairs.append(np.repeat(pair, QUAD_NODES))
         sigmas.append((0.5 * (a + b) + half * sigma_q[:, None]).T.ravel())
         weights.append((half * weight_q[:, None]).T.ravel())
+        flags.append(np.zeros(pair.size * QUAD_NODES, dtype=bool))
     for pair, a, b, end in logs:
         length = b - a
         start = np.where(end == -1, a, b)  # the singular end
-        sign = np.where(end == -1, 1.0, -1.0)
+        sign = np.where(end == -1, 1.0, -1.0)  # the direction away from it
+        log_pairs.append(pair)
+        log_lengths.append(length)
+        log_signs.append(sign)
+        flags.append(np.ones(pair.size * LOG_NODES, dtype=bool))
         pairs.append(np.repeat(pair, LOG_NODES))
-        sigmas.append((start + sign * length * v[:, None] ** 4).T.ravel())
-        weights.append((length * 4.0 * v[:, None] ** 3 * wv[:, None]).T.ravel())
-    return np.concatenate(pairs), np.concatenate(sigmas), np.concatenate(weights)
+        sigmas.append((start + sign * length * v[:, None]).T.ravel())
+        weights.append((length * wv[:, None]).T.ravel())
+    return (np.concatenate(pairs), np.concatenate(sigmas), np.concatenate(weights),
+            np.concatenate(flags), np.concatenate(log_pairs), np.concatenate(log_lengths),
+            np.concatenate(log_signs))
