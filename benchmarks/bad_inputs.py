@@ -21,6 +21,7 @@ Run: python benchmarks/bad_inputs.py [--filter TEXT] [--jobs 2]
 from __future__ import annotations
 
 import argparse
+import os
 import resource
 import shutil
 import subprocess
@@ -47,18 +48,20 @@ def _edit(source: Path, *changes: tuple[str, str]) -> str:
     return text
 
 
-def _circle(n: int) -> str:
+def _circle(n: int, scale: float = 1.0) -> str:
     import numpy as np
 
     theta = np.linspace(-np.pi / 2, np.pi / 2, n)
-    return "x,z\n" + "".join(f"{np.cos(t):.17g},{1 + np.sin(t):.17g}\n" for t in theta)
+    return "x,z\n" + "".join(f"{scale * np.cos(t):.17g},{scale * (1 + np.sin(t)):.17g}\n"
+                              for t in theta)
 
 
 FSI, ODE = SCENES / "fsi-coarse.toml", SCENES / "paper-deformable.toml"
 TABLE = ('name = "t"\ndim = 3\nrtol = 1e-4\n[family]\nkind = "list"\n[[family.bodies]]\n'
          'xi = 0.0\nkind = "sphere"\nradius = 1.0\n[grid]\nh_min = 1e-2\nh_max = 1.0\nn = {n}\n')
 
-# name: (argv after `dragkit`, {file name: text or bytes} to create first)
+# name: (argv after `dragkit`, {file name: text or bytes} to create first[, options]); the
+# options: {"stdout": a file the command's output goes to}
 CASES = {
     # drag: ranges and sizes
     "drag h=1e-300": (["drag", "--dim", "3", "--h", "1e-300"], {}),
@@ -141,6 +144,33 @@ CASES = {
     "calibrate a reduced scene": (["calibrate", str(ODE), "--out", "o"], {}),
     "calibrate --out under a file": (["calibrate", str(FSI), "--out", "a-file/sub"],
                                      {"a-file": ""}),
+    # issue 33: the hostile newcomer's cases
+    "fsi vacuum --out": (["simulate", "s.toml", "--out", "o"],
+                         {"s.toml": _edit(FSI, ("mu = [0.1]", "mu = [0.0]"))}),
+    "fsi velocity=-1e300": (["simulate", "s.toml"],
+                            {"s.toml": _edit(FSI, ("velocity = -0.5", "velocity = -1e300"))}),
+    "fsi mu=1e-320": (["simulate", "s.toml"],
+                      {"s.toml": _edit(FSI, ("mu = [0.1]", "mu = [1e-320]"))}),
+    "fsi nu=0.4999999999999": (["simulate", "s.toml"], {"s.toml": _edit(
+        FSI, ("G = 5e4", "G = 5e4\nnu = 0.4999999999999"))}),
+    "fsi scene name of 250 characters": (["simulate", "a" * 250 + ".toml"],
+                                         {"a" * 250 + ".toml": FSI.read_text()}),
+    "fsi [compare] reduced missing": (["simulate", "s.toml"], {"s.toml": FSI.read_text()
+                                      + '\n[compare]\nreduced = "nonexistent.toml"\n'}),
+    "fsi scene with a UTF-8 BOM": (["simulate", "s.toml", "--explain"],
+                                   {"s.toml": b"\xef\xbb\xbf" + FSI.read_bytes()}),
+    "fsi scene /dev/zero": (["simulate", "/dev/zero"], {}),
+    "drag > /dev/full": (["drag", "--dim", "3", "--h", "0.5", "--rtol", "1e-3"], {},
+                         {"stdout": "/dev/full"}),
+    "drag --vtu unwritable": (["drag", "--dim", "3", "--h", "0.01", "--vtu", "/sys/x.vtu"], {}),
+    "drag --solver minres N=3": (["drag", "--dim", "3", "--h", "0.01", "--solver", "minres"],
+                                 {}),
+    "profile /dev/zero": (["drag", "--dim", "3", "--body", "profile", "--file", "/dev/zero",
+                           "--h", "0.01"], {}),
+    "profile circle x5e307": (["drag", "--dim", "3", "--body", "profile", "--file", "p.csv",
+                               "--h", "0.01"], {"p.csv": _circle(200, 5e307)}),
+    "profile circle x1e-320": (["drag", "--dim", "3", "--body", "profile", "--file", "p.csv",
+                                "--h", "1e-322"], {"p.csv": _circle(200, 1e-320)}),
 }
 
 
@@ -166,7 +196,8 @@ def classify(code, err: str) -> str:
 
 
 def run_case(name: str) -> dict:
-    argv, files = CASES[name]
+    argv, files, *rest = CASES[name]
+    options = rest[0] if rest else {}
     folder = Path(tempfile.mkdtemp(prefix="dragkit-bad-"))
     try:
         for relative, content in files.items():
@@ -175,10 +206,14 @@ def run_case(name: str) -> dict:
             (path.write_bytes if isinstance(content, bytes) else path.write_text)(content)
         start = time.perf_counter()
         try:
-            done = subprocess.run([DRAGKIT, *argv], cwd=folder, capture_output=True, text=True,
-                                  timeout=TIMEOUT, preexec_fn=_limit_memory,
-                                  env={"OMP_NUM_THREADS": "1", "PATH": str(Path(DRAGKIT).parent)})
-            code, err, out = done.returncode, done.stderr, done.stdout
+            with open(options.get("stdout", os.devnull), "w") as sink:
+                stdout = sink if "stdout" in options else subprocess.PIPE
+                done = subprocess.run([DRAGKIT, *argv], cwd=folder, stdout=stdout,
+                                      stderr=subprocess.PIPE, text=True, timeout=TIMEOUT,
+                                      preexec_fn=_limit_memory,
+                                      env={"OMP_NUM_THREADS": "1",
+                                           "PATH": str(Path(DRAGKIT).parent)})
+            code, err, out = done.returncode, done.stderr, done.stdout or ""
         except subprocess.TimeoutExpired:
             code, err, out = "timeout", "", ""
         seconds = time.perf_counter() - start

@@ -19,6 +19,10 @@ from typing import Annotated, Any, Literal, NoReturn, TypeVar, get_args, get_ori
 from pydantic import BaseModel, ConfigDict, Field, ValidationError
 
 from .errors import InputError, SpecError
+from .fileio import read_limited
+
+MAX_TOML_BYTES = 16 * 2**20  # a spec or scene is a few kB; more is not one (/dev/zero)
+BOM = "\ufeff"  # a UTF-8 byte-order mark, which some editors write first; TOML has none
 
 __all__ = ["NonNegative", "Number", "Positive", "Section", "number_list", "read_toml",
            "raise_problems", "validate"]
@@ -72,9 +76,11 @@ def read_toml(path: str | Path, what: str, example: str) -> tuple[dict, str]:
                          f"{path!r}.")
     path = Path(path)
     try:
-        text = path.read_bytes().decode("utf-8")
+        text = read_limited(path, MAX_TOML_BYTES, what).decode("utf-8")
     except FileNotFoundError:
         raise SpecError(path, None, f"{what} not found; check the path.") from None
+    except InputError as problem:  # larger than any such file (read_limited)
+        raise SpecError(path, None, str(problem).removeprefix(f"{path}: ")) from None
     except OSError as problem:
         raise SpecError(path, None, f"cannot read the {what} ({problem.strerror}); "
                         f"give the path of a TOML {what}.") from None
@@ -82,7 +88,7 @@ def read_toml(path: str | Path, what: str, example: str) -> tuple[dict, str]:
         raise SpecError(path, None, f"not UTF-8 text ({problem.reason} at byte "
                         f"{problem.start}); save the {what} as UTF-8.") from None
     try:
-        return tomllib.loads(text), text
+        return tomllib.loads(text.removeprefix(BOM)), text
     except tomllib.TOMLDecodeError as problem:
         raise SpecError(path, None, f"not valid TOML: {problem}. Fix the syntax "
                         f"({example}).") from None

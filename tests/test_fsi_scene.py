@@ -179,10 +179,10 @@ def test_the_predicted_surface_edges_bound_the_meshes():
 def test_fluid_inertia_needs_a_fluid_density_and_a_fluid():
     data = changed("effects", "fluid_inertia", True)
     data["fluid"]["rho"] = 0.0
-    with pytest.raises(SpecError, match=r"`effects.fluid_inertia`: is true but fluid.rho is 0"):
+    with pytest.raises(SpecError, match=r"`effects.fluid_inertia`: fluid_inertia needs a fluid"):
         parse_scene(data, "x.toml")
     data["fluid"] = {"mu": [0.1, 0.0], "rho": 1.0}
-    with pytest.raises(SpecError, match=r"entry \[1\] is 0 \(vacuum"):
+    with pytest.raises(SpecError, match=r"entry \[1\] = 0.0: fluid_inertia needs a fluid"):
         parse_scene(data, "x.toml")
 
 

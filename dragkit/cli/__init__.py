@@ -106,6 +106,14 @@ def _run(argv: list[str] | None) -> int:
         sys.stdout.flush()  # a closed pipe shows here, not at interpreter exit
     except (BrokenPipeError, PipeClosedError):
         return _pipe_closed()
+    except OSError as problem:  # a full disk, a device that refuses stdout, an I/O error
+        if os.environ.get("DRAGKIT_DEBUG"):
+            raise
+        where = problem.filename or "the output (stdout)"
+        _silence_stdout()
+        click.echo(f"dragkit: error: input/output failed on {where}: "
+                   f"{problem.strerror or problem}", err=True)
+        return 1
     except click.exceptions.Exit as stop:
         return stop.exit_code
     except click.exceptions.NoArgsIsHelpError as problem:  # a bare group: usage on stderr
@@ -145,6 +153,13 @@ SIGPIPE_EXIT = 141  # 128 + SIGPIPE: what a shell reports for a reader that went
 
 def _pipe_closed() -> int:
     """The reader of stdout closed the pipe: stop quietly (no message, no flush error)."""
+    _silence_stdout()
+    return SIGPIPE_EXIT
+
+
+def _silence_stdout() -> None:
+    """Point stdout at /dev/null: the interpreter's final flush of what could not be written
+    goes nowhere instead of failing again at exit."""
     devnull = os.open(os.devnull, os.O_WRONLY)
     try:
         os.dup2(devnull, sys.stdout.fileno())  # the interpreter's final flush goes nowhere
@@ -152,7 +167,6 @@ def _pipe_closed() -> int:
         pass
     finally:
         os.close(devnull)
-    return SIGPIPE_EXIT
 
 
 def _one_line(message: str) -> str:

@@ -181,6 +181,13 @@ def output_file(path: Path | None, option: str) -> Path | None:
         raise click.BadParameter(
             f"the directory {str(path.parent)!r} of {str(path)!r} does not exist; create it "
             "first (mkdir -p) or choose another path.", param_hint=f"'{option}'")
+    if path is not None:
+        try:  # before the work, not after it (os.access says yes to root)
+            tempfile.TemporaryFile(dir=path.parent).close()
+        except OSError as problem:
+            raise click.BadParameter(
+                f"cannot write into {str(path.parent)!r}: {problem.strerror or problem}; "
+                "choose another path.", param_hint=f"'{option}'") from None
     return path
 
 

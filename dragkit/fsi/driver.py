@@ -29,7 +29,6 @@ could not resolve the gap) and the reason. Steps also land exactly on the frame 
 from __future__ import annotations
 
 import math
-import numbers
 import time
 from dataclasses import replace
 from pathlib import Path
@@ -39,7 +38,6 @@ import numpy as np
 from ..errors import InputError, IntegrityError
 from ..estimates import truncation_radius
 from ..geometry import Sphere
-from ..limits import MAX_GAP_FRACTION, MAX_GEOMETRY_TOL, check_fsi_time
 from ..meshing import MeshSizing
 from ..meshing.interface import Container
 from ..reference import reference_drag
@@ -51,6 +49,7 @@ from .fluid import nodal_pressure
 from .history import History
 from .records import Frame, FSIParameters, RunResult, Sample
 from .stepper import ContactError, CoupledStepper, State, StepError, initial_state
+from .validate import check_parameters
 
 # Per resolution 0 ... 3: the gap fraction, the local error tolerance (relative to R), the
 # fluid's level-0 size factor c (about 1/c cells across the local gap) and the geometry
@@ -86,7 +85,7 @@ class Setup:
     """The solid, the stepper and the step-size rules of one run."""
 
     def __init__(self, params: FSIParameters):
-        _check(params)
+        check_parameters(params)
         self.params = params
         k = min(params.resolution, len(GAP_FRACTION) - 1)
         self.gap_fraction = GAP_FRACTION[k] if params.gap_fraction is None \
@@ -196,43 +195,6 @@ def container(params: FSIParameters) -> Container:
         return Container("half-space", L=truncation_radius(body, params.gap0, params.dim,
                                                             budget))
     raise InputError(f"`container` must be 'box' or 'half-space'; got {params.container!r}.")
-
-
-def _check(params: FSIParameters) -> None:
-    if params.fluid_inertia and not (math.isfinite(params.rho_f) and params.rho_f > 0
-                                     and params.mu > 0):
-        raise InputError(f"fluid_inertia needs a fluid: rho_f > 0 and mu > 0; got rho_f = "
-                         f"{params.rho_f!r}, mu = {params.mu!r} (set fluid_inertia = false "
-                         f"for quasi-static Stokes or vacuum).")
-    for name in ("radius", "rho_s", "G", "t_end", "gap0"):
-        value = getattr(params, name)
-        if not (_is_number(value) and math.isfinite(value) and value > 0):
-            raise InputError(f"`{name}` must be a positive number; got {value!r}.")
-    check_fsi_time(params.t_end, params.radius, params.rho_s, params.G)
-    if not (_is_number(params.mu) and math.isfinite(params.mu) and params.mu >= 0):
-        raise InputError(f"`mu` must be >= 0 (0: vacuum); got {params.mu!r}.")
-    if params.dim not in (2, 3):
-        raise InputError(f"`dim` must be 2 or 3; got {params.dim!r}.")
-    resolution = params.resolution
-    if not isinstance(resolution, numbers.Integral) or isinstance(resolution, bool) \
-            or resolution not in range(len(GAP_FRACTION)):
-        raise InputError(f"`resolution` must be an integer 0 ... {len(GAP_FRACTION) - 1} "
-                         f"(0 coarse, 1 the default); got {params.resolution!r}.")
-    _optional_fraction(params, "gap_fraction", MAX_GAP_FRACTION, "the step rule |dh| <= f h")
-    _optional_fraction(params, "geometry_tol", MAX_GEOMETRY_TOL,
-                       "the geometry iteration's mismatch, relative to the local gap")
-
-
-def _is_number(value) -> bool:
-    return isinstance(value, int | float) and not isinstance(value, bool)
-
-
-def _optional_fraction(params: FSIParameters, name: str, upper: float, meaning: str) -> None:
-    """An override of a resolution's rule: None, or a number in (0, upper]."""
-    value = getattr(params, name)
-    if value is not None and not (isinstance(value, int | float) and 0 < value <= upper):
-        raise InputError(f"`{name}` must be in (0, {upper:g}] ({meaning}; None: the "
-                         f"resolution's); got {value!r}.")
 
 
 def run(params: FSIParameters, *, checkpoint: Path | None = None, resume: bool = False,

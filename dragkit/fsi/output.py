@@ -111,12 +111,15 @@ def write_run(run_dir: str | Path, result: RunResult, name: str) -> list[Path]:
 
 
 def write_pvd(path: str | Path, entries: list[dict]) -> Path:
-    """A ParaView collection (.pvd): per entry {t, fluid, solid} two parts at timestep t."""
+    """A ParaView collection (.pvd): per entry {t, fluid, solid} two parts at timestep t (the
+    solid's alone where ``fluid`` is None: a vacuum run)."""
     lines = ['<?xml version="1.0"?>',
              '<VTKFile type="Collection" version="0.1" byte_order="LittleEndian">',
              "  <Collection>"]
     for entry in entries:
         for part, kind in enumerate(("fluid", "solid")):
+            if entry[kind] is None:
+                continue
             lines.append(f'    <DataSet timestep="{entry["t"]!r}" group="" part="{part}" '
                          f'name="{kind}" file={quoteattr(entry[kind])}/>')
     lines += ["  </Collection>", "</VTKFile>"]
@@ -164,11 +167,13 @@ class FrameWriter:
         for entry in stale:
             self.entries.remove(entry)
             for kind in ("fluid", "solid", "interface"):
-                (self.run_dir / entry[kind]).unlink(missing_ok=True)
+                if entry[kind] is not None:
+                    (self.run_dir / entry[kind]).unlink(missing_ok=True)
         self._next = n + 1
-        entry = _entry(t, n)
-        _write_vtu(self.run_dir / entry["fluid"], frame.fluid_points, frame.fluid_cells,
-                   {"velocity": frame.velocity, "pressure": frame.pressure})
+        entry = _entry(t, n, fluid=frame.fluid_points.shape[1] > 0)
+        if entry["fluid"] is not None:  # a vacuum run has no fluid to write
+            _write_vtu(self.run_dir / entry["fluid"], frame.fluid_points, frame.fluid_cells,
+                       {"velocity": frame.velocity, "pressure": frame.pressure})
         _write_vtu(self.run_dir / entry["solid"], frame.solid_points, frame.solid_cells,
                    {"displacement": frame.displacement, "velocity": frame.solid_velocity})
         x, z = np.asarray(frame.interface, dtype=float)
@@ -198,9 +203,10 @@ def _write_vtu(path: Path, points: np.ndarray, cells: np.ndarray, fields: dict) 
         mesh.write(tmp, file_format="vtu")
 
 
-def _entry(t: float, n: int) -> dict:
-    """The index entry of frame ``n`` at time ``t``: its files are named by ``n`` alone."""
-    return {"t": t, "index": n, "fluid": f"frames/fluid_{n:04d}.vtu",
+def _entry(t: float, n: int, fluid: bool = True) -> dict:
+    """The index entry of frame ``n`` at time ``t``: its files are named by ``n`` alone
+    (``fluid`` None for a run without fluid)."""
+    return {"t": t, "index": n, "fluid": f"frames/fluid_{n:04d}.vtu" if fluid else None,
             "solid": f"frames/solid_{n:04d}.vtu", "interface": f"frames/interface_{n:04d}.csv"}
 
 
@@ -222,4 +228,4 @@ def _frame_entries(path: Path) -> list[dict]:
     except (OSError, ValueError) as problem:  # UnicodeDecodeError and JSON errors included
         raise InputError(f"{path}: the frame index of the run is damaged ({problem}); delete "
                          "the run's folder, or run without --resume to start afresh.") from None
-    return [_entry(float(e["t"]), e["index"]) for e in entries]
+    return [_entry(float(e["t"]), e["index"], e.get("fluid") is not None) for e in entries]

@@ -131,12 +131,26 @@ def simulate(scene: FSIScene, out_dir: str | Path | None = None, *, jobs: int = 
     if jobs < 1:
         raise InputError(f"`jobs` must be >= 1; got {jobs}.")
     tasks = make_tasks(scene, out_dir, resume=resume, driver=driver)
+    _check_writable(checkpoint_dir(scene, out_dir))
     locks = {f"the run {task.label} in {Path(task.checkpoint).parent}":
              Path(task.checkpoint).with_suffix(".lock") for task in tasks}
     with hold_all(locks):
         for task in tasks:
             _claim(task, force)
         return _run_tasks(tasks, jobs, scheduler, progress)
+
+
+def _check_writable(store: Path) -> None:
+    """The checkpoint folder can be made and written, before any work."""
+    import tempfile
+
+    try:
+        store.mkdir(parents=True, exist_ok=True)
+        tempfile.TemporaryFile(dir=store).close()
+    except OSError as problem:
+        raise InputError(f"cannot write the checkpoints into {store}: "
+                         f"{problem.strerror or problem}; give a writable folder with --out DIR."
+                         ) from None
 
 
 def _claim(task: RunTask, force: bool) -> None:

@@ -58,7 +58,7 @@ from typing import Annotated, Literal
 
 from pydantic import Field, StrictBool, field_validator
 
-from ..errors import InputError, SpecError
+from ..errors import SpecError
 from ..limits import (
     MAX_BALL_EDGES,
     MAX_DAMPING,
@@ -66,10 +66,10 @@ from ..limits import (
     MAX_GEOMETRY_TOL,
     ball_size_max,
     ball_surface_edges,
-    check_fsi_time,
 )
 from ..specfile import NonNegative, Number, Positive, Section, number_list, read_toml, validate
 from .records import FSIParameters
+from .validate import SCENE_KEYS, ParameterError, check_parameters
 
 __all__ = ["RESOLUTIONS", "FSIScene", "SceneSpec", "default_frames", "load_scene", "parse",
            "parse_scene"]
@@ -78,6 +78,9 @@ EXAMPLE = "see scenes/fsi-paper.toml"
 # what the resolution levels mean (the driver maps them to mesh sizes and step bounds)
 RESOLUTIONS = {0: "coarse (tests, seconds)", 1: "default", 2: "fine", 3: "finest (convergence)"}
 DEFAULT_FRAMES = 7  # frames at t_end k / 8, k = 1..7, when run.frames is not declared
+# the longest scene name (its file's stem): run files add "_muMU.owner.json" (~30 bytes), and
+# a file name holds 255 bytes
+MAX_SCENE_NAME = 200
 
 _Section = Section
 
@@ -188,12 +191,7 @@ class FSIScene:
     @property
     def reduced_scene(self) -> Path | None:
         """The reduced-model scene of [compare], resolved from the scene's folder."""
-        if self.spec.compare is None:
-            return None
-        file = Path(self.spec.compare.reduced).expanduser()
-        if not file.is_absolute() and self.path is not None:
-            file = self.path.parent / file
-        return file
+        return _reduced_scene(self.spec, self.path)
 
     def explain(self) -> list[dict]:
         """Rows {term, state, declared, detail}: what each run contains, and what not."""
@@ -215,9 +213,15 @@ def parse_scene(data: dict, path: str | Path | None = None) -> FSIScene:
     """Validate a scene dict and build its runs."""
     path = Path(path) if path is not None else None
     spec = validate(SceneSpec, data, path)
-    _cross_check(spec, path)
     base = _parameters(spec, spec.fluid.mu[0])
     runs = tuple(replace(base, mu=mu) for mu in spec.fluid.mu)
+    for k, run in enumerate(runs):
+        try:
+            check_parameters(run)
+        except ParameterError as problem:
+            entry = f"fluid.mu entry [{k}] = {run.mu!r}: " if len(runs) > 1 else ""
+            raise SpecError(path, SCENE_KEYS.get(problem.field), f"{entry}{problem}") from None
+    _cross_check(spec, path)
     declared = frozenset(f"{section}.{key}" for section, table in data.items()
                          if isinstance(table, dict) for key in table)
     name = path.stem if path is not None else "scene"
@@ -225,6 +229,7 @@ def parse_scene(data: dict, path: str | Path | None = None) -> FSIScene:
 
 
 def _cross_check(spec: SceneSpec, path: Path | None) -> None:
+    _check_name(path)
     R, gap = spec.body.radius, spec.initial.gap
     box = spec.container
     if isinstance(box, BoxSpec):
@@ -236,10 +241,6 @@ def _cross_check(spec: SceneSpec, path: Path | None) -> None:
             raise SpecError(path, "container.height", f"the ball does not fit: its top "
                             f"(gap + 2 R = {gap + 2 * R:g}) must lie below the lid at height "
                             f"{box.height:g}; raise the box or lower initial.gap.")
-    try:
-        check_fsi_time(spec.run.t_end, R, spec.body.rho, spec.body.G)
-    except InputError as problem:
-        raise SpecError(path, "run.t_end", str(problem)) from None
     size, largest = spec.run.surface_size, ball_size_max(R, spec.run.resolution)
     edges = ball_surface_edges(R, spec.run.resolution, size if size is not None and
                                size <= largest else None, spec.run.surface_growth)
@@ -252,15 +253,6 @@ def _cross_check(spec: SceneSpec, path: Path | None) -> None:
         raise SpecError(path, "run.surface_size", f"must be at most the ball mesh's largest "
                         f"edge, R/8 2^(1 - resolution) = {largest:g}; got {size:g}; lower it "
                         "or leave it out for the resolution's (2e-3 R 2^(1 - resolution)).")
-    mus = spec.fluid.mu
-    if spec.effects.fluid_inertia:
-        if spec.fluid.rho == 0.0:
-            raise SpecError(path, "effects.fluid_inertia", "is true but fluid.rho is 0 (or not "
-                            "given); set fluid.rho > 0 or fluid_inertia = false.")
-        if 0.0 in mus:
-            raise SpecError(path, "effects.fluid_inertia", f"is true but fluid.mu entry "
-                            f"[{mus.index(0.0)}] is 0 (vacuum: there is no fluid to accelerate); "
-                            "drop the 0 or set fluid_inertia = false.")
     bad = [t for t in spec.run.frames if t > spec.run.t_end]
     if bad:
         raise SpecError(path, "run.frames", f"frame time {bad[0]:g} is after run.t_end = "
@@ -268,6 +260,33 @@ def _cross_check(spec: SceneSpec, path: Path | None) -> None:
     frames = spec.run.frames
     if any(b <= a for a, b in zip(frames, frames[1:])):
         raise SpecError(path, "run.frames", f"must be strictly increasing; got {list(frames)}.")
+    _check_compare(spec, path)
+
+
+def _check_name(path: Path | None) -> None:
+    """The scene's name (its file name) names its run files: it must fit a file name."""
+    if path is not None and len(path.stem.encode()) > MAX_SCENE_NAME:
+        raise SpecError(path, None, f"the scene's name (its file name without .toml) has "
+                        f"{len(path.stem.encode())} bytes; its runs' files add their "
+                        f"viscosity to it, so at most {MAX_SCENE_NAME} fit a file name: "
+                        "rename the file.")
+
+
+def _reduced_scene(spec: SceneSpec, path: Path | None) -> Path | None:
+    if spec.compare is None:
+        return None
+    file = Path(spec.compare.reduced).expanduser()
+    if not file.is_absolute() and path is not None:
+        file = path.parent / file
+    return file
+
+
+def _check_compare(spec: SceneSpec, path: Path | None) -> None:
+    file = _reduced_scene(spec, path)
+    if file is not None and not file.is_file():
+        raise SpecError(path, "compare.reduced", f"{file}: no such scene file (a relative "
+                        "path is taken from the scene's folder); give the reduced-model scene "
+                        "to compare with, or drop [compare].")
 
 
 def _parameters(spec: SceneSpec, mu: float) -> FSIParameters:

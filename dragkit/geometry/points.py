@@ -36,6 +36,7 @@ from pathlib import Path
 import numpy as np
 
 from ..errors import InputError
+from ..fileio import read_limited
 
 __all__ = ["AXIS_TOL", "MAX_POINTS", "MIN_POINTS", "check_no_crossing", "check_points",
            "read_profile"]
@@ -55,10 +56,8 @@ def read_profile(path: str | Path) -> tuple[np.ndarray, np.ndarray]:
     """
     path = Path(path)
     try:
-        if path.stat().st_size > _MAX_BYTES:  # before reading it all into memory
-            raise InputError(f"{path}: {path.stat().st_size / 2**20:.0f} MB is more than a "
-                             f"profile of at most {MAX_POINTS} points needs; resample it.")
-        lines = path.read_text(encoding="utf-8").splitlines()
+        raw = read_limited(path, _MAX_BYTES, f"profile of at most {MAX_POINTS} points")
+        lines = raw.decode("utf-8").removeprefix("\ufeff").splitlines()
     except OSError as problem:
         raise InputError(f"cannot read the profile {path}: {problem.strerror}.") from None
     except UnicodeDecodeError as problem:

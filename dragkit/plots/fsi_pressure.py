@@ -18,7 +18,7 @@ __all__ = ["plot_pressure"]
 
 
 def plot_pressure(run_dir: str | Path, png_path: str | Path) -> Path | None:
-    """Fig. 8 of a run; None if it wrote no frames."""
+    """Fig. 8 of a run; None if it wrote no frames, or has no fluid (a vacuum run)."""
     run_dir = Path(run_dir)
     series = read_series(run_dir)
     chosen = pick_frames(read_frames(run_dir), series)
@@ -26,6 +26,8 @@ def plot_pressure(run_dir: str | Path, png_path: str | Path) -> Path | None:
     if not middle:
         return None
     frame = chosen[middle[0]]
+    if frame["fluid"] is None:
+        return None
     fluid, solid = read_field(run_dir / frame["fluid"]), read_field(run_dir / frame["solid"])
     p = fluid.data["pressure"]
     fig, ((field, wall),) = new_figure(10, 4.4, 1, 2)

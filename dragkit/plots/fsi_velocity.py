@@ -22,15 +22,15 @@ def plot_velocity(run_dir: str | Path, png_path: str | Path) -> Path | None:
     chosen = pick_frames(read_frames(run_dir), series)
     if not chosen:
         return None
-    fields = {name: (read_field(run_dir / f["fluid"]), read_field(run_dir / f["solid"]))
+    fields = {name: [read_field(run_dir / f[kind]) for kind in ("fluid", "solid")
+                     if f[kind] is not None]  # no fluid in a vacuum run
               for name, f in chosen.items()}
-    top = max(max(fl.magnitude("velocity").max(), so.magnitude("velocity").max())
-              for fl, so in fields.values()) or 1.0
+    top = max(part.magnitude("velocity").max() for parts in fields.values()
+              for part in parts) or 1.0
     fig, axes = new_figure(4.2 * len(chosen), 4.4, 1, len(chosen))
     image = None
     for ax, (name, frame) in zip(axes[0], chosen.items()):
-        fluid, solid = fields[name]
-        for part in (fluid, solid):
+        for part in fields[name]:
             image = ax.tripcolor(part.x, part.z, part.triangles, part.magnitude("velocity"),
                                  shading="gouraud", cmap="viridis", vmin=0.0, vmax=top)
         x, z = read_interface(run_dir / frame["interface"])

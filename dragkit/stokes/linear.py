@@ -198,10 +198,18 @@ def solve_minres(system: SaddleSystem) -> np.ndarray:
 
     M = spla.LinearOperator(system.K.shape, matvec=apply, dtype=float)
     maxiter = 20 * system.K.shape[0]
-    x, info = spla.minres(system.K, system.b, M=M, rtol=KRYLOV_RTOL, maxiter=maxiter)
-    if info != 0:
-        raise SolverError(f"MINRES did not converge (info={info}); use a direct solver")
-    return x
+
+    def solve(r):
+        x, info = spla.minres(system.K, r, M=M, rtol=KRYLOV_RTOL, maxiter=maxiter)
+        if info != 0:
+            raise SolverError(f"MINRES did not converge (info={info}); use a direct solver")
+        return x
+
+    # MINRES stops on the preconditioned residual; a correction solve on the true residual
+    # (as for the direct solvers) brings the divergence rows, and so the flux balance that
+    # dragkit.stokes.solve checks, to the backward error of the direct solvers
+    x = solve(system.b)
+    return x + solve(system.b - system.K @ x)
 
 
 SOLVERS: dict[str, Callable[[SaddleSystem], np.ndarray]] = {

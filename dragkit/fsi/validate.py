@@ -1,0 +1,112 @@
+"""The checks of one full-model run's parameters, in one place.
+
+:func:`check_parameters` is what the driver calls before any work and what a scene
+file calls for each of its runs: every problem is a :class:`ParameterError` (an
+InputError) that names the :class:`~.records.FSIParameters` field, and the scene
+parser maps the field to its TOML key (:data:`SCENE_KEYS`). Types and the shape of
+a scene are pydantic's business (:mod:`.scene`); these are the physical and
+numerical bounds. No FEM code is imported.
+"""
+
+from __future__ import annotations
+
+import math
+import numbers
+
+from ..errors import InputError
+from ..limits import MAX_DAMPING, MAX_GAP_FRACTION, MAX_GEOMETRY_TOL, check_fsi_time
+from .records import FSIParameters
+
+__all__ = ["MIN_VISCOSITY", "NU_INCOMPRESSIBLE", "RESOLUTION_LEVELS", "SCENE_KEYS",
+           "ParameterError", "check_parameters"]
+
+RESOLUTION_LEVELS = 4  # resolution 0 (coarse, tests) ... 3 (finest)
+NU_INCOMPRESSIBLE = 1e-6  # nu closer than this to 1/2 is the incompressible law's business
+MIN_VISCOSITY = 1e-300  # the fluid rows are solved over mu: 1/mu must be a finite double
+
+# the scene file's key of each field (dragkit.fsi.scene)
+SCENE_KEYS = {
+    "dim": "dim", "radius": "body.radius", "rho_s": "body.rho", "G": "body.G",
+    "nu": "body.nu", "mu": "fluid.mu", "rho_f": "fluid.rho", "gap0": "initial.gap",
+    "velocity0": "initial.velocity", "t_end": "run.t_end", "resolution": "run.resolution",
+    "damping": "run.damping", "gap_fraction": "run.gap_fraction",
+    "geometry_tol": "run.geometry_tol", "fluid_inertia": "effects.fluid_inertia",
+}
+
+
+class ParameterError(InputError):
+    """A run's parameter is out of bounds; ``field`` names it."""
+
+    def __init__(self, field: str, message: str):
+        super().__init__(message)
+        self.field = field
+
+
+def check_parameters(p: FSIParameters) -> None:
+    """Raise ParameterError for the first parameter of ``p`` that no run can use."""
+    for name in ("radius", "rho_s", "G", "t_end", "gap0"):
+        value = getattr(p, name)
+        if not (_is_number(value) and math.isfinite(value) and value > 0):
+            raise ParameterError(name, f"`{name}` must be a positive number; got {value!r}.")
+    try:
+        check_fsi_time(p.t_end, p.radius, p.rho_s, p.G)
+    except InputError as problem:
+        raise ParameterError("t_end", str(problem)) from None
+    _check_fluid(p)
+    _check_solid(p)
+    _check_numerics(p)
+
+
+def _check_fluid(p: FSIParameters) -> None:
+    if not (_is_number(p.mu) and math.isfinite(p.mu) and p.mu >= 0):
+        raise ParameterError("mu", f"`mu` must be >= 0 (0: vacuum); got {p.mu!r}.")
+    if 0 < p.mu < MIN_VISCOSITY:
+        raise ParameterError("mu", f"`mu` = {p.mu!r} is below {MIN_VISCOSITY:g}, where the "
+                             "fluid's equations scaled by 1/mu overflow a double; give 0 for "
+                             "the vacuum (no fluid), or a viscosity >= that.")
+    if p.fluid_inertia and not (math.isfinite(p.rho_f) and p.rho_f > 0 and p.mu > 0):
+        raise ParameterError("fluid_inertia", f"fluid_inertia needs a fluid: rho_f > 0 and "
+                             f"mu > 0; got rho_f = {p.rho_f!r}, mu = {p.mu!r} (set "
+                             "fluid_inertia = false for quasi-static Stokes or vacuum).")
+
+
+def _check_solid(p: FSIParameters) -> None:
+    if p.nu is not None and 0.5 - p.nu < NU_INCOMPRESSIBLE:
+        raise ParameterError("nu", f"`nu` = {p.nu!r} is within {NU_INCOMPRESSIBLE:g} of 0.5: "
+                             "the compressible law is then too stiff in volume to step (dt ~ "
+                             "sqrt(1 - 2 nu)); leave nu out for the incompressible law (J = 1).")
+    wave = math.sqrt(p.G / p.rho_s)
+    if not (_is_number(p.velocity0) and abs(p.velocity0) < wave):
+        raise ParameterError("velocity0", f"the initial speed |{p.velocity0!r}| must be below "
+                             f"the ball's shear-wave speed sqrt(G / rho_s) = {wave:.4g}: an "
+                             "impact that fast makes shocks, which this model (smooth, "
+                             "implicit) does not resolve; lower the speed or stiffen the ball.")
+
+
+def _check_numerics(p: FSIParameters) -> None:
+    if p.dim not in (2, 3):
+        raise ParameterError("dim", f"`dim` must be 2 or 3; got {p.dim!r}.")
+    level = p.resolution
+    if not isinstance(level, numbers.Integral) or isinstance(level, bool) \
+            or level not in range(RESOLUTION_LEVELS):
+        raise ParameterError("resolution", f"`resolution` must be an integer 0 ... "
+                             f"{RESOLUTION_LEVELS - 1} (0 coarse, 1 the default); got "
+                             f"{p.resolution!r}.")
+    if not (_is_number(p.damping) and 0 <= p.damping <= MAX_DAMPING):
+        raise ParameterError("damping", f"`damping` must be in [0, {MAX_DAMPING:g}] (the "
+                             f"damped midpoint rule's alpha); got {p.damping!r}.")
+    _optional_fraction(p, "gap_fraction", MAX_GAP_FRACTION, "the step rule |dh| <= f h")
+    _optional_fraction(p, "geometry_tol", MAX_GEOMETRY_TOL,
+                       "the geometry iteration's mismatch, relative to the local gap")
+
+
+def _is_number(value) -> bool:
+    return isinstance(value, int | float) and not isinstance(value, bool)
+
+
+def _optional_fraction(p: FSIParameters, name: str, upper: float, meaning: str) -> None:
+    """An override of a resolution's rule: None, or a number in (0, upper]."""
+    value = getattr(p, name)
+    if value is not None and not (_is_number(value) and 0 < value <= upper):
+        raise ParameterError(name, f"`{name}` must be in (0, {upper:g}] ({meaning}; None: the "
+                             f"resolution's); got {value!r}.")

@@ -1,0 +1,154 @@
+"""The hostile newcomer's inputs (issue 33): each one a clean refusal or a result.
+
+Before each fix the case below was an internal error, a MemoryError or a silent late
+failure; ``benchmarks/bad_inputs.py`` runs the same cases in fresh processes under time
+and memory limits.
+"""
+
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+from dragkit.cli import main
+
+SCENES = Path(__file__).resolve().parents[1] / "scenes"
+COARSE = (SCENES / "fsi-coarse.toml").read_text()
+
+
+def run(capsys, *args):
+    code = main([*map(str, args)])
+    out, err = capsys.readouterr()
+    return code, out, err
+
+
+def refused(capsys, *args, key: str | None = None) -> str:
+    """Run the CLI; assert exit 2 with one line (naming ``key``); return the line."""
+    code, out, err = run(capsys, *args)
+    assert code == 2, err
+    assert len(err.strip().splitlines()) == 1 and "Traceback" not in err
+    if key is not None:
+        assert f"key `{key}`" in err, err
+    return err
+
+
+@pytest.mark.parametrize("old, new, key", [
+    ("velocity = -0.5", "velocity = -1e300", "initial.velocity"),  # ZeroDivisionError
+    ("mu = [0.1]", "mu = [1e-320]", "fluid.mu"),  # "Factor is exactly singular"
+    ("G = 5e4", "G = 5e4\nnu = 0.4999999999999", "body.nu"),  # crawled at dt 5e-6
+])
+def test_extreme_full_model_parameters_are_refused_by_key(capsys, tmp_path, old, new, key):
+    scene = tmp_path / "s.toml"
+    scene.write_text(COARSE.replace(old, new))
+    refused(capsys, "simulate", scene, key=key)
+
+
+def test_the_driver_refuses_them_too(tmp_path):
+    # one validation path: the API's FSIParameters get the scene's checks
+    import dataclasses
+
+    from dragkit.fsi import driver
+    from dragkit.fsi.scene import load_scene
+    from dragkit.fsi.validate import ParameterError
+
+    (params,) = load_scene(SCENES / "fsi-coarse.toml").parameters
+    for field, value in [("velocity0", -1e300), ("mu", 1e-320), ("nu", 0.4999999999999)]:
+        with pytest.raises(ParameterError) as problem:
+            driver.run(dataclasses.replace(params, **{field: value}))
+        assert problem.value.field == field
+
+
+def test_a_scene_name_too_long_for_its_run_files_is_refused(capsys, tmp_path):
+    scene = tmp_path / ("a" * 250 + ".toml")  # ENAMETOOLONG at the checkpoint before
+    scene.write_text(COARSE)
+    assert "rename the file" in refused(capsys, "simulate", scene)
+
+
+def test_a_missing_compare_scene_is_named_before_the_run(capsys, tmp_path, monkeypatch):
+    # before: reported after the whole run, with no key
+    scene = tmp_path / "s.toml"
+    scene.write_text(COARSE + '\n[compare]\nreduced = "nonexistent.toml"\n')
+    monkeypatch.setattr("dragkit.fsi.runs.simulate", None)  # any run would fail loudly
+    refused(capsys, "simulate", scene, key="compare.reduced")
+
+
+def test_a_scene_with_a_utf8_byte_order_mark_reads(capsys, tmp_path):
+    scene = tmp_path / "s.toml"
+    scene.write_bytes(b"\xef\xbb\xbf" + COARSE.encode())  # "Invalid statement" before
+    code, out, err = run(capsys, "simulate", scene, "--explain")
+    assert code == 0, err
+
+
+@pytest.mark.parametrize("args", [
+    ["simulate", "/dev/zero"],  # MemoryError after 18 s before: the guard read st_size = 0
+    ["drag", "--dim", "3", "--body", "profile", "--file", "/dev/zero", "--h", "0.01"],
+])
+def test_an_endless_file_is_read_up_to_its_bound_only(capsys, args):
+    assert "more than" in refused(capsys, *args)
+
+
+def test_load_scene_refuses_dev_zero():
+    from dragkit.errors import SpecError
+    from dragkit.scenes import load_scene
+
+    with pytest.raises(SpecError, match="more than 16 MiB"):
+        load_scene("/dev/zero")
+
+
+def test_a_vacuum_run_writes_its_files_without_a_fluid_frame(capsys, tmp_path):
+    # before: the empty fluid VTU could not be read back by meshio ("need at least one array
+    # to concatenate") when the figures were drawn
+    scene = tmp_path / "vacuum.toml"
+    scene.write_text(COARSE.replace("mu = [0.1]", "mu = [0.0]"))
+    code, out, err = run(capsys, "simulate", scene, "--out", tmp_path / "out", "--json")
+    assert code == 0, err
+    run_dir = tmp_path / "out" / "vacuum_mu0"
+    assert not list((run_dir / "frames").glob("fluid_*")) and list(run_dir.glob("*.pvd"))
+    assert (run_dir / "fig7-velocity.png").is_file()
+    assert 'name="fluid"' not in next(run_dir.glob("*.pvd")).read_text()
+
+
+def test_stdout_on_a_full_device_is_one_line_and_exit_1():
+    with open("/dev/full", "w") as full:
+        done = subprocess.run([sys.executable, "-m", "dragkit.cli", "lubrication", "--dim",
+                               "3", "--body", "sphere", "--h", "0.01"], stdout=full,
+                              stderr=subprocess.PIPE, text=True, timeout=120)
+    assert done.returncode == 1, done.stderr
+    assert done.stderr.strip() == ("dragkit: error: input/output failed on the output "
+                                   "(stdout): No space left on device")
+
+
+def test_an_unwritable_vtu_is_refused_before_the_solve(capsys, monkeypatch):
+    # /sys refuses new files even to root; the error came after the solve before
+    monkeypatch.setattr("dragkit.controller.drag", None)
+    assert "cannot write into '/sys'" in refused(capsys, "drag", "--dim", "3", "--h", "0.01",
+                                                 "--vtu", "/sys/x.vtu")
+
+
+def test_an_unwritable_checkpoint_folder_is_refused_before_any_work(tmp_path, monkeypatch):
+    from dragkit.errors import InputError
+    from dragkit.fsi import runs
+    from dragkit.fsi.scene import load_scene
+
+    scene = load_scene(SCENES / "fsi-coarse.toml")
+    monkeypatch.setattr(runs, "checkpoint_dir", lambda scene, out: Path("/sys/x.checkpoints"))
+    monkeypatch.setattr(runs, "run_task", None)  # any work would fail loudly
+    with pytest.raises(InputError, match="cannot write the checkpoints into /sys"):
+        runs.simulate(scene)
+
+
+@pytest.mark.slow  # ~20 s: MINRES on 2.2e4 unknowns
+def test_minres_meets_the_flux_balance_at_n3(capsys):
+    # before: "the discrete flux balance fails by 4.2e-10" at N = 3, h = 0.01; Brenner's
+    # series (dragkit.reference.brenner_drag) is the exact value
+    import json
+
+    from dragkit.reference import brenner_drag
+
+    code, out, err = run(capsys, "drag", "--dim", "3", "--h", "0.01", "--solver", "minres",
+                         "--method", "fem", "--json")
+    assert code == 0, err
+    (row,) = json.loads(out)
+    exact = brenner_drag(0.01, 1.0)
+    assert abs(row["D"] - exact) <= row["error_estimate"]
