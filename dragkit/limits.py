@@ -282,11 +282,13 @@ def _tightest_reachable(h_ratio: float, max_unknowns: int) -> float:
 # --- the boundary-integral method (dragkit.bem) ----------------------------------------
 # Its ladder converges exponentially until a floor that no density removes: the single layer
 # across a gap g balances a force density ~ g^-2 against U = 1, so the quadrature's last
-# digits are amplified. Measured on the sphere and the cylinder (tests/test_bem_sphere.py,
-# benchmarks/bench_bem.py): the floor is BEM_FLOOR[N] (R/h)^1.5, R the body scale.
-BEM_FLOOR = {2: 5e-14, 3: 2e-14}  # the floor's coefficient per N (2D 1.6e-6, 3D 6e-7 at 1e-5)
-BEM_FLOOR_EXPONENT = 1.5  # the floor grows like (R/h)^1.5 (measured 1.5-1.6 per decade)
-BEM_FLOOR_SAFETY = 3.0  # the estimate adds this many floors (its spread over bodies: 2x)
+# digits are amplified. Measured on the sphere and the cylinder at densities 0.7-2 (the
+# scatter of D about the exact value, tests/test_bem_sphere.py): the floor is
+# BEM_FLOOR[N] (R/h)^2, R the body scale: N = 3 7e-8, 1e-9, 3e-12 at h/R = 1e-5, 1e-4,
+# 1e-3; N = 2 3e-7, 5e-9, 1e-12.
+BEM_FLOOR = {2: 5e-17, 3: 1e-17}  # the floor's coefficient per N
+BEM_FLOOR_EXPONENT = 2.0  # the floor grows like (R/h)^2 (measured 1.8-1.9 per decade)
+BEM_FLOOR_SAFETY = 3.0  # the estimate adds this many floors
 BEM_ROUNDOFF = 1e-13  # relative floor of the assembled and solved system far from the wall
 
 

@@ -32,8 +32,9 @@ from scipy.special import ellipe, ellipkm1
 
 __all__ = ["point_kernel_2d", "point_kernel_3d", "ring_integrals", "ring_kernel"]
 
-TRAPEZOID_P = 0.5  # p above which the trapezoidal rule replaces the elliptic recurrences
-TRAPEZOID_NODES = 48  # azimuths of that rule on [0, 2 pi): error ~ exp(-1.7 * 48) at p = 0.5
+TRAPEZOID_P = 0.8  # p above which the trapezoidal rule replaces the elliptic recurrences
+# (below, each step of the recurrence in m loses a factor delta^2 / b = 2 p / (1 - p) <= 8)
+TRAPEZOID_NODES = 20  # azimuths on [0, 2 pi) (10 by symmetry): error ~ exp(-2.9 * 20) at 0.8
 COINCIDENT = 1e-13  # distances below this fraction of the coordinates count as this fraction
 
 
@@ -69,10 +70,11 @@ def _elliptic(delta2, b, p, H, mask) -> None:
 
 
 def _trapezoid(delta2, b, H, mask) -> None:
-    phi = (np.arange(TRAPEZOID_NODES) + 0.5) * (2.0 * np.pi / TRAPEZOID_NODES)
+    half = TRAPEZOID_NODES // 2  # the integrand is even in phi: the nodes in (0, pi)
+    phi = (np.arange(half) + 0.5) * (2.0 * np.pi / TRAPEZOID_NODES)
     e = (1.0 - np.cos(phi))[:, None]
     w = delta2[None, :] + b[None, :] * e
-    weight = 2.0 * np.pi / TRAPEZOID_NODES
+    weight = 4.0 * np.pi / TRAPEZOID_NODES
     for n in (1, 3, 5):
         base = w ** (-0.5 * n) * weight
         for m in range(3):

@@ -76,7 +76,10 @@ def _near_blocks(panels, dim, x, z, target, panel) -> np.ndarray:
         K *= w * np.hypot(dx, dz)
         L = _lagrange(nodes_sigma, bary, s)  # (points, m)
         contribution = K.transpose(2, 0, 1)[:, :, :, None] * L[:, None, None, :]
-        np.add.at(blocks, p, contribution)
+        order = np.argsort(p, kind="stable")
+        p, contribution = p[order], contribution[order]
+        first = np.flatnonzero(np.r_[True, p[1:] != p[:-1]])
+        blocks[p[first]] += np.add.reduceat(contribution, first, axis=0)
     exact = _log_moments(panels, target[log_pair], panel[log_pair], log_length, log_sign, bary)
     for axis in (0, 1):
         np.add.at(blocks[:, axis, axis], log_pair, exact)

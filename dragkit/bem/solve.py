@@ -21,7 +21,6 @@ import time
 from dataclasses import dataclass
 
 import numpy as np
-import scipy.linalg
 
 from .operator import assemble
 from .panels import build_panels
@@ -74,7 +73,7 @@ def _solve(A, nx, nz, weight, null: str) -> np.ndarray:
     else:
         raise ValueError(f"`null` must be 'constraint' or 'deflation'; got {null!r}.")
     r, c = _equilibrate(A)
-    y = scipy.linalg.solve(r[:, None] * A * c[None, :], r * rhs, check_finite=False)
+    y = np.linalg.solve(r[:, None] * A * c[None, :], r * rhs)
     return (c * y)[: 2 * n]
 
 
