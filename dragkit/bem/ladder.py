@@ -26,7 +26,7 @@ __all__ = ["DENSITY_0", "RATIO", "LadderEstimate", "ladder_estimate"]
 DENSITY_0 = 0.25  # the coarsest level's panel density (panels ~ 0.5 x_h / density at the gap)
 RATIO = 2.0**0.5  # density ratio between levels (panels x 1.41, matrix x 2)
 SAFETY = 3.0  # multiplies the geometric tail of the ladder
-RHO_MIN = 0.1  # the smallest contraction per level the estimate assumes
+RHO_MIN = 0.5  # the smallest contraction per level the estimate assumes (0.1 was 0.98x tight)
 
 
 @dataclass(frozen=True)
@@ -41,7 +41,7 @@ def ladder_estimate(values: Sequence[float]) -> LadderEstimate:
 
     >>> e = ladder_estimate([1.0 + 1e-3, 1.0 + 1e-5, 1.0 + 1e-7])
     >>> round(e.value, 7), f"{e.error:.1e}", round(e.contraction, 3)
-    (1.0000001, '3.0e-06', 0.01)
+    (1.0000001, '1.5e-05', 0.01)
     """
     if len(values) < 2:
         raise ValueError(f"`values` needs at least two levels; got {len(values)}.")

@@ -44,32 +44,36 @@ class BemSolution:
 
 
 def solve_density(body, h: float, dim: int, density: float, null: str = "constraint",
-                  nodes: int | None = None) -> BemSolution:
-    """Solve one level; D = int f_z dS (N = 3: 2 pi int f_z x dl; N = 2: 2 int f_z dl)."""
+                  nodes: int | None = None, normal_moment: float = 0.0) -> BemSolution:
+    """Solve one level; D = int f_z dS (N = 3: 2 pi int f_z x dl; N = 2: 2 int f_z dl).
+
+    ``normal_moment`` is the value given to int f.n dS (any value: D does not change).
+    """
     start = time.perf_counter()
     panels = build_panels(body, h, density, nodes)
     data = panels.node_data
     A = assemble(panels, dim)
     weight = data["wj"] * (data["x"] if dim == 3 else 1.0)
-    f = _solve(A, data["nx"], data["nz"], weight, null)
+    f = _solve(A, data["nx"], data["nz"], weight, null, normal_moment)
     fx, fz = f[0::2], f[1::2]
     D = (2.0 * math.pi if dim == 3 else 2.0) * float(np.dot(weight, fz))
     return BemSolution(D, len(weight), panels.count, density, time.perf_counter() - start,
                        fx, fz)
 
 
-def _solve(A, nx, nz, weight, null: str) -> np.ndarray:
+def _solve(A, nx, nz, weight, null: str, moment: float) -> np.ndarray:
     n = len(weight)
     normal = np.empty(2 * n)
     normal[0::2], normal[1::2] = nx, nz
-    moment = np.repeat(weight, 2) * normal  # f -> int f.n dS
+    measure = np.repeat(weight, 2) * normal  # f -> int f.n dS (N = 3 over 2 pi)
     rhs = np.zeros(2 * n)
     rhs[1::2] = 1.0
-    if null == "deflation":
-        A = A + np.outer(normal, moment)
+    if null == "deflation":  # A f + n (m.f - moment) = e_z: the n-part of f is the moment
+        rhs = rhs + moment * normal
+        A = A + np.outer(normal, measure)
     elif null == "constraint":
-        A = np.block([[A, normal[:, None]], [moment[None, :], np.zeros((1, 1))]])
-        rhs = np.append(rhs, 0.0)
+        A = np.block([[A, normal[:, None]], [measure[None, :], np.zeros((1, 1))]])
+        rhs = np.append(rhs, moment)
     else:
         raise ValueError(f"`null` must be 'constraint' or 'deflation'; got {null!r}.")
     r, c = _equilibrate(A)
