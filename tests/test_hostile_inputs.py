@@ -152,3 +152,98 @@ def test_minres_meets_the_flux_balance_at_n3(capsys):
     (row,) = json.loads(out)
     exact = brenner_drag(0.01, 1.0)
     assert abs(row["D"] - exact) <= row["error_estimate"]
+
+
+def test_a_table_query_of_many_gaps_is_evaluated_in_bounded_memory(monkeypatch):
+    # before: load_table('sphere') on 1e8 gaps ended in a MemoryError (every temporary of
+    # the spline at full size); now the memory beyond the result is a few chunks
+    import tracemalloc
+
+    import numpy as np
+
+    from dragkit.tables import interpolant, load_table
+
+    table = load_table("sphere")
+    lo, hi = table.h_range
+    h = np.geomspace(lo, hi, 2_000_000)
+    expected = table(h[::1000])
+    tracemalloc.start()
+    D = table(h)
+    peak = tracemalloc.get_traced_memory()[1]
+    tracemalloc.stop()
+    assert peak < D.nbytes + 64 * interpolant.CHUNK * 8  # the result + a few dozen chunks
+    np.testing.assert_array_equal(D[::1000], expected)  # chunks change no value
+    whole = table.partials(h[:100])
+    monkeypatch.setattr(interpolant, "CHUNK", 7)  # chunk edges anywhere: the same values
+    for chunked, unchunked in zip(table.partials(h[:100]), whole):
+        np.testing.assert_array_equal(chunked, unchunked)
+
+
+def _sphere_table(directory, h):
+    """A synthetic sphere table of Brenner's exact drags (dragkit.reference) at gaps h."""
+    import numpy as np
+    from conftest import write_synthetic_table
+
+    from dragkit.geometry import Sphere
+    from dragkit.reference import brenner_drag
+    from dragkit.tables.families import ListFamily
+
+    D = np.array([brenner_drag(x) for x in h])[:, None]
+    return write_synthetic_table(directory, "sphere", h, [0.0], D, dim=3,
+                                 family=ListFamily(((0.0, Sphere(1.0)),)))
+
+
+def test_fit_refuses_a_table_with_a_failed_point_as_load_table_does(capsys, tmp_path):
+    # before: `fit --h-max` left the failed point out of its column without a word
+    import hashlib
+    import json
+
+    import numpy as np
+
+    path = _sphere_table(tmp_path, np.geomspace(1e-4, 10.0, 41))
+    lines = path.read_text().splitlines(keepends=True)
+    header = next(i for i, line in enumerate(lines) if not line.startswith("#"))
+    column = lines[header].strip().split(",").index("D")
+    cells = lines[header + 1].rstrip("\n").split(",")
+    cells[column] = "nan"
+    lines[header + 1] = ",".join(cells) + "\n"
+    path.write_text("".join(lines))
+    meta = json.loads(path.with_suffix(".json").read_text())
+    meta["csv"]["sha256"] = hashlib.sha256(path.read_bytes()).hexdigest()  # "vouched for"
+    path.with_suffix(".json").write_text(json.dumps(meta))
+    for extra in ([], ["--h-max", "0.01"]):
+        assert "no positive finite D" in refused(capsys, "fit", path, *extra)
+
+
+def test_fit_notes_a_window_above_the_near_contact_range(capsys, tmp_path):
+    # before: a fit over h = 0.01 ... 0.04 was shown as the near-contact law, without a word;
+    # the sphere's window is h <= 0.03 R (dragkit.tables.fit.WINDOW_FACTOR x R)
+    import numpy as np
+
+    path = _sphere_table(tmp_path, np.geomspace(0.04, 10.0, 21))
+    code, out, err = run(capsys, "fit", path)
+    assert code == 0, err
+    assert "above the near-contact window h <= 0.03" in err
+    near = _sphere_table(tmp_path / "near", np.geomspace(1e-4, 10.0, 41))
+    code, out, err = run(capsys, "fit", near)
+    assert code == 0 and err == ""
+
+
+def test_progress_bars_are_drawn_on_a_terminal_only(capsys):
+    # before: `dragkit table` drew its bar on a non-terminal stderr (a log file, a pipe)
+    from dragkit.cli.common import ProgressBar
+
+    with ProgressBar(False, "points") as bar:
+        for done in range(4):
+            bar(done, 3)
+    assert capsys.readouterr().err == ""  # pytest's stderr is not a terminal
+
+
+def test_the_reduced_table_names_the_turn_not_a_rebound(capsys):
+    # before: paper-rigid's table showed a "t_rebound" beside rebound = False; the time is
+    # the first resolved minimum of h (dragkit.ode.diagnostics), where the shell turns
+    code, out, err = run(capsys, "simulate", "paper-rigid")
+    assert code == 0, err
+    header = out.splitlines()[1].split()
+    assert "t_turn" in header and "t_rebound" not in header
+    assert "t_turn: the first resolved minimum of h" in out

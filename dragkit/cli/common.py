@@ -216,16 +216,13 @@ def echo_table(rows: Sequence[dict], columns: Sequence[tuple[str, str, str]]) ->
 
 
 class ProgressBar:
-    """progress(done, total) -> a tqdm bar on stderr; off when ``quiet``.
+    """progress(done, total) -> a tqdm bar on stderr, only when stderr is a terminal (a log
+    file or a pipe gets no bar); off when ``quiet``."""
 
-    ``terminal_only``: also off when stderr is not a terminal.
-    """
-
-    def __init__(self, quiet: bool, name: str, unit: str = "point", bar_format=None,
-                 terminal_only: bool = False):
+    def __init__(self, quiet: bool, name: str, unit: str = "point", bar_format=None):
         self._quiet, self._name, self._bar = quiet, name, None
         self._unit, self._format = unit, bar_format
-        self._disable = None if terminal_only else False  # tqdm: None = off unless a terminal
+        self._disable = None  # tqdm: None = off unless stderr is a terminal
 
     def __call__(self, done, total) -> None:
         if self._quiet:

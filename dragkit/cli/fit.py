@@ -31,9 +31,10 @@ def command(table, h_max, far_field, as_json):
 
     Example: dragkit fit tables/d1.csv --h-max 1e-2
     """
-    from ..tables.io import read_table
+    from ..tables.io import check_values, read_table
 
     data = read_table(table)
+    check_values(data)  # a failed point is not silently left out of a fit
     stored = data.provenance.get("fit", {})
     if h_max is None and far_field is None:
         fits, trend = [f for f in stored.get("columns", []) if f], stored.get("trend")
@@ -41,6 +42,7 @@ def command(table, h_max, far_field, as_json):
         fits, trend = _refit(data, h_max, far_field or "auto")
     if not fits:
         raise TableError(_no_fit_reason(data))
+    _note_above_window(data, fits)
     if as_json:
         echo_json([{"table": str(table), "fits": fits, "trend": trend}])
         return 0
@@ -70,18 +72,38 @@ def _dim(data) -> str:
     return str(data.provenance.get("spec", {}).get("dim", "?"))
 
 
-def _refit(data, h_max, far_field):
+def _family(data):
+    """(the table's family, its N) from its provenance; TableError if they are not there."""
     from ..tables.families import make_family
-    from ..tables.fit import exponent_trend, fit_table
 
     spec = data.provenance.get("spec") or {}
     try:
         family_params = dict(spec["family"])
-        family = make_family(family_params.pop("kind"), **family_params)
-        dim = int(spec["dim"])
+        return make_family(family_params.pop("kind"), **family_params), int(spec["dim"])
     except (KeyError, TypeError, ValueError) as problem:
         raise TableError(f"{data.path.with_suffix('.json')}: key `spec.family` or `spec.dim` "
                          f"is missing or malformed ({problem}); cannot refit.") from None
+
+
+def _note_above_window(data, fits) -> None:
+    """One line on stderr per fit whose smallest gap lies above the near-contact window."""
+    from ..tables.families import gap_scale
+    from ..tables.fit import WINDOW_FACTOR
+
+    family, _ = _family(data)
+    for fit in fits:
+        window = WINDOW_FACTOR * gap_scale(family(float(fit["xi"])))
+        if fit["h_min"] > window:
+            click.echo(f"dragkit: note: the fit at xi = {fit['xi']:g} spans h = "
+                       f"{fit['h_min']:g} ... {fit['h_max']:g}, above the near-contact window "
+                       f"h <= {window:g} ({WINDOW_FACTOR:g} x the body's gap scale): its p is "
+                       "an effective slope there, not the near-contact exponent", err=True)
+
+
+def _refit(data, h_max, far_field):
+    from ..tables.fit import exponent_trend, fit_table
+
+    family, dim = _family(data)
     fits = [f for f in fit_table(data["h"], data["xi"], data["D"], data["error_estimate"],
                                  family=family, dim=dim, h_max=h_max, far_field=far_field,
                                  strict=True) if f]

@@ -15,13 +15,14 @@ from .table import MAX_JOBS
 
 COLUMNS = [  # the text table: (row key, header, format)
     ("mu", "mu", ".3g"), ("outcome", "outcome", ""), ("h_min", "h_min", ".6e"),
-    ("t_min", "t_min", ".5f"), ("t_rebound", "t_rebound", ".5f"), ("rebound", "rebound", ""),
+    ("t_min", "t_min", ".5f"), ("t_rebound", "t_turn", ".5f"), ("rebound", "rebound", ""),
     ("restitution", "e", ".4f"), ("restitution_cm", "e_cm", ".4f"),
     ("energy_residual", "energy_res", ".1e"), ("nfev", "nfev", "d"), ("seconds", "seconds", ".3f"),
 ]
 LEGEND = ("outcome: done = reached t_end, stopped = ended by the stop_height event, "
-          "failed = see the message below; e, e_cm: restitution of the shell, of the centre of "
-          "mass")
+          "failed = see the message below; t_turn: the first resolved minimum of h, where the "
+          "shell turns (the JSON's t_rebound); rebound: it then comes back up through h0; e, "
+          "e_cm: restitution of the shell, of the centre of mass")
 
 
 @click.command(name="simulate")

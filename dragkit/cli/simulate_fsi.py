@@ -121,7 +121,7 @@ class _Bars:
             self._label = label
             self._bar = ProgressBar(not self._enabled, label, unit="s", bar_format=(
                 "{desc}: {percentage:3.0f}%|{bar}| t = {n:.4g}/{total:.4g} "
-                "[{elapsed}<{remaining}]"), terminal_only=True)
+                "[{elapsed}<{remaining}]"))
         self._bar(t, t_end)
 
     def close(self) -> None:

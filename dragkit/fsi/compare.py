@@ -48,8 +48,14 @@ def reduced_curve(result) -> dict[str, np.ndarray]:
     return {"t": times, "h": result.sample(times)["h"]}
 
 
-def distance(t: np.ndarray, h: np.ndarray, result, gap0: float) -> dict:
-    """The distance between a full-model series (t, h) and a reduced-model run."""
+def distance(t: np.ndarray, h: np.ndarray, result, gap0: float,
+             minimum: tuple[float, float] | None = None) -> dict:
+    """The distance between a full-model series (t, h) and a reduced-model run.
+
+    ``minimum``: the full model's (h_min, t_min) as its result defines them (the vertex of
+    the parabola through the lowest sample and its neighbours, :meth:`.History.minimum`),
+    so that every file gives the same h_min; None: the lowest sample of (t, h).
+    """
     t, h = np.asarray(t, float), np.asarray(h, float)
     keep = t <= result.t[-1]
     t, h = t[keep], h[keep]
@@ -57,10 +63,11 @@ def distance(t: np.ndarray, h: np.ndarray, result, gap0: float) -> dict:
     worst = int(np.argmax(gap))
     curve = reduced_curve(result)
     lowest = int(np.argmin(h))
+    h_min, t_min = minimum if minimum is not None else (h[lowest], t[lowest])
     return {"mu": result.mu, "sup_distance": float(gap[worst]), "t_at_sup": float(t[worst]),
             "rms_distance": float(np.sqrt(np.mean(gap ** 2))),
-            "sup_over_gap0": float(gap[worst] / gap0), "h_min_fsi": float(h[lowest]),
-            "t_min_fsi": float(t[lowest]),
+            "sup_over_gap0": float(gap[worst] / gap0), "h_min_fsi": float(h_min),
+            "t_min_fsi": float(t_min),
             "h_min_reduced": float(result.h_min if result.h_min is not None else np.nan),
             "t_min_reduced": float(result.t_min if result.t_min is not None else np.nan),
             "t_common": float(min(t[-1], curve["t"][-1]))}

@@ -57,7 +57,8 @@ def _figure_2(scene, runs, out_dir: Path) -> list[Path]:
                                            {"scene": str(scene.reduced_scene), "mu": repr(mu)}))
             t = np.array([s.t for s in run.result.samples])
             h = np.array([s.h for s in run.result.samples])
-            rows.append(distance(t, h, reduced[mu], run.result.parameters.gap0))
+            rows.append(distance(t, h, reduced[mu], run.result.parameters.gap0,
+                                 minimum=(run.result.h_min, run.result.t_min)))
         curves.append((mu, run.run_dir / "series.csv", ode_csv))
     if rows:
         columns = {name: np.array([row[name] for row in rows], float) for name in DISTANCE_COLUMNS}

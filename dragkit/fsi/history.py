@@ -16,6 +16,10 @@ import numpy as np
 from .records import Sample
 
 SAMPLE_FIELDS = tuple(f.name for f in fields(Sample))
+# what h_min and t_min are in every file of a run (run.json, the series' header, Fig. 2's table)
+H_MIN_DEFINITION = ("the vertex of the parabola through the lowest sample of h and its two "
+                    "neighbours (the lowest sample where there is no vertex between them); the "
+                    "series' h column holds the samples")
 
 
 @dataclass

@@ -35,6 +35,7 @@ import numpy as np
 from ..errors import InputError
 from ..fileio import atomic_path, write_csv_table, write_json, write_text
 from .diagnostics import bottom_wave, curve_points
+from .history import H_MIN_DEFINITION
 from .records import Frame, RunResult, Sample, parameters_digest
 
 __all__ = ["SERIES_COLUMNS", "FrameWriter", "summary", "write_profile", "write_pvd",
@@ -53,7 +54,8 @@ def summary(result: RunResult) -> dict:
     lost = result.energy.get("dissipated", float("nan")) / initial if initial else float("nan")
     p = result.parameters
     return {"mu": p.mu, "dim": p.dim, "status": result.status, "message": result.message,
-            "h_min": result.h_min, "t_min": result.t_min, "rebound": result.rebound,
+            "h_min": result.h_min, "t_min": result.t_min, "h_min_definition": H_MIN_DEFINITION,
+            "rebound": result.rebound,
             "contact": result.contact, "bottom_contact": result.bottom_contact,
             "restitution": result.restitution,
             "energy_residual": result.energy_residual,
@@ -96,7 +98,9 @@ def write_run(run_dir: str | Path, result: RunResult, name: str) -> list[Path]:
     run_dir = Path(run_dir)
     p = result.parameters
     meta = {"run": name, "mu": repr(p.mu), "dim": str(p.dim), "radius": repr(p.radius),
-            "gap0": repr(p.gap0), "velocity0": repr(p.velocity0), "status": result.status}
+            "gap0": repr(p.gap0), "velocity0": repr(p.velocity0), "status": result.status,
+            "h_min": repr(result.h_min), "t_min": repr(result.t_min),
+            "h_min_definition": H_MIN_DEFINITION}
     written = [write_series(run_dir / "series.csv", result.samples, meta)]
     record = {"run": name, **summary(result), "parameters": asdict(p),
               "parameters_sha256": parameters_digest(p)}

@@ -273,20 +273,28 @@ def _check_name(path: Path | None) -> None:
 
 
 def _reduced_scene(spec: SceneSpec, path: Path | None) -> Path | None:
+    """[compare] reduced: a relative path is taken from the scene's folder, else from the
+    shipped scenes (so that a copy of a shipped scene still finds its reduced model)."""
+    from ..shipped import shipped_dir
+
     if spec.compare is None:
         return None
     file = Path(spec.compare.reduced).expanduser()
-    if not file.is_absolute() and path is not None:
-        file = path.parent / file
-    return file
+    if file.is_absolute():
+        return file
+    beside = path.parent / file if path is not None else file
+    shipped = shipped_dir("scenes")
+    if not beside.is_file() and shipped is not None and (shipped / file).is_file():
+        return shipped / file
+    return beside
 
 
 def _check_compare(spec: SceneSpec, path: Path | None) -> None:
     file = _reduced_scene(spec, path)
     if file is not None and not file.is_file():
         raise SpecError(path, "compare.reduced", f"{file}: no such scene file (a relative "
-                        "path is taken from the scene's folder); give the reduced-model scene "
-                        "to compare with, or drop [compare].")
+                        "path is taken from the scene's folder, then from the shipped scenes); "
+                        "give the reduced-model scene to compare with, or drop [compare].")
 
 
 def _parameters(spec: SceneSpec, mu: float) -> FSIParameters:

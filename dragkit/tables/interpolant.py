@@ -37,10 +37,11 @@ from scipy.interpolate import NdBSpline, RectBivariateSpline, make_interp_spline
 
 from ..errors import InputError, OutOfRangeError, TableError
 from .accuracy import interpolation_error
-from .io import read_table
+from .io import check_values, read_table
 
 __all__ = ["DragTable", "TableExtrapolationWarning", "load_table"]
 
+CHUNK = 2**16  # points evaluated at once: temporaries of 0.5 MB each, whatever the query's size
 EDGE_RTOL = 1e-12  # queries this close (relatively) to the edge of the grid count as inside
 _LOG_MAX = math.log(np.finfo(float).max) - 1.0  # log of the largest value the law may return
 _TINY = np.finfo(float).tiny
@@ -92,17 +93,27 @@ class DragTable:
     # --- the protocol -----------------------------------------------------------------
     def __call__(self, h, xi=None):
         """D(h, xi), vectorised (numpy broadcasting); floats in, float out."""
-        return self.partials(h, xi)[0]
+        return self._values(h, xi, 1)[0]
 
     def partials(self, h, xi=None):
         """(D, dD/dh, dD/dxi) at (h, xi): analytic derivatives of the interpolant."""
+        return self._values(h, xi, 3)
+
+    def _values(self, h, xi, count: int):
+        """The first ``count`` of (D, dD/dh, dD/dxi), evaluated CHUNK points at a time: the
+        memory beyond the results stays bounded however many points are asked for."""
         if xi is None:
             xi = self._default_xi()
         if isinstance(h, float | int) and isinstance(xi, float | int):
-            return self._scalar(float(h), float(xi))
+            return self._scalar(float(h), float(xi))[:count]
         h, xi = np.broadcast_arrays(np.asarray(h, float), np.asarray(xi, float))
-        D, D_h, D_xi = self._evaluate(h.ravel(), xi.ravel())
-        return D.reshape(h.shape), D_h.reshape(h.shape), D_xi.reshape(h.shape)
+        flat_h, flat_xi = h.reshape(-1), xi.reshape(-1)
+        out = [np.empty(flat_h.size) for _ in range(count)]
+        for start in range(0, flat_h.size, CHUNK):
+            part = slice(start, start + CHUNK)
+            for target, value in zip(out, self._evaluate(flat_h[part], flat_xi[part])):
+                target[part] = value
+        return tuple(values.reshape(h.shape) for values in out)
 
     def extrapolated(self, h, xi=None):
         """True where (h, xi) lies below the table's smallest gap (the fitted law is used)."""
@@ -317,6 +328,7 @@ def load_table(path: str | Path, *, clamp: bool = False) -> DragTable:
         positive finite D.
     """
     data = read_table(path)
+    check_values(data)
     h, xi, D, error = _grid(data)
     laws = [column for column in data.provenance.get("fit", {}).get("columns", []) if column]
     if len(laws) != xi.size or any(law.get("p") is None for law in laws):
@@ -335,12 +347,6 @@ def _grid(data):
     D = np.full((h.size, xi.size), np.nan)
     error = np.full_like(D, np.nan)
     D[i, j], error[i, j] = data["D"], data["error_estimate"]
-    bad = ~(np.isfinite(D) & (D > 0))
-    if bad.any():
-        a, b = np.argwhere(bad)[0]
-        raise TableError(f"{data.path}: the point h = {h[a]:g}, xi = {xi[b]:g} has no positive "
-                         f"finite D (D = {D[a, b]!r}; it failed, see the JSON's `sweep.problems`)."
-                         " Recompute it (`dragkit table SPEC` retries) or change the grid.")
     if np.isnan(error).any():
         raise TableError(f"{data.path}: a point has no error_estimate; regenerate the table.")
     return h, xi, D, error

@@ -28,8 +28,8 @@ from ..errors import InputError, TableError
 from ..fileio import write_json
 from ..shipped import resolve
 
-__all__ = ["COLUMNS", "REQUIRED_COLUMNS", "TableData", "provenance_path", "read_table",
-           "sha256_file", "versions", "write_csv", "write_provenance"]
+__all__ = ["COLUMNS", "REQUIRED_COLUMNS", "TableData", "check_values", "provenance_path",
+           "read_table", "sha256_file", "versions", "write_csv", "write_provenance"]
 
 COLUMNS = ("h", "xi", "D", "D_check", "error_estimate", "dofs", "seconds", "converged",
            "alpha", "gamma", "p_theory", "L")
@@ -139,6 +139,19 @@ def read_table(path: str | Path) -> TableData:
             "written. Restore it (e.g. from git) or regenerate it with `dragkit table SPEC`."
         )
     return TableData(path, _parse(path, raw.decode("utf-8", errors="replace")), provenance)
+
+
+def check_values(data: TableData) -> None:
+    """Raise TableError naming the first point without a positive finite D (a failed solve):
+    a table with one is used by nothing (interpolated or fitted) until it is recomputed."""
+    D = data["D"]
+    bad = ~(np.isfinite(D) & (D > 0))
+    if bad.any():
+        k = int(np.argmax(bad))
+        raise TableError(f"{data.path}: the point h = {data['h'][k]:g}, xi = {data['xi'][k]:g} "
+                         f"has no positive finite D (D = {float(D[k])!r}; it failed, see the "
+                         "JSON's `sweep.problems`). Recompute it (`dragkit table SPEC` retries) "
+                         "or change the grid.")
 
 
 def _read_provenance(path: Path, meta_path: Path) -> dict:
