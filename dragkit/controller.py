@@ -232,6 +232,7 @@ def _ladder(body, h, dim, rtol, L, solver, max_unknowns, keep_solution) -> dict:
 
 METHODS = ("auto", "fem", "bem")  # drag(method=...): "auto" picks the BEM where it applies
 BEM_KINDS = ("sphere", "spheroid")  # the bodies "auto" gives the BEM (verified against exact D)
+BEM_ASPECT = 4.0  # "auto" gives the BEM spheroids with 1/4 <= b/a <= 4 (0.05 took 11 s, 1e-4)
 
 
 def choose_method(body: Body, h: float, dim: int, rtol: float, method: str, *,
@@ -245,13 +246,21 @@ def choose_method(body: Body, h: float, dim: int, rtol: float, method: str, *,
         raise InputError(f"`method` must be one of {', '.join(METHODS)}; got {method!r}.")
     if method == "auto":
         reachable = bem_reachable(rtol, h / body.scale, dim)
-        return "bem" if body.kind in BEM_KINDS and reachable and not fem_only else "fem"
+        return "bem" if _verified(body) and reachable and not fem_only else "fem"
     if method == "bem":
         if fem_only:
             raise InputError("keep_solution, solver and max_unknowns are FEM options; drop them "
                              "for method=\"bem\", or use method=\"fem\".")
         check_bem_reachable(rtol, h / body.scale, dim)
     return method
+
+
+def _verified(body: Body) -> bool:
+    """A body "auto" hands to the BEM: a sphere, or a spheroid of moderate aspect."""
+    if body.kind not in BEM_KINDS:
+        return False
+    aspect = body.height / (2.0 * body.half_width)
+    return 1.0 / BEM_ASPECT <= aspect <= BEM_ASPECT
 
 
 def compute_bem_drag(body: Body, h: float, dim: int, rtol: float) -> DragResult:
@@ -320,6 +329,9 @@ def drag(
     if method != "fem":
         h, dim, rtol = check_bem_request(body, h, dim, rtol)
         if choose_method(body, h, dim, rtol, method, fem_only=fem_only) == "bem":
-            return compute_bem_drag(body, h, dim, rtol)
+            result = compute_bem_drag(body, h, dim, rtol)
+            if result.converged or method == "bem":
+                return result
+            # "auto": a BEM ladder that stopped short hands over to the FEM
     return compute_drag(body, h, dim, rtol, solver=solver, max_unknowns=max_unknowns,
                         keep_solution=keep_solution)

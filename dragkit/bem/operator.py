@@ -16,13 +16,12 @@ from __future__ import annotations
 import math
 
 import numpy as np
+import scipy.sparse
 
 from .kernels import point_kernel_2d, ring_kernel
 from .quadrature import near_pairs, near_rules
 
 __all__ = ["assemble", "source_kernel"]
-
-_CHUNK = 40_000  # quadrature points per batch of the near-field accumulation
 
 
 def source_kernel(dim: int, xt, zt, xs, zs) -> np.ndarray:
@@ -61,25 +60,28 @@ def _near_blocks(panels, dim, x, z, target, panel) -> np.ndarray:
     pair, sigma, weight, log, log_pair, log_length, log_sign = near_rules(
         panels, x, z, target, panel, self_sigma)
     jac_t = panels.node_data["jac"][target]
-    blocks = np.zeros((len(target), 2, 2, m))
+    order = np.argsort(pair, kind="stable")  # points grouped by pair, for the sparse sum
+    pair, sigma, weight, log = pair[order], sigma[order], weight[order], log[order]
+    xs, zs, dx, dz = panels.evaluate(panel[pair], sigma)
+    K = source_kernel(dim, x[target[pair]], z[target[pair]], xs, zs)
+    # the innermost intervals: the logarithm subtracted (added back exactly below)
+    with np.errstate(divide="ignore"):
+        subtract = np.where(log, np.log(jac_t[pair] * np.abs(sigma - np.nan_to_num(
+            self_sigma[pair]))) / (4.0 * math.pi), 0.0)
+    K[0, 0] += subtract
+    K[1, 1] += subtract
+    K *= weight * np.hypot(dx, dz)
     nodes_sigma = panels.rule[0]
     bary = _barycentric_weights(nodes_sigma)
-    for start in range(0, len(pair), _CHUNK):
-        p, s, w, lg = (v[start:start + _CHUNK] for v in (pair, sigma, weight, log))
-        xs, zs, dx, dz = panels.evaluate(panel[p], s)
-        K = source_kernel(dim, x[target[p]], z[target[p]], xs, zs)
-        # the innermost intervals: the logarithm subtracted (added back exactly below)
-        subtract = np.where(lg, np.log(jac_t[p] * np.abs(s - np.nan_to_num(self_sigma[p])))
-                            / (4.0 * math.pi), 0.0)
-        K[0, 0] += subtract
-        K[1, 1] += subtract
-        K *= w * np.hypot(dx, dz)
-        L = _lagrange(nodes_sigma, bary, s)  # (points, m)
-        contribution = K.transpose(2, 0, 1)[:, :, :, None] * L[:, None, None, :]
-        order = np.argsort(p, kind="stable")
-        p, contribution = p[order], contribution[order]
-        first = np.flatnonzero(np.r_[True, p[1:] != p[:-1]])
-        blocks[p[first]] += np.add.reduceat(contribution, first, axis=0)
+    L = _lagrange(nodes_sigma, bary, sigma)  # (points, m)
+    indptr = np.searchsorted(pair, np.arange(len(target) + 1))
+    columns = np.arange(len(pair))
+    blocks = np.empty((len(target), 2, 2, m))
+    for a in (0, 1):
+        for b in (0, 1):
+            S = scipy.sparse.csr_matrix((K[a, b], columns, indptr),
+                                        shape=(len(target), len(pair)))
+            blocks[:, a, b] = S @ L
     exact = _log_moments(panels, target[log_pair], panel[log_pair], log_length, log_sign, bary)
     for axis in (0, 1):
         np.add.at(blocks[:, axis, axis], log_pair, exact)
