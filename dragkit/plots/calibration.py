@@ -69,9 +69,9 @@ def plot_three_models(folder: str | Path, png_path: str | Path, title: str = "")
             for t_wall, color in walls:
                 ax.plot([t_wall], [floor], "v", color=color, ms=6, clip_on=False)
         ax.set_title(rf"$\mu$ = {mu:g}")
-        ax.set_xlabel("t")
+        ax.set_xlabel("t (s)")
         ax.grid(True, which="both", alpha=0.3)
-    axes[0][0].set_ylabel("h (gap)")
+    axes[0][0].set_ylabel("h, the gap (m)")
     axes[0][0].legend(fontsize=8, loc="lower left")
     if title:
         fig.suptitle(title, fontsize=9, wrap=True)  # one panel is narrow: wrap, do not clip

@@ -30,8 +30,8 @@ def plot_comparison(csv_path, png_path) -> Path:
     anchor = D[0] / h[0] ** slope
     left.loglog(fit_h, anchor * fit_h**slope, ":", color="k", lw=2,
                 label=f"fit: slope {slope:.4f} +- {float(meta['fitted_slope_error']):.1e}")
-    left.set_xlabel("h")
-    left.set_ylabel("D")
+    left.set_xlabel("h (length unit of the body: R = 1 for the shipped bodies)")
+    left.set_ylabel("D = force / (mu U) (per unit length at N = 2)")
     left.legend(fontsize=8)
     left.set_title(meta.get("title", ""))
     right.errorbar(h, columns["slope"], yerr=columns["slope_error"], fmt="o-", color="C0",
@@ -40,8 +40,8 @@ def plot_comparison(csv_path, png_path) -> Path:
     if meta.get("theory_kind") == "power":
         right.axhline(theory, color="C3", ls="--", label=f"theory exponent {theory:.4g}")
     right.set_xscale("log")
-    right.set_xlabel("h")
-    right.set_ylabel("d log D / d log h")
+    right.set_xlabel("h (length unit of the body: R = 1 for the shipped bodies)")
+    right.set_ylabel("d log D / d log h (dimensionless)")
     right.legend(fontsize=8)
     right.grid(alpha=0.3)
     return save_png(figure, png_path)

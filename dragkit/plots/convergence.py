@@ -26,7 +26,7 @@ def plot_ladder(csv_path, png_path) -> Path:
     left.loglog(solve, error, "o-", label="per level: assembly + solve (warm solver)")
     left.loglog(columns["seconds_mesh"], error, "s:", color="0.45", markersize=4,
                 label="meshing (level 0: gmsh; finer: refinement)")
-    left.set_xlabel("seconds")
+    left.set_xlabel("wall time (s)")
     left.set_ylabel(f"relative error of D (against {meta.get('reference', '?')})")
     right.loglog(unknowns, error, "o-", label="levels")
     guide = error[0] * (unknowns / unknowns[0]) ** -2.0
@@ -39,7 +39,7 @@ def plot_ladder(csv_path, png_path) -> Path:
         _decade_labels(ax.xaxis)
         _decade_labels(ax.yaxis)
     figure.suptitle(meta.get("title", ""))
-    return save_png(figure, png_path)
+    return save_png(figure, png_path) if png_path is not None else None
 
 
 def _decade_labels(axis) -> None:
@@ -70,7 +70,7 @@ def plot_rtol_study(csv_path, png_path) -> Path:
     left.set_ylabel("relative error of D")
     right.loglog(rtol, columns["seconds"], "o-")
     right.set_xlabel("requested rtol")
-    right.set_ylabel("seconds (warm process)")
+    right.set_ylabel("wall time, warm process (s)")
     left.legend(fontsize=8)
     return _finish(figure, (left, right), meta, png_path, decreasing=True)
 
@@ -96,8 +96,13 @@ def plot_ode_ladder(csv_path, png_path) -> Path:
     left.set_xlabel("requested rtol")
     left.set_ylabel("relative error (against the tightest run)")
     right.set_xlabel("requested rtol")
-    right.set_ylabel("seconds")
-    return _finish(figure, (left, right), meta, png_path, decreasing=True, legend=7)
+    right.set_ylabel("wall time (s)")
+    _finish(figure, (left, right), meta, None, decreasing=True)
+    # one legend per panel, outside the data: the left one has two entries per viscosity
+    for ax in (left, right):
+        ax.legend(fontsize=7, loc="upper left", bbox_to_anchor=(0.0, -0.18), ncol=2,
+                  frameon=False)
+    return save_png(figure, png_path)
 
 
 def _finish(figure, axes, meta: dict, png_path, *, decreasing: bool = False,
@@ -110,4 +115,4 @@ def _finish(figure, axes, meta: dict, png_path, *, decreasing: bool = False,
         if legend:
             ax.legend(fontsize=legend)
     figure.suptitle(meta.get("title", ""))
-    return save_png(figure, png_path)
+    return save_png(figure, png_path) if png_path is not None else None

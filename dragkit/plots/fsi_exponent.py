@@ -28,11 +28,12 @@ def plot_exponent(run_dir: str | Path, png_path: str | Path) -> Path:
                                  (t >= t[lowest], "rebound", "--")):
         rows = keep & branch
         ax.plot(h[rows], a[rows], style, lw=1.3, label=label)
-    ax.plot([h[lowest]], [a[lowest]], "ko", ms=4, label=f"$h_{{min}}$ = {h[lowest]:.3g}")
+    ax.plot([h[lowest]], [a[lowest]], "ko", ms=4,
+            label=f"lowest sample, $h$ = {h[lowest]:.3g} m")
     ax.axhline(2.0, color="grey", lw=0.8, ls=":", label="circle, $a = 2$")
     ax.set_xscale("log")
-    ax.set_xlabel("$h$")
-    ax.set_ylabel("$a$ in $y = d_1 + d_2|x|^a$, $d_2 = 1/(2R)$")
+    ax.set_xlabel("$h$ (m)")
+    ax.set_ylabel("$a$ in $y = d_1 + d_2|x|^a$, $d_2 = 1/(2R)$ (dimensionless)")
     ax.legend(fontsize=8)
     ax.grid(alpha=0.3, which="both")
     return save_png(fig, png_path)

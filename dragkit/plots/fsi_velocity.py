@@ -2,7 +2,8 @@
 
 Reads the run folder written by ``dragkit simulate --out`` (series.csv,
 frames.json, the VTU frames); draws the fluid and the solid in one colour scale,
-the interface in white, the whole ball (the meridian half mirrored).
+the interface in white, the whole ball (the meridian half mirrored). SI units, as in
+the shipped scenes (m, m/s).
 """
 
 from __future__ import annotations
@@ -36,9 +37,9 @@ def plot_velocity(run_dir: str | Path, png_path: str | Path) -> Path | None:
         x, z = read_interface(run_dir / frame["interface"])
         ax.plot(x, z, color="white", lw=1.0)
         ax.set_aspect("equal")
-        ax.set_title(f"{name}: t = {frame['t']:.4g}, h = {gap_at(series, frame['t']):.3g}",
-                     fontsize=9)
-        ax.set_xlabel("$x$")
-    axes[0, 0].set_ylabel("$z$")
-    fig.colorbar(image, ax=axes[0].tolist(), label=r"$|\mathbf{v}|$", shrink=0.8)
+        ax.set_title(f"{name}: t = {frame['t']:.4g} s, h = "
+                     f"{gap_at(series, frame['t']):.3g} m", fontsize=9)
+        ax.set_xlabel("$x$ (m)")
+    axes[0, 0].set_ylabel("$z$ (m)")
+    fig.colorbar(image, ax=axes[0].tolist(), label=r"$|\mathbf{v}|$ (m/s)", shrink=0.8)
     return save_png(fig, png_path)

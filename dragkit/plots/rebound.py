@@ -78,8 +78,8 @@ def _draw(ax, runs, t_lo, t_hi, references=None, h_top=None):
         ax.plot(times[keep], values[keep], "k--", lw=0.9, label=label)
     ax.set_xlim(t_lo, t_hi)
     ax.set_ylim(bottom=0.0, top=h_top)
-    ax.set_xlabel("$t$")
-    ax.set_ylabel("$h$")
+    ax.set_xlabel("$t$ (the scene's time unit)")
+    ax.set_ylabel("$h$ (the scene's length unit)")
     ax.grid(alpha=0.3)
 
 
