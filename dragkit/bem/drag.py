@@ -16,7 +16,7 @@ import math
 import time
 
 from ..limits import bem_floor
-from .ladder import DENSITY_0, RATIO, ladder_estimate
+from .ladder import RATIO, first_density, ladder_estimate
 from .solve import solve_density
 
 __all__ = ["MAX_NODES", "MIN_LEVELS", "bem_drag_record"]
@@ -30,7 +30,7 @@ def bem_drag_record(body, h: float, dim: int, rtol: float, null: str = "constrai
     start = time.perf_counter()
     floor = bem_floor(h / body.scale, dim)
     levels, values = [], []
-    density = DENSITY_0
+    density = first_density(h / body.scale)
     while True:
         level = solve_density(body, h, dim, density, null)
         levels.append(level)

@@ -40,45 +40,55 @@ COINCIDENT = 1e-13  # distances below this fraction of the coordinates count as 
 
 # --- N = 3: ring integrals ---------------------------------------------------------------
 
-def ring_integrals(delta2: np.ndarray, b: np.ndarray) -> dict:
-    """H[n][m] for n in (1, 3, 5), m in (0, 1, 2) (see the module docstring)."""
+def ring_integrals(delta2: np.ndarray, b: np.ndarray, n_max: int = 5) -> dict:
+    """H[n][m] for odd n <= n_max (3 or 5) and m in (0, 1, 2) (module docstring).
+
+    H[1][2] is not formed (no kernel term needs it).
+    """
     p = delta2 / (delta2 + 2.0 * b)  # 1 - k^2, with (r + s)^2 + dz^2 = delta^2 + 2 b
-    H = {n: [np.empty_like(delta2) for _ in range(3)] for n in (1, 3, 5)}
+    orders = (1, 3, 5)[: (n_max + 1) // 2]
+    H = {n: [np.empty_like(delta2) for _ in range(3)] for n in orders}
     near = p <= TRAPEZOID_P
     if np.any(near):
-        _elliptic(delta2[near], b[near], p[near], H, near)
+        _elliptic(delta2[near], b[near], p[near], H, near, orders)
     if not np.all(near):
-        _trapezoid(delta2[~near], b[~near], H, ~near)
+        _trapezoid(delta2[~near], b[~near], H, ~near, orders)
     return H
 
 
-def _elliptic(delta2, b, p, H, mask) -> None:
+def _elliptic(delta2, b, p, H, mask, orders) -> None:
     total = delta2 + 2.0 * b  # (r + s)^2 + dz^2
     root = np.sqrt(total)
     K, E = ellipkm1(p), ellipe(1.0 - p)
-    a = delta2 + b  # r^2 + s^2 + dz^2
     F = {1: 4.0 * K / root, 3: 4.0 * E / (delta2 * root), -1: 4.0 * root * E}
-    F[5] = (2.0 * a * F[3] - 0.5 * F[1]) / (1.5 * delta2 * total)
-    F[-3] = (2.0 * a * F[-1] - 0.5 * delta2 * total * F[1]) / 1.5
     # H_n^(m+1) = (H_(n-2)^m - delta^2 H_n^m) / b, with e = (w - delta^2) / b
-    one = {n: (F[n - 2] - delta2 * F[n]) / b for n in (-1, 1, 3, 5)}
-    one[3] = 4.0 * (K - E) / (b * root)  # the same, without the difference of two large terms
-    for n in (1, 3, 5):
+    one = {1: (F[-1] - delta2 * F[1]) / b,
+           3: 4.0 * (K - E) / (b * root)}  # (F_1 - delta^2 F_3) / b, without the difference
+    if 5 in orders:
+        a = delta2 + b  # r^2 + s^2 + dz^2
+        F[5] = (2.0 * a * F[3] - 0.5 * F[1]) / (1.5 * delta2 * total)
+        one[5] = (F[3] - delta2 * F[5]) / b
+    for n in orders:
         H[n][0][mask] = F[n]
         H[n][1][mask] = one[n]
-        H[n][2][mask] = (one[n - 2] - delta2 * one[n]) / b
+        if n > 1:
+            H[n][2][mask] = (one[n - 2] - delta2 * one[n]) / b
 
 
-def _trapezoid(delta2, b, H, mask) -> None:
+def _trapezoid(delta2, b, H, mask, orders) -> None:
     half = TRAPEZOID_NODES // 2  # the integrand is even in phi: the nodes in (0, pi)
     phi = (np.arange(half) + 0.5) * (2.0 * np.pi / TRAPEZOID_NODES)
     e = (1.0 - np.cos(phi))[:, None]
-    w = delta2[None, :] + b[None, :] * e
+    inverse = 1.0 / np.sqrt(delta2[None, :] + b[None, :] * e)
     weight = 4.0 * np.pi / TRAPEZOID_NODES
-    for n in (1, 3, 5):
-        base = w ** (-0.5 * n) * weight
-        for m in range(3):
-            H[n][m][mask] = np.sum(base * e**m, axis=0)
+    base = inverse * weight
+    square = inverse * inverse
+    for n in orders:
+        H[n][0][mask] = np.sum(base, axis=0)
+        H[n][1][mask] = np.sum(base * e, axis=0)
+        if n > 1:
+            H[n][2][mask] = np.sum(base * (e * e), axis=0)
+        base = base * square
 
 
 def _integrate(H: dict, n: int, poly) -> np.ndarray:
@@ -105,7 +115,7 @@ def ring_kernel(r, zt, s, zs, wall: bool = True) -> np.ndarray:
     A, B, c = [dr, s], [dr, -r], [1.0, -1.0]  # e_x.d, e_phi.d and e_x.e_phi as polys in e
     AB = _mul(A, B)
     floor = (COINCIDENT * (r + s + np.abs(zt) + np.abs(zs))) ** 2  # a quadrature point at t
-    M = _stokeslet(ring_integrals(np.maximum(dr * dr + (zt - zs) ** 2, floor), b), zt - zs,
+    M = _stokeslet(ring_integrals(np.maximum(dr * dr + (zt - zs) ** 2, floor), b, 3), zt - zs,
                    A, B, AB, c)
     if not wall:
         return M

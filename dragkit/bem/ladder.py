@@ -21,12 +21,18 @@ import math
 from collections.abc import Sequence
 from dataclasses import dataclass
 
-__all__ = ["DENSITY_0", "RATIO", "LadderEstimate", "ladder_estimate"]
+__all__ = ["DENSITY_0", "RATIO", "LadderEstimate", "first_density", "ladder_estimate"]
 
 DENSITY_0 = 0.25  # the coarsest level's panel density (panels ~ 0.5 x_h / density at the gap)
+THIN_GAP = 1e-3  # below this h/R the ladder starts at twice DENSITY_0 (coarser levels: noise)
 RATIO = 2.0**0.5  # density ratio between levels (panels x 1.41, matrix x 2)
 SAFETY = 3.0  # multiplies the geometric tail of the ladder
 RHO_MIN = 0.5  # the smallest contraction per level the estimate assumes (0.1 was 0.98x tight)
+
+
+def first_density(h_ratio: float) -> float:
+    """The coarsest level's density: DENSITY_0, doubled in thin gaps (h/R < THIN_GAP)."""
+    return DENSITY_0 * (2.0 if h_ratio < THIN_GAP else 1.0)
 
 
 @dataclass(frozen=True)

@@ -131,10 +131,6 @@ def _barycentric_weights(nodes: np.ndarray) -> np.ndarray:
 def _lagrange(nodes, bary, s) -> np.ndarray:
     """L_j(s) for every point s (points, m), by the barycentric formula."""
     diff = s[:, None] - nodes[None, :]
-    exact = diff == 0.0
-    diff[exact] = 1.0
+    diff[diff == 0.0] = 1e-290  # a point on a node: L_j = delta_ij to rounding
     terms = bary[None, :] / diff
-    L = terms / terms.sum(axis=1, keepdims=True)
-    hit = exact.any(axis=1)
-    L[hit] = exact[hit].astype(float)
-    return L
+    return terms / terms.sum(axis=1, keepdims=True)
