@@ -1,0 +1,105 @@
+"""The BEM on every rigid body: against exact laws where they exist, else against the FEM.
+
+Sources: Oberbeck's spheroid drag and Brenner's (1962) wall correction
+(dragkit.reference.oberbeck_drag, brenner_wall_correction); elsewhere the
+FEM (dragkit.controller.compute_drag), a method sharing no code with the BEM
+below the geometry: the two must agree within the sum of their estimates.
+"""
+
+import math
+
+import numpy as np
+import pytest
+
+from dragkit.bem import bem_drag_record
+from dragkit.controller import compute_drag
+from dragkit.geometry import FlatBody, PowerBody, Profile, Sphere, Spheroid
+from dragkit.reference import brenner_wall_correction, oberbeck_drag
+
+
+@pytest.mark.parametrize("a, b", [(0.5, 1.0), (1.0, 0.5)])
+def test_spheroid_far_from_the_wall_meets_oberbeck_and_brenner_1962(a, b):
+    """D / (F_inf (1 + 9k/(8d))) - 1 = O((k/d)^2), k = F_inf / (6 pi), d the centre's height.
+
+    The sphere's series has (81/64) (k/d)^2 next; 2 (k/d)^2 bounds the spheroids' term.
+    """
+    F_inf = oberbeck_drag(a, b)
+    k = F_inf / (6.0 * math.pi)
+    for d in (100.0, 1000.0):
+        record = bem_drag_record(Spheroid(a=a, b=b), d - b, 3, 1e-9)
+        first_order = F_inf * brenner_wall_correction(F_inf, d)
+        assert abs(record["D"] / first_order - 1.0) <= 2.0 * (k / d) ** 2
+        assert record["converged"]
+
+
+def _agree(body, h, dim, rtol_fem=1e-6, rtol_bem=1e-7):
+    fem = compute_drag(body, h, dim, rtol_fem)
+    bem = bem_drag_record(body, h, dim, rtol_bem)
+    distance = abs(fem.D - bem["D"])
+    allowed = fem.error_estimate + bem["error_estimate"]
+    assert bem["converged"], bem["message"]
+    assert distance <= allowed, (f"{body.label()} N={dim} h={h:g}: FEM {fem.D!r} +- "
+                                 f"{fem.error_estimate:.1e}, BEM {bem['D']!r} +- "
+                                 f"{bem['error_estimate']:.1e}")
+
+
+@pytest.mark.parametrize("dim", [2, 3])
+def test_power_body_bem_agrees_with_the_fem(dim):
+    _agree(PowerBody(alpha=2.0), 0.01, dim)
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("dim", [2, 3])
+@pytest.mark.parametrize("alpha", [0.25, 0.5, 2.0, 8.0])
+@pytest.mark.parametrize("h", [1e-4, 1e-2, 1.0])
+def test_power_bodies_bem_agree_with_the_fem(dim, alpha, h):
+    # measured (N = 3, h = 0.01): distances 3e-8 ... 8e-8 against FEM estimates ~2e-7
+    _agree(PowerBody(alpha=alpha), h, dim)
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("dim", [2, 3])
+@pytest.mark.parametrize("h", [1e-4, 1e-2])
+def test_flat_body_bem_agrees_with_the_fem(dim, h):
+    # measured h = 1e-4: distance 3.4e-6 (N = 3), 5.3e-6 (N = 2), inside the BEM's estimate
+    _agree(FlatBody(a=0.5, r_edge=0.1), h, dim, rtol_bem=1e-5)
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("a, b", [(1.0, 0.25), (0.25, 1.0)])
+def test_spheroids_bem_agree_with_the_fem(a, b):
+    _agree(Spheroid(a=a, b=b), 1e-3, 3)
+
+
+def _sampled_sphere(n: int) -> Profile:
+    t = np.linspace(-np.pi / 2, np.pi / 2, n)
+    x, z = np.cos(t), 1 + np.sin(t)
+    x[0] = x[-1] = z[0] = 0.0
+    return Profile(x=tuple(x), z=tuple(z), name=f"sphere{n}")
+
+
+def test_profile_bem_includes_the_sampling_estimate():
+    """The spline through 129 points of a unit sphere: D within the estimate of Brenner's."""
+    from dragkit.reference import brenner_drag
+
+    body = _sampled_sphere(129)
+    record = bem_drag_record(body, 0.01, 3, 1e-4)
+    assert record["sampling_error"] > 0.0
+    assert abs(record["D"] - brenner_drag(0.01)) <= record["error_estimate"]
+    sphere = bem_drag_record(Sphere(), 0.01, 3, 1e-8)["D"]
+    assert abs(record["D"] - sphere) <= record["error_estimate"]
+
+
+@pytest.mark.slow
+def test_profile_bem_agrees_with_the_fem():
+    _agree(_sampled_sphere(129), 0.01, 3, rtol_fem=1e-4, rtol_bem=1e-4)
+
+
+@pytest.mark.slow  # ~11 s: the ladder climbs to MAX_NODES before it gives up
+def test_hard_thin_flat_edge_is_not_claimed_converged():
+    """r_edge/a = 0.01 at h/a = 1e-5: no silent wrong number (here: not converged, and said)."""
+    record = bem_drag_record(FlatBody(a=1.0, r_edge=0.01), 1e-5, 3, 1e-3)
+    if record["converged"]:  # then it must be right: the FEM gave 4.717358765e15 +- 4e-10
+        assert abs(record["D"] / 4.717358765e15 - 1) <= record["error_estimate"] / record["D"]
+    else:
+        assert record["message"].startswith("not converged (BEM)")
