@@ -104,7 +104,10 @@ def write_outputs(spec: TableSpec, out_dir: Path, tasks, records, report) -> Bui
         "spec_toml": spec.text or None,
         "versions": versions(), "code_version": code_version(), "git": git_commit(),
         "machine": machine(),
-        "sweep": {**report.as_dict(), "problems": problems},
+        "sweep": {**report.as_dict(), "problems": problems,
+                  # the discretization of every solved point: "fem" or "bem" (drag(method=))
+                  "methods": sorted({r.result.get("discretization", "fem") for r in records
+                                     if not r.result.get("failed")})},
         "fit": {"model": "D ~ C h^-p + c3 per xi (dragkit.tables.fit)",
                 "default_window": f"h <= {WINDOW_FACTOR:g} x gap_scale(body)",
                 "columns": [f.as_dict() if f else None for f in fits],
