@@ -37,15 +37,15 @@ from .limits import (
     check_bem_request,
     check_request,
 )
-from .meshing import MeshSizing, build_meshes, refine, symmetry_name
 from .reference import (
     brenner_drag,
     cylinder_lubrication_limit,
     jeffrey_onishi_drag,
     sphere_lubrication_limit,
 )
-from .stokes import StokesSolution, solve_stokes, to_skfem
-from .stokes.linear import resolve
+
+# The FEM stack (gmsh, scikit-fem: ~0.45 s of imports) is imported where the FEM runs, so
+# that drag(method="bem") and `dragkit drag --method bem` never load it.
 
 TRUNCATION_SHARE = 0.1  # fraction of the error budget given to the truncation at L
 NEAR_CONTACT = 1e-4  # below this h/R the domain is sized with the lubrication limit of D
@@ -93,7 +93,8 @@ class DragResult:
     seconds_mesh: float
     levels: list[Level] = field(default_factory=list)
     sampling_error: float = 0.0  # a profile's spline against the sampled shape (absolute)
-    solution: StokesSolution | None = field(default=None, repr=False, compare=False)
+    solution: StokesSolution | None = field(  # noqa: F821 (the FEM's, imported lazily)
+        default=None, repr=False, compare=False)
     # "fem" (this module) or "bem" (dragkit.bem: dofs = 2 per node, D_check nan, L inf)
     discretization: str = "fem"
     bem_levels: list = field(default_factory=list)  # BEM: (nodes, panels, D, seconds) per level
@@ -135,6 +136,8 @@ def compute_drag(
     max_unknowns: int = DEFAULT_MAX_UNKNOWNS, keep_solution: bool = False,
 ) -> DragResult:
     """Compute D(h) for ``body`` to relative accuracy ``rtol`` (see the module docstring)."""
+    from .stokes.linear import resolve
+
     h, dim, rtol, max_unknowns = check_request(body, h, dim, rtol, max_unknowns)
     solver = resolve(solver)
     start = time.perf_counter()
@@ -159,6 +162,8 @@ def _unknowns(raw) -> int:
 
 def _first_levels(body, h, L, c, symmetry, max_unknowns):
     """The first MIN_LEVELS meshes, coarsened if needed so that the finest fits max_unknowns."""
+    from .meshing import MeshSizing
+
     for _ in range(8):
         raws = build_meshes(body, h, L, sizing=MeshSizing(c=c), levels=MIN_LEVELS,
                             symmetry_name=symmetry)
@@ -174,7 +179,17 @@ def _first_levels(body, h, L, c, symmetry, max_unknowns):
     )
 
 
+def build_meshes(*args, **kwargs):
+    """:func:`dragkit.meshing.build_meshes`, imported on the first FEM solve."""
+    from .meshing import build_meshes as build
+
+    return build(*args, **kwargs)
+
+
 def _ladder(body, h, dim, rtol, L, solver, max_unknowns, keep_solution) -> dict:
+    from .meshing import refine, symmetry_name
+    from .stokes import solve_stokes, to_skfem
+
     symmetry = symmetry_name(dim)
     levels: list[Level] = []
     used: list[str] = []  # the linear solver of each level, after any fallback

@@ -91,10 +91,11 @@ def command(dim, body, hs, rtol, method, check, solver, max_unknowns, as_json,
 
     if check:
         return _check(shape, hs, int(dim), rtol, as_json)
-    from ..stokes.output import check_suffix
+    if vtu is not None or mesh_out is not None:  # the FEM's writers (scikit-fem, meshio)
+        from ..stokes.output import check_suffix
 
-    check_suffix(output_file(vtu, "--vtu"), "solution")
-    check_suffix(output_file(mesh_out, "--mesh-out"), "mesh")
+        check_suffix(output_file(vtu, "--vtu"), "solution")
+        check_suffix(output_file(mesh_out, "--mesh-out"), "mesh")
     options = dict(dim=int(dim), rtol=rtol, solver=solver, max_unknowns=max_unknowns,
                    keep_solution=vtu is not None or mesh_out is not None, method=method)
     rows, failed = [], 0
