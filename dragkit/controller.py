@@ -95,7 +95,8 @@ class DragResult:
     sampling_error: float = 0.0  # a profile's spline against the sampled shape (absolute)
     solution: StokesSolution | None = field(  # noqa: F821 (the FEM's, imported lazily)
         default=None, repr=False, compare=False)
-    # "fem" (this module) or "bem" (dragkit.bem: dofs = 2 per node, D_check nan, L inf)
+    # "fem" (this module) or "bem" (dragkit.bem: dofs = 2 per node, D_check the previous
+    # level's D, L inf; see dragkit.bem.drag)
     discretization: str = "fem"
     bem_levels: list = field(default_factory=list)  # BEM: (nodes, panels, D, seconds) per level
 
@@ -107,7 +108,7 @@ class DragResult:
     def check_gap(self) -> float:
         """|D_check - D_finest| / D: how far the traction integral is from the dissipation.
 
-        nan for the BEM, whose D is the traction integral itself.
+        For the BEM (whose D is the traction integral itself): the ladder's last step.
         """
         return abs(self.D_check - self.D_finest) / abs(self.D_finest)
 

@@ -41,8 +41,8 @@ def test_unknown_null_treatment_is_refused():
 def _brute_force(dim, panels, target, f):
     """int K(t, Q) f(Q) dl on the sphere by Gauss rules on a geometric grid about t."""
     nodes = panels.node_data
-    xt, zt, h = nodes["x"][target], nodes["z"][target], panels.h
-    angle_t = math.atan2(zt - h - 1.0, xt)
+    xt, zt, h = nodes["x"][target], nodes["z"][target], panels.h  # zt: above z = h
+    angle_t = math.atan2(zt - 1.0, xt)
     offsets = np.geomspace(1e-14, 4.0, 600)
     cuts = np.unique(np.clip(np.concatenate([angle_t - offsets, angle_t + offsets,
                                              [-math.pi / 2, math.pi / 2]]),
@@ -51,9 +51,9 @@ def _brute_force(dim, panels, target, f):
     a, b = cuts[:-1, None], cuts[1:, None]
     theta = (0.5 * (a + b) + 0.5 * (b - a) * g).ravel()
     weight = (0.5 * (b - a) * w).ravel()
-    xs, zs = np.cos(theta), h + 2.0 * np.sin(0.5 * theta + 0.25 * math.pi) ** 2
-    K = source_kernel(dim, np.full_like(xs, xt), np.full_like(xs, zt), xs, zs)
-    return np.einsum("ijn,jn,n->i", K, np.array(f(xs, zs)), weight)
+    xs, zs = np.cos(theta), 2.0 * np.sin(0.5 * theta + 0.25 * math.pi) ** 2
+    K = source_kernel(dim, np.full_like(xs, xt), np.full_like(xs, zt), xs, zs, h)
+    return np.einsum("ijn,jn,n->i", K, np.array(f(xs, h + zs)), weight)
 
 
 @pytest.mark.parametrize("dim", [2, 3])
@@ -69,7 +69,7 @@ def test_near_and_self_quadrature_against_brute_force(dim):
     def density(x, z):
         return x * z, 1.0 + x * x
     f = np.empty(2 * len(nodes["x"]))
-    f[0::2], f[1::2] = density(nodes["x"], nodes["z"])
+    f[0::2], f[1::2] = density(nodes["x"], nodes["z"] + panels.h)
     u = A @ f
     for target in (0, 3, 11, 30, 100):  # in the gap, at its edge, and beyond
         expected = _brute_force(dim, panels, target, density)

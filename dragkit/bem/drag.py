@@ -5,9 +5,11 @@ estimate -- the ladder's tail, plus the floor of :func:`dragkit.limits.bem_floor
 plus a profile's sampling error -- is below rtol |D|, at least MIN_LEVELS
 levels, or the next level would exceed MAX_NODES (then ``converged`` is False and
 the message says why). The fields returned are those of
-:class:`dragkit.controller.DragResult`; ``dofs`` counts the unknowns (2 per node)
-and ``D_check`` is the FEM's traction integral, which the BEM does not have
-(nan).
+:class:`dragkit.controller.DragResult`, with the BEM's meanings: ``dofs`` counts
+the unknowns of the finest level (2 per node), ``D_check`` is the previous
+level's D (so ``check_gap`` is the last step of the ladder), ``levels`` is empty
+(the BEM's are in ``bem_levels``: nodes, panels, D, seconds), ``L`` is inf (no
+truncated domain), ``solver`` names the dense LU and the null-vector treatment.
 """
 
 from __future__ import annotations
@@ -48,7 +50,7 @@ def bem_drag_record(body, h: float, dim: int, rtol: float, null: str = "constrai
     message = _message(converged, total / abs(D), rtol, len(levels), sampling / abs(D),
                        next_nodes)
     return dict(
-        D=D, D_check=math.nan, error_estimate=total, dofs=2 * level.nodes,
+        D=D, D_check=levels[-2].D, error_estimate=total, dofs=2 * level.nodes,
         seconds=time.perf_counter() - start, converged=converged, message=message,
         D_finest=level.D, discretization_error=estimate.error, truncation_error=0.0,
         observed_order=estimate.contraction, method="bem-ladder", L=math.inf,

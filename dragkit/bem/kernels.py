@@ -104,11 +104,12 @@ def _mul(p, q):
     return out
 
 
-def ring_kernel(r, zt, s, zs, wall: bool = True) -> np.ndarray:
+def ring_kernel(r, zt, s, zs, wall: bool = True, h: float = 0.0) -> np.ndarray:
     """M[alpha, beta] (alpha, beta in (radial, axial)): velocity at (r, zt) per ring force.
 
     u_alpha(target) = (1/(8 pi)) int M_alpha_beta f_beta s dl over the meridian, with f
-    the force density (per area) on the ring at (s, zs). Shape (2, 2, n).
+    the force density (per area) on the ring at (s, zs). Shape (2, 2, n). Heights are
+    above the plane z = h (absolute: zt + h, zs + h): their difference keeps its digits.
     """
     r, zt, s, zs = np.broadcast_arrays(*(np.asarray(v, dtype=float) for v in (r, zt, s, zs)))
     dr, b = r - s, 2.0 * r * s
@@ -119,7 +120,8 @@ def ring_kernel(r, zt, s, zs, wall: bool = True) -> np.ndarray:
                    A, B, AB, c)
     if not wall:
         return M
-    Z = zt + zs
+    Z = zt + zs + 2.0 * h
+    zt, zs = zt + h, zs + h  # absolute heights from here on
     H = ring_integrals(dr * dr + Z * Z, b)
     M -= _stokeslet(H, Z, A, B, AB, c)
     I3c, I5AB, I3A, I5A = (_integrate(H, 3, c), _integrate(H, 5, AB), _integrate(H, 3, A),
@@ -152,17 +154,20 @@ def point_kernel_3d(x, y) -> np.ndarray:
     return _point_kernel(np.asarray(x, float), np.asarray(y, float), 3)
 
 
-def point_kernel_2d(x, y) -> np.ndarray:
+def point_kernel_2d(x, y, h: float = 0.0) -> np.ndarray:
     """G_ij(x, y) for N = 2 (coordinates (x, z), wall z = 0); shape (2, 2, n).
+
+    The heights of x and y are given above the plane z = h (absolute: + h).
 
     Written with the leading terms of S(x - y) - S(X) and 2 h T cancelled by hand:
     across a thin gap g, at a distance d >> g, each term is ~ g^2 / d^2 but their sum
     ~ g^4 / d^4 (zz) or g^3 / d^3 (xz, zx). |X|^2 - |x - y|^2 = 4 z_x z_y is exact.
     """
     x, y = np.asarray(x, float), np.asarray(y, float)
-    dx, zt, zs = x[0] - y[0], x[1], y[1]
-    d3, Z = zt - zs, zt + zs
-    size = np.abs(x[0]) + np.abs(y[0]) + np.abs(zt) + np.abs(zs)
+    dx, d3 = x[0] - y[0], x[1] - y[1]
+    zt, zs = x[1] + h, y[1] + h
+    Z = zt + zs
+    size = np.abs(x[0]) + np.abs(y[0]) + np.abs(x[1]) + np.abs(y[1])
     r2 = np.maximum(dx * dx + d3 * d3, (COINCIDENT * size) ** 2)
     R2 = dx * dx + Z * Z
     four = 4.0 * zt * zs

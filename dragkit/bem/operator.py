@@ -24,15 +24,18 @@ from .quadrature import near_pairs, near_rules
 __all__ = ["assemble", "source_kernel"]
 
 
-def source_kernel(dim: int, xt, zt, xs, zs) -> np.ndarray:
-    """The velocity at targets per unit force density and unit arc length at sources (2, 2, n)."""
+def source_kernel(dim: int, xt, zt, xs, zs, h: float = 0.0) -> np.ndarray:
+    """The velocity at targets per unit force density and unit arc length at sources (2, 2, n).
+
+    Heights zt, zs are above the plane z = h (absolute heights zt + h, zs + h).
+    """
     if dim == 3:
-        return ring_kernel(xt, zt, xs, zs) * (xs / (8.0 * math.pi))
+        return ring_kernel(xt, zt, xs, zs, h=h) * (xs / (8.0 * math.pi))
     xt, zt, xs, zs = np.broadcast_arrays(xt, zt, xs, zs)
     shape = xt.shape
     t = np.array([xt.ravel(), zt.ravel()])
-    direct = point_kernel_2d(t, np.array([xs.ravel(), zs.ravel()]))
-    mirror = point_kernel_2d(t, np.array([-xs.ravel(), zs.ravel()]))
+    direct = point_kernel_2d(t, np.array([xs.ravel(), zs.ravel()]), h)
+    mirror = point_kernel_2d(t, np.array([-xs.ravel(), zs.ravel()]), h)
     mirror[:, 0] *= -1.0
     return ((direct + mirror) / (4.0 * math.pi)).reshape(2, 2, *shape)
 
@@ -43,8 +46,9 @@ def assemble(panels, dim: int) -> np.ndarray:
     x, z, wj = nodes["x"], nodes["z"], nodes["wj"]
     n = len(x)
     with np.errstate(divide="ignore", invalid="ignore"):  # the diagonal: replaced below
-        K = source_kernel(dim, x[:, None], z[:, None], x[None, :], z[None, :]) * wj[None, :]
-    target, panel = near_pairs(panels, x, z)
+        K = source_kernel(dim, x[:, None], z[:, None], x[None, :], z[None, :], panels.h)
+        K *= wj[None, :]
+    target, panel = near_pairs(panels, x, z + panels.h)
     blocks = _near_blocks(panels, dim, x, z, target, panel)
     m = panels.nodes
     columns = panel[:, None] * m + np.arange(m)[None, :]
@@ -58,12 +62,12 @@ def _near_blocks(panels, dim, x, z, target, panel) -> np.ndarray:
     own = panels.node_data["panel"][target] == panel
     self_sigma = np.where(own, panels.node_data["sigma"][target], np.nan)
     pair, sigma, weight, log, log_pair, log_length, log_sign = near_rules(
-        panels, x, z, target, panel, self_sigma)
+        panels, x, z + panels.h, target, panel, self_sigma)
     jac_t = panels.node_data["jac"][target]
     order = np.argsort(pair, kind="stable")  # points grouped by pair, for the sparse sum
     pair, sigma, weight, log = pair[order], sigma[order], weight[order], log[order]
     xs, zs, dx, dz = panels.evaluate(panel[pair], sigma)
-    K = source_kernel(dim, x[target[pair]], z[target[pair]], xs, zs)
+    K = source_kernel(dim, x[target[pair]], z[target[pair]], xs, zs, panels.h)
     # the innermost intervals: the logarithm subtracted (added back exactly below)
     with np.errstate(divide="ignore"):
         subtract = np.where(log, np.log(jac_t[pair] * np.abs(sigma - np.nan_to_num(

@@ -52,7 +52,11 @@ class Panels:
         return len(self.piece)
 
     def evaluate(self, panel: np.ndarray, sigma: np.ndarray):
-        """x, z (absolute, z includes h), and dx/dsigma, dz/dsigma at local coordinates."""
+        """x, z - h (the height above the lowest point's plane z = h), dx/dsigma, dz/dsigma.
+
+        Heights are kept relative to z = h so that differences of nearby points keep their
+        digits at any h (absolute heights ~ 1e4 lost 1e-12 in them); add ``h`` for z.
+        """
         panel = np.asarray(panel)
         half = 0.5 * (self.u_b[panel] - self.u_a[panel])
         u = self.u_a[panel] + half * (sigma + 1.0)
@@ -63,7 +67,7 @@ class Panels:
                 for o, v in zip(out, piece.evaluate(u[mine]), strict=True):
                     o[mine] = v
         x, z, dx, dz = out
-        return x, z + self.h, dx * half, dz * half
+        return x, z, dx * half, dz * half
 
     @cached_property
     def rule(self):
@@ -71,7 +75,7 @@ class Panels:
 
     @cached_property
     def node_data(self) -> dict:
-        """Nodes of every panel (panel-major): x, z, the Jacobian |dP/dsigma|, w J, normals."""
+        """Nodes of every panel (panel-major): x, z - h, the Jacobian |dP/dsigma|, w J, normals."""
         sigma, weight = self.rule
         panel = np.repeat(np.arange(self.count), self.nodes)
         s = np.tile(sigma, self.count)

@@ -48,8 +48,9 @@ def target_copies(x, z):
 
 
 def near_pairs(panels, x, z) -> tuple[np.ndarray, np.ndarray]:
-    """(target, panel) index pairs that need the adaptive rule."""
+    """(target, panel) index pairs that need the adaptive rule (z: absolute heights)."""
     cx, cz = panels.centres
+    cz = cz + panels.h
     copies = target_copies(x, z)
     reach = NEAR_FACTOR * panels.lengths
     near = np.zeros((len(x), panels.count), dtype=bool)
@@ -62,7 +63,7 @@ def near_rules(panels, x, z, target, panel, self_sigma):
     """Quadrature points of the adaptive rule for each pair (see :func:`_points`).
 
     ``self_sigma`` is the target's own local coordinate where the pair is a self pair
-    (its node lies on the panel), else nan.
+    (its node lies on the panel), else nan; z are absolute heights.
     """
     copies = target_copies(x[target], z[target])  # (4, 2, pairs)
     is_self = np.isfinite(self_sigma)
@@ -93,6 +94,7 @@ def _accepted(panels, panel, a, b, end, copies):
     xa, za, _, _ = panels.evaluate(panel, a)
     xb, zb, _, _ = panels.evaluate(panel, b)
     xm, zm, dxm, dzm = panels.evaluate(panel, 0.5 * (a + b))
+    zm = zm + panels.h
     length = np.maximum(np.hypot(xb - xa, zb - za), 0.5 * (b - a) * np.hypot(dxm, dzm))
     gap = np.min(np.hypot(copies[:, 0] - xm, copies[:, 1] - zm), axis=0)
     ok = (end == 0) & (gap >= ACCEPT * length)

@@ -48,7 +48,7 @@ def _numbered(path: Path | None, h: float, many: bool) -> Path | None:
               show_default=True,
               help="fem: finite elements; bem: boundary integrals (rigid bodies, refused "
                    "below its accuracy floor, dragkit.limits.bem_floor; dofs = 2 per node, "
-                   "D_check nan); auto: the BEM for a sphere or spheroid within its floor, "
+                   "D_check the previous level's D, L inf); auto: the BEM for a sphere or spheroid within its floor, "
                    "else the FEM.")
 @click.option("--check", is_flag=True,
               help="Run both methods and report their distance against both estimates "
