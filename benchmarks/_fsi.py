@@ -6,8 +6,8 @@ import argparse
 import shutil
 from pathlib import Path
 
-from dragkit.fsi.output import summary
-from dragkit.fsi.worker import DRIVER
+from dragkit.fsi.io.output import summary
+from dragkit.fsi.io.worker import DRIVER
 
 ROOT = Path(__file__).resolve().parents[1]
 SCENES = ROOT / "scenes"

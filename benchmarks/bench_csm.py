@@ -28,7 +28,7 @@ from pathlib import Path
 import numpy as np
 
 from dragkit.fileio import jsonable, write_json, write_text
-from dragkit.solid.turek_hron import (
+from dragkit.testing.turek_hron import (
     CSM1_REFERENCE,
     CSM3_REFERENCE,
     Oscillation,

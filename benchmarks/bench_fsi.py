@@ -23,9 +23,9 @@ import time
 from pathlib import Path
 
 from dragkit.fileio import write_json
-from dragkit.fsi.figures import write_figures
-from dragkit.fsi.runs import simulate
-from dragkit.fsi.scene import load_scene
+from dragkit.fsi.io.figures import write_figures
+from dragkit.fsi.io.runs import simulate
+from dragkit.fsi.io.scene import load_scene
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 from _common import emit, machine  # noqa: E402

@@ -42,8 +42,8 @@ import time
 from pathlib import Path
 
 from dragkit.fileio import write_json, write_text
-from dragkit.fsi.driver import geometry_tolerance, run
-from dragkit.fsi.records import LEGACY_GEOMETRY_TOL, FSIParameters
+from dragkit.fsi.control.driver import geometry_tolerance, run
+from dragkit.fsi.control.records import LEGACY_GEOMETRY_TOL, FSIParameters
 
 OUT = Path(__file__).parent / "results"
 

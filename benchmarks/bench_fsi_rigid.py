@@ -18,9 +18,9 @@ from pathlib import Path
 import numpy as np
 
 from dragkit.fileio import write_json
-from dragkit.fsi.driver import run
-from dragkit.fsi.records import FSIParameters
-from dragkit.fsi.rigid import rigid_asymptote, rigid_gap
+from dragkit.fsi.control.driver import run
+from dragkit.fsi.control.records import FSIParameters
+from dragkit.testing.rigid_limit import rigid_asymptote, rigid_gap
 
 OUT = Path(__file__).parent / "results" / "fsi_rigid.json"
 

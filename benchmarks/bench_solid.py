@@ -9,7 +9,7 @@ Vacuum: the ball starts undeformed with the velocity of its lowest mode that mov
 bottom point (bottom amplitude 1e-4 R) and rings for 10 periods at 20, 40 and 80 steps per
 period (resolution 1). Reported: the energy drift; the frequency measured from the bottom
 point's time series (interpolated zero crossings) against `modes` and against the exact
-value (:mod:`dragkit.solid.analytic`), raw and with the midpoint rule's known phase error
+value (:mod:`dragkit.testing.solid_analytic`), raw and with the midpoint rule's known phase error
 removed (omega = (2/dt) tan(omega_h dt / 2)); the raw error's observed order in dt.
 
 Usage: python benchmarks/bench_solid.py [--out benchmarks/results/solid.json]
@@ -27,7 +27,7 @@ import scipy.sparse.linalg as sla
 
 from dragkit.fileio import jsonable, write_json
 from dragkit.solid import IncompressibleNeoHooke, Solid, ball, bottom_mode, integrate, modes
-from dragkit.solid.analytic import incompressible_frequencies
+from dragkit.testing.solid_analytic import incompressible_frequencies
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 from _common import emit, machine  # noqa: E402

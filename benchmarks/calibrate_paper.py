@@ -4,14 +4,14 @@ Runs ``dragkit calibrate`` on scenes/fsi-sweep.toml (N = 2, the paper's disk, mu
 1e-3) and scenes/fsi-sweep-3d.toml (N = 3): the modal reduction, the drag table of the
 mode-shape family (rtol 1e-4, 13 gaps x 7 deformations), the fits of the paper's law,
 the derived reduced-model scene and the comparison with the paper's §4.1 model (and,
-with --with-fsi, with the full model through dragkit.fsi.driver; without it the
+with --with-fsi, with the full model through dragkit.fsi.control.driver; without it the
 comparison has the two reduced models only). Outputs go to out/calibrate-N2 and
 out/calibrate-N3 (resumable); the figures and the numbers are copied to
 benchmarks/figures/ and benchmarks/results/.
 
 With --with-fsi the full-model runs are those of benchmarks/fsi_sweep.py (the folder
 benchmarks/results/fsi is linked as OUT/fsi, so finished runs are reused); --finished-only
-then compares the viscosities whose runs have ended (dragkit.fsi.runs.ended) and runs none
+then compares the viscosities whose runs have ended (dragkit.fsi.io.runs.ended) and runs none
 (a filtered copy of the scene, under the same name, goes to OUT). --scene FILE calibrates
 another FSI scene of the one --dim (scenes/fsi-sweep-3d-rim.toml: the N = 3 ball whose run
 is resolved; its modal reduction is on that scene's ball mesh); outputs then go to
@@ -34,8 +34,8 @@ from pathlib import Path
 from dragkit.calibrate import calibrate
 from dragkit.errors import InputError
 from dragkit.fileio import jsonable, write_json
-from dragkit.fsi.runs import ended
-from dragkit.fsi.scene import load_scene
+from dragkit.fsi.io.runs import ended
+from dragkit.fsi.io.scene import load_scene
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 from _common import emit, machine  # noqa: E402
@@ -58,7 +58,7 @@ def main(argv=None) -> int:
     args = options.parse_args(argv)
     if args.scene is not None and len(args.dim) != 1:
         options.error("--scene needs exactly one --dim")
-    with_fsi = args.with_fsi and importlib.util.find_spec("dragkit.fsi.driver") is not None
+    with_fsi = args.with_fsi and importlib.util.find_spec("dragkit.fsi.control.driver") is not None
     results = ROOT / "benchmarks" / "results"
     figures = ROOT / "benchmarks" / "figures"
     results.mkdir(parents=True, exist_ok=True)

@@ -4,7 +4,7 @@ Runs (or reuses, from the folder shared with fsi_sweep.py) scenes/fsi-sweep.toml
 reduced model of §4.1 (scenes/paper-deformable.toml through dragkit.simulate, at the same
 viscosities) and measures sup_t |h_fsi(t) - h_reduced(t)| on the full model's steps, its
 time, the rms distance, and both models' h_min and t_min per mu
-(dragkit.fsi.compare). Writes benchmarks/results/fsi_fig2_distance.csv and the figure
+(dragkit.fsi.io.reduced_comparison). Writes benchmarks/results/fsi_fig2_distance.csv and the figure
 scenes/figures/fsi-sweep-fig2-h.png.
 
 Usage: python benchmarks/fsi_fig2.py [--jobs 2] [--fresh]
@@ -17,9 +17,9 @@ import sys
 from pathlib import Path
 
 from dragkit.fileio import read_csv_table
-from dragkit.fsi.figures import write_figures
-from dragkit.fsi.runs import simulate
-from dragkit.fsi.scene import load_scene
+from dragkit.fsi.io.figures import write_figures
+from dragkit.fsi.io.runs import simulate
+from dragkit.fsi.io.scene import load_scene
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 from _common import emit, machine  # noqa: E402

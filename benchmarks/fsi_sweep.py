@@ -42,10 +42,10 @@ from pathlib import Path
 import numpy as np
 
 from dragkit.fileio import write_csv_table, write_json
-from dragkit.fsi.figures import write_figures
-from dragkit.fsi.records import LEGACY_GEOMETRY_TOL
-from dragkit.fsi.runs import ended, simulate
-from dragkit.fsi.scene import load_scene
+from dragkit.fsi.control.records import LEGACY_GEOMETRY_TOL
+from dragkit.fsi.io.figures import write_figures
+from dragkit.fsi.io.runs import ended, simulate
+from dragkit.fsi.io.scene import load_scene
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 from _common import emit, machine  # noqa: E402

@@ -63,7 +63,7 @@ PARAMETER_TYPES = {"number": Number, "positive": Positive, "nonnegative": NonNeg
 # imported when a scene of that kind is loaded, so that no kind pulls in another's stack
 SCENE_MODELS: dict[str, str] = {
     "reduced": "dragkit.scenes:parse_reduced_scene",  # the reduced model (§2.2.2, §3.1)
-    "fsi": "dragkit.fsi.scene:parse_scene",  # the full model (§2.1, §4.2): dragkit.fsi
+    "fsi": "dragkit.fsi.io.scene:parse_scene",  # the full model (§2.1, §4.2): dragkit.fsi
 }
 
 

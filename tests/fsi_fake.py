@@ -1,4 +1,4 @@
-"""A stand-in for ``dragkit.fsi.driver.run``: a tiny synthetic run with plausible records.
+"""A stand-in for ``dragkit.fsi.control.driver.run``: a tiny synthetic run with plausible records.
 
 Not physics: the ball's gap follows a smooth bounce, incoming speed |velocity0|,
 outgoing restitution E; the energies add up to E(0) up to a residual of 1e-7;
@@ -17,8 +17,8 @@ import math
 import numpy as np
 
 from dragkit.fileio import write_text
-from dragkit.fsi.driver import geometry_tolerance
-from dragkit.fsi.records import Frame, RunResult, Sample
+from dragkit.fsi.control.driver import geometry_tolerance
+from dragkit.fsi.control.records import Frame, RunResult, Sample
 
 STEPS = 60
 CHECKPOINT_EVERY = 10

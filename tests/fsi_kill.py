@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import pytest
 
-from dragkit.fsi import driver
+from dragkit.fsi.control import driver
 
 
 class KilledError(Exception):

@@ -4,17 +4,33 @@ import subprocess
 import sys
 from pathlib import Path
 
+import pytest
+
 ROOT = Path(__file__).resolve().parents[1]
 
 
 def test_import_contracts_hold():
     # Layers point downwards; theory, references, plots and the reduced model never import
-    # the FEM stack; only dragkit.meshing imports gmsh.
+    # the FEM stack; only dragkit.meshing imports gmsh; nothing imports dragkit.testing.
+    pytest.importorskip("importlinter", reason="import-linter comes with the test extra")
     lint_imports = Path(sys.executable).with_name("lint-imports")  # installed with the extra
     out = subprocess.run([str(lint_imports), "--no-cache"], cwd=ROOT, capture_output=True,
                          text=True)  # a stale cache once hid a broken layer
     assert out.returncode == 0, out.stdout + out.stderr
     assert "0 broken" in out.stdout
+
+
+def test_no_module_of_dragkit_imports_itself_back():
+    # An import cycle between two modules (solid.solid and solid.modes had one) hides a
+    # layer in a module pair; every import A -> B must have no chain B -> ... -> A.
+    grimp = pytest.importorskip("grimp", reason="grimp comes with import-linter")
+    graph = grimp.build_graph("dragkit", cache_dir=None)
+    cycles = []
+    for module in sorted(graph.modules):
+        for imported in graph.find_modules_directly_imported_by(module):
+            if imported != module and graph.find_shortest_chain(imported, module):
+                cycles.append(f"{module} -> {imported}")
+    assert not cycles, cycles
 
 
 def test_reduced_model_runs_without_the_fem_stack():

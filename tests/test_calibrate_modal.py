@@ -123,8 +123,8 @@ def test_bad_mapping_and_a_mode_that_does_not_move_the_bottom():
 
 def test_the_mode_is_lambs_lowest_shape_mode(mode):
     # Lamb (1882): the exact n = 2 (N = 2) / l = 2 (N = 3) frequency of the incompressible
-    # disk/ball, dragkit.solid.analytic; the coarse mesh is measured 2.9e-5 (N = 2) high.
-    from dragkit.solid.analytic import incompressible_frequencies
+    # disk/ball, dragkit.testing.solid_analytic; the coarse mesh is measured 2.9e-5 (N = 2) high.
+    from dragkit.testing.solid_analytic import incompressible_frequencies
 
     exact = incompressible_frequencies(mode.dim, 2)[0] * math.sqrt(G / RHO) / R
     assert mode.omega == pytest.approx(exact, rel=1e-4)

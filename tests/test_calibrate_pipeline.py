@@ -17,7 +17,7 @@ from dragkit.calibrate.family import energy_bound, mode_family, snapshot_family,
 from dragkit.calibrate.law import fit_law, linearity
 from dragkit.cli import main
 from dragkit.errors import InputError
-from dragkit.fsi.scene import load_scene as load_fsi_scene
+from dragkit.fsi.io.scene import load_scene as load_fsi_scene
 
 ROOT = Path(__file__).resolve().parent.parent
 R, RHO, G = 0.2, 1001.0, 5e4  # the paper's §4.2

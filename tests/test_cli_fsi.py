@@ -1,6 +1,6 @@
 """``dragkit simulate`` on full-model scenes, in-process, against a stand-in driver.
 
-tests/fsi_fake.py replaces dragkit.fsi.driver.run (a synthetic bounce with plausible
+tests/fsi_fake.py replaces dragkit.fsi.control.driver.run (a synthetic bounce with plausible
 records); what is checked here is everything around the numerical core: dispatch,
 exit codes, --explain, --json, the files of --out, checkpoints and --resume, the
 process-pool path. Everything is written under tmp_path.
@@ -18,7 +18,7 @@ import numpy as np
 import pytest
 
 from dragkit.cli import main
-from dragkit.fsi.output import SERIES_COLUMNS
+from dragkit.fsi.io.output import SERIES_COLUMNS
 
 SCENES = Path(__file__).resolve().parents[1] / "scenes"
 TESTS = Path(__file__).resolve().parent
@@ -205,7 +205,7 @@ def test_numerical_failure_exits_1_keeps_the_checkpoint_and_resume_continues(
 def test_a_damaged_frame_index_is_bad_input_on_resume(tmp_path):
     # json.loads of a damaged frames.json was an internal error of --resume
     from dragkit.errors import InputError
-    from dragkit.fsi.output import FrameWriter
+    from dragkit.fsi.io.output import FrameWriter
 
     (tmp_path / "frames.json").write_bytes(b"\x80 not json")
     with pytest.raises(InputError, match="frame index of the run is damaged"):
@@ -289,7 +289,7 @@ class _Interrupt:
 
 
 def test_coarse_real_run_writes_everything(capsys, tmp_path):
-    pytest.importorskip("dragkit.fsi.driver")
+    pytest.importorskip("dragkit.fsi.control.driver")
     code, out, err = run(capsys, SCENES / "fsi-coarse.toml", "--json", "--out", tmp_path)
     assert code == 0, err
     (row,) = json.loads(out)
@@ -319,10 +319,10 @@ def test_a_gap_below_what_the_ball_mesh_resolves_stops_as_contact_in_one_line(
 
 @pytest.mark.slow  # three coarse runs
 def test_real_run_interrupted_and_resumed_is_the_uninterrupted_run(tmp_path):
-    pytest.importorskip("dragkit.fsi.driver")
-    from dragkit.fsi import driver
-    from dragkit.fsi.runs import simulate
-    from dragkit.fsi.scene import load_scene
+    pytest.importorskip("dragkit.fsi.control.driver")
+    from dragkit.fsi.control import driver
+    from dragkit.fsi.io.runs import simulate
+    from dragkit.fsi.io.scene import load_scene
 
     scene = load_scene(SCENES / "fsi-coarse.toml")
     (whole,) = simulate(scene, tmp_path / "a")
@@ -338,7 +338,7 @@ def test_real_run_interrupted_and_resumed_is_the_uninterrupted_run(tmp_path):
 
 
 def test_a_scene_declaring_fluid_inertia_runs_it_and_reports_its_energies(capsys, tmp_path):
-    pytest.importorskip("dragkit.fsi.driver")
+    pytest.importorskip("dragkit.fsi.control.driver")
     text = (SCENES / "fsi-coarse.toml").read_text()
     scene = tmp_path / "inertia.toml"
     scene.write_text(text.replace("t_end = 0.1", "t_end = 0.04").replace(

@@ -108,7 +108,8 @@ def test_link_check_finds_missing_files_and_anchors(tmp_path):
         '<a href="sub/page.html#here">ok</a><a href="sub/page.html#gone">bad anchor</a>'
         '<a href="missing.html">bad file</a><a href="https://example.org/x">external</a>'
         '<img src="sub/fig.png"><a href="#top" id="top">self</a>')
-    (tmp_path / "sub" / "page.html").write_text('<h1 id="here">x</h1><a href="../index.html">up</a>')
+    (tmp_path / "sub" / "page.html").write_text(
+        '<h1 id="here">x</h1><a href="../index.html">up</a>')
     (tmp_path / "sub" / "fig.png").write_bytes(b"")
     problems = check_links.broken_links(tmp_path)
     assert problems == ["index.html: sub/page.html#gone: no anchor #gone",

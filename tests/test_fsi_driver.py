@@ -10,9 +10,9 @@ import pytest
 from fsi_kill import KilledError, killed_then_resumed
 
 from dragkit.errors import InputError, IntegrityError
-from dragkit.fsi import driver
-from dragkit.fsi.diagnostics import bottom_wave, gap, shape_fit
-from dragkit.fsi.records import FSIParameters
+from dragkit.fsi.control import driver
+from dragkit.fsi.control.diagnostics import bottom_wave, gap, shape_fit
+from dragkit.fsi.control.records import FSIParameters
 
 PAPER = FSIParameters(dim=2, radius=0.2, rho_s=1001.0, G=5e4, nu=None, mu=0.1, rho_f=1.0,
                       container="box", width=0.8, height=0.8, gap0=0.3, velocity0=-0.5,
@@ -33,7 +33,7 @@ def test_vacuum_translation_is_exact_and_conserves_energy():
 
 
 def test_a_vanishing_viscosity_is_the_vacuum_flight():
-    # The fluid rows are solved over mu (dragkit.fsi.coupled.Coupling.row_scale): unscaled,
+    # The fluid rows are solved over mu (fsi.numerics.coupled.Coupling.row_scale): unscaled,
     # mu <= 1e-17 failed at the first step (backward errors ~1). mu -> 0 is the vacuum's
     # exact translation (above), the fluid present.
     result = driver.run(dataclasses.replace(PAPER, mu=1e-20, t_end=0.002))
@@ -141,7 +141,7 @@ def test_bad_input_is_refused():
 def test_a_damaged_checkpoint_is_bad_input_and_kept(tmp_path, content):
     # a file that is not an npz (numpy's pickle refusal) or a truncated one (BadZipFile)
     # were internal errors of --resume
-    from dragkit.fsi import checkpoint
+    from dragkit.fsi.control import checkpoint
 
     path = tmp_path / "run.ckpt"
     path.write_bytes(content)
@@ -251,7 +251,7 @@ def test_an_invalid_predicted_interface_is_a_retried_step_not_bad_input(monkeypa
     # Found in the paper's run at resolution 1 (t = 0.745): an extrapolated midpoint guess
     # pushed an interface node across the axis and the mesher's InputError ended the run.
     # Such a step must fail as a step (retried smaller) and the run go on.
-    from dragkit.fsi import stepper
+    from dragkit.fsi.numerics import stepper
 
     real, calls = stepper.fluid_mesh, []
 
@@ -271,7 +271,7 @@ def test_the_predictor_is_exact_for_quadratic_motion_and_does_not_amplify_a_zigz
     # The predictor is the quadratic through the last three accepted displacements (the
     # first step: u_0 + dt v_0 + dt^2 a_0 / 2). On u(t) = u0 + v0 t + c t^2 / 2 it is exact
     # from the second step on, whatever the step sizes.
-    from dragkit.fsi.stepper import State
+    from dragkit.fsi.numerics.stepper import State
 
     u0, v0, c = np.array([0.3, -1.0]), np.array([0.5, 2.0]), np.array([-4.0, 7.0])
     exact = lambda t: u0 + v0 * t + 0.5 * c * t**2  # noqa: E731
@@ -318,7 +318,7 @@ def test_stop_after_restitution_ends_the_run_when_the_ball_is_back_at_the_initia
 def test_a_contact_stop_after_the_restitution_is_the_lid_not_the_bottom():
     # The lower viscosities of the sweep rebound up to the lid of the box, whose gap the
     # coarse top of the solid mesh cannot resolve: the bottom's h_min is measured by then.
-    from dragkit.fsi.records import RunResult
+    from dragkit.fsi.control.records import RunResult
 
     def result(status, restitution, rebound=True):
         return RunResult(parameters=PAPER, status=status, message="", h_min=1e-4, t_min=0.7,

@@ -1,4 +1,4 @@
-"""The film pressure's follower stiffness (dragkit.fsi.follower): exact, and the right sign.
+"""The film pressure's follower stiffness (fsi.numerics.follower): exact, and the right sign.
 
 Its use is measured, not tested here: near contact at N = 3, mu = 1e-3 it reproduced the
 finite-difference Jacobian of the geometry iteration to 8.5e-4 (module docstring).
@@ -7,7 +7,7 @@ finite-difference Jacobian of the geometry iteration to 8.5e-4 (module docstring
 import numpy as np
 import pytest
 
-from dragkit.fsi.follower import follower_stiffness, pressure_force
+from dragkit.fsi.numerics.follower import follower_stiffness, pressure_force
 
 
 def _chain(k=7, R=0.2, wiggle=0.01, seed=0):

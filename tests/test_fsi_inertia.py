@@ -1,6 +1,6 @@
 """The declared effect fluid_inertia: rho_f dv/dt in the fluid of the full model.
 
-The fluid velocity is carried between the conforming meshes (dragkit.fsi.transfer) and its
+The fluid velocity is carried between the conforming meshes (dragkit.fsi.numerics.transfer) and its
 inertia integrated by backward Euler; the energy balance is then
 
     E_kin,solid + E_el + E_kin,fluid + dissipated + numerical = E0 + transfer,
@@ -19,10 +19,10 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from dragkit.fsi import driver
-from dragkit.fsi.fluid import assemble_fluid
-from dragkit.fsi.records import FSIParameters
-from dragkit.fsi.transfer import FluidField, evaluate
+from dragkit.fsi.control import driver
+from dragkit.fsi.control.records import FSIParameters
+from dragkit.fsi.numerics.fluid import assemble_fluid
+from dragkit.fsi.numerics.transfer import FluidField, evaluate
 from dragkit.meshing.interface import Container, fluid_mesh
 
 sys.path.insert(0, str(Path(__file__).parent))

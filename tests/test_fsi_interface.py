@@ -12,7 +12,7 @@ import numpy as np
 import pytest
 
 from dragkit.errors import InputError, SolverError
-from dragkit.fsi.fluid import assemble_fluid
+from dragkit.fsi.numerics.fluid import assemble_fluid
 from dragkit.meshing import symmetry_name
 from dragkit.meshing.interface import Container, fluid_mesh
 from dragkit.reference import reference_drag
@@ -125,7 +125,7 @@ def test_interface_through_the_wall_is_contact_and_bad_shapes_are_refused():
 
 
 def test_curve_points_sample_the_p2_interface_curve_and_keep_its_nodes():
-    from dragkit.fsi.diagnostics import curve_points
+    from dragkit.fsi.control.diagnostics import curve_points
 
     # two edges of the quadratic curve x(t), z(t) in the edge parameter: exact
     t = np.linspace(0.0, 2.0, 5)  # v0, m0, v1, m1, v2 at t = 0, 1/2, 1, 3/2, 2

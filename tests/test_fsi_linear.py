@@ -1,4 +1,4 @@
-"""The coupled Newton systems' sparse direct solves (dragkit.fsi.linear)."""
+"""The coupled Newton systems' sparse direct solves (dragkit.fsi.numerics.linear)."""
 
 from __future__ import annotations
 
@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 import scipy.sparse as sp
 
-from dragkit.fsi import linear
+from dragkit.fsi.numerics import linear
 from dragkit.stokes.linear import SolverFallbackWarning, pardiso_available
 
 
@@ -151,7 +151,7 @@ def test_an_inaccurate_solve_on_a_reused_analysis_is_redone_after_a_fresh_one(mo
 
 def test_a_failed_linear_solve_is_a_retried_step(monkeypatch):
     from dragkit.errors import SolverError
-    from dragkit.fsi import coupled
+    from dragkit.fsi.numerics import coupled
 
     def failing(K, reuse_analysis=False):
         raise SolverError("the direct solve reached a backward error of 6.2e-09 only")
@@ -173,7 +173,7 @@ def test_the_follower_term_enters_the_residual_and_the_jacobian_alike():
     # solve_step(follower=(K, g)) solves r(y) - K (y - g) = 0: for a linear r = A y - b that
     # is (A - K) y = b - K g, reached in one Newton iteration (an exact Jacobian); without
     # the term, A y = b
-    from dragkit.fsi import coupled
+    from dragkit.fsi.numerics import coupled
 
     A = np.array([[4.0, 1.0], [1.0, 3.0]])
     b = np.array([1.0, 2.0])

@@ -1,6 +1,6 @@
 """Rigid limit: the full model with G = 1e8 against the rigid reduced model M h'' = -mu D h'.
 
-The reference (dragkit.fsi.rigid) integrates M h'' = -mu D(h) h' with the exact drag of
+The reference (dragkit.testing.rigid_limit) integrates M h'' = -mu D(h) h' with the exact drag of
 dragkit.reference; its first integral gives the asymptote h_inf, which the ODE must
 approach. The full-model run is the benchmark benchmarks/bench_fsi_rigid.py's (half-space,
 N = 2, R = 0.2, mu = 3, gap0 = 0.04, w0 = -0.5, t_end = 0.15); measured relative errors of
@@ -11,7 +11,7 @@ test runs resolution 2.
 import numpy as np
 import pytest
 
-from dragkit.fsi.rigid import rigid_asymptote, rigid_gap
+from dragkit.testing.rigid_limit import rigid_asymptote, rigid_gap
 
 
 def test_rigid_model_approaches_its_first_integral():
@@ -30,7 +30,7 @@ def test_stiff_ball_in_the_half_space_follows_the_rigid_model():
     sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "benchmarks"))
     from bench_fsi_rigid import parameters
 
-    from dragkit.fsi.driver import run
+    from dragkit.fsi.control.driver import run
 
     p = parameters(2, 2)
     result = run(p)

@@ -6,8 +6,8 @@ from pathlib import Path
 import pytest
 
 from dragkit.errors import SpecError
-from dragkit.fsi.records import FSIParameters
-from dragkit.fsi.scene import load_scene, parse, parse_scene
+from dragkit.fsi.control.records import FSIParameters
+from dragkit.fsi.io.scene import load_scene, parse, parse_scene
 
 SCENES = Path(__file__).resolve().parents[1] / "scenes"
 

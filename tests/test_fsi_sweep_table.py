@@ -13,10 +13,10 @@ import importlib.util
 import json
 from pathlib import Path
 
-from dragkit.fsi.driver import geometry_tolerance
-from dragkit.fsi.records import LEGACY_GEOMETRY_TOL
-from dragkit.fsi.runs import simulate
-from dragkit.fsi.scene import load_scene
+from dragkit.fsi.control.driver import geometry_tolerance
+from dragkit.fsi.control.records import LEGACY_GEOMETRY_TOL
+from dragkit.fsi.io.runs import simulate
+from dragkit.fsi.io.scene import load_scene
 
 ROOT = Path(__file__).resolve().parents[1]
 

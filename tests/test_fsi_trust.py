@@ -82,9 +82,9 @@ def test_a_run_killed_three_times_and_resumed_writes_the_uninterrupted_runs_file
         tmp_path, monkeypatch):
     # Before: the frame at t_min lived in memory only and was lost on resume, and resumed
     # frames were numbered on from the interrupted run's last one.
-    from dragkit.fsi import driver
-    from dragkit.fsi.runs import simulate
-    from dragkit.fsi.scene import load_scene
+    from dragkit.fsi.control import driver
+    from dragkit.fsi.io.runs import simulate
+    from dragkit.fsi.io.scene import load_scene
 
     monkeypatch.setattr(driver, "CHECKPOINT_STEPS", 5)
     scene = load_scene(bounce_scene(tmp_path))
@@ -186,8 +186,8 @@ def test_a_nan_state_checkpoint_is_refused_at_once(tmp_path, monkeypatch):
     # Before: an empty "Exception:" after 10 s of a run from a NaN state; a truncated state
     # gave a broadcast error. Both sealed as dragkit would: the checks are on the content.
     read, write = read_sealed, write_sealed
-    from dragkit.fsi import driver
-    from dragkit.fsi.scene import load_scene
+    from dragkit.fsi.control import driver
+    from dragkit.fsi.io.scene import load_scene
 
     monkeypatch.setattr(driver, "CHECKPOINT_STEPS", 5)
     (params,) = load_scene(bounce_scene(tmp_path)).parameters
@@ -277,8 +277,8 @@ def test_a_run_of_other_parameters_under_the_same_name_is_refused_unless_forced(
 
 def test_a_shipped_scene_by_name_keeps_its_checkpoints_in_the_working_folder(tmp_path,
                                                                              monkeypatch):
-    from dragkit.fsi.runs import checkpoint_dir
-    from dragkit.fsi.scene import load_scene
+    from dragkit.fsi.io.runs import checkpoint_dir
+    from dragkit.fsi.io.scene import load_scene
     from dragkit.shipped import by_name
 
     monkeypatch.chdir(tmp_path)
@@ -293,8 +293,8 @@ def test_a_shipped_scene_by_name_keeps_its_checkpoints_in_the_working_folder(tmp
 def test_the_stored_result_carries_every_field_of_a_run_result(tmp_path):
     from dataclasses import fields
 
-    from dragkit.fsi import result_file
-    from dragkit.fsi.records import RunResult
+    from dragkit.fsi.control import result_file
+    from dragkit.fsi.control.records import RunResult
 
     stored = {"parameters", "samples", "profile_at_h_min", "profiles", *result_file._SCALARS}
     assert {f.name for f in fields(RunResult)} == stored
@@ -303,8 +303,8 @@ def test_the_stored_result_carries_every_field_of_a_run_result(tmp_path):
 def test_a_frame_index_never_names_the_files_it_deletes(tmp_path):
     # the writer deletes the files of stale frames: a crafted index naming another file
     # (here a file outside the run) must not make it delete that file
-    from dragkit.fsi.output import FrameWriter
-    from dragkit.fsi.records import Frame
+    from dragkit.fsi.control.records import Frame
+    from dragkit.fsi.io.output import FrameWriter
 
     victim = tmp_path / "precious.txt"
     victim.write_text("keep me")

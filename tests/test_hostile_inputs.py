@@ -48,9 +48,9 @@ def test_the_driver_refuses_them_too(tmp_path):
     # one validation path: the API's FSIParameters get the scene's checks
     import dataclasses
 
-    from dragkit.fsi import driver
-    from dragkit.fsi.scene import load_scene
-    from dragkit.fsi.validate import ParameterError
+    from dragkit.fsi.control import driver
+    from dragkit.fsi.control.validate import ParameterError
+    from dragkit.fsi.io.scene import load_scene
 
     (params,) = load_scene(SCENES / "fsi-coarse.toml").parameters
     for field, value in [("velocity0", -1e300), ("mu", 1e-320), ("nu", 0.4999999999999)]:
@@ -69,7 +69,7 @@ def test_a_missing_compare_scene_is_named_before_the_run(capsys, tmp_path, monke
     # before: reported after the whole run, with no key
     scene = tmp_path / "s.toml"
     scene.write_text(COARSE + '\n[compare]\nreduced = "nonexistent.toml"\n')
-    monkeypatch.setattr("dragkit.fsi.runs.simulate", None)  # any run would fail loudly
+    monkeypatch.setattr("dragkit.fsi.io.runs.simulate", None)  # any run would fail loudly
     refused(capsys, "simulate", scene, key="compare.reduced")
 
 
@@ -128,8 +128,8 @@ def test_an_unwritable_vtu_is_refused_before_the_solve(capsys, monkeypatch):
 
 def test_an_unwritable_checkpoint_folder_is_refused_before_any_work(tmp_path, monkeypatch):
     from dragkit.errors import InputError
-    from dragkit.fsi import runs
-    from dragkit.fsi.scene import load_scene
+    from dragkit.fsi.io import runs
+    from dragkit.fsi.io.scene import load_scene
 
     scene = load_scene(SCENES / "fsi-coarse.toml")
     monkeypatch.setattr(runs, "checkpoint_dir", lambda scene, out: Path("/sys/x.checkpoints"))

@@ -1,6 +1,6 @@
 """Turek & Hron's structural benchmarks (CSM1 static, CSM3 dynamic) on a coarse bar.
 
-References: :mod:`dragkit.solid.turek_hron` (Turek & Hron 2006 and the benchmark's
+References: :mod:`dragkit.testing.turek_hron` (Turek & Hron 2006 and the benchmark's
 featflow tables). The coarse bar (edge length 1 cm, 2 cells across, ~750 unknowns)
 already meets the issue's tolerances (measured: CSM1 -0.7 % in u_x; CSM3 <= 1.1 % over the
 first two periods, <= 1.2 % for the last period of a 10 s run, the benchmark's definition).
@@ -12,7 +12,7 @@ benchmarks/bench_csm.py runs the fine meshes, smaller steps and 10 s.
 import numpy as np
 import pytest
 
-from dragkit.solid.turek_hron import (
+from dragkit.testing.turek_hron import (
     CSM1_REFERENCE,
     CSM3_REFERENCE,
     csm1,

@@ -1,7 +1,7 @@
 """The solid's fast assembly against the scikit-fem reference forms, and its Jacobian.
 
 Random states of a few 1e-3 strain on the coarse ball (both N) and the CSM beam: the
-fast residual must equal the reference residual (:mod:`dragkit.solid.reference`) to
+fast residual must equal the reference residual (tests/oracles/solid_reference.py) to
 rounding, and the Jacobian must match central differences of the residual to the
 differences' own truncation error (about 1e-8 relative at these step sizes).
 """
@@ -17,7 +17,7 @@ from dragkit.solid import (
     ball,
     beam,
 )
-from dragkit.solid import reference as ref
+from oracles import solid_reference as ref
 
 
 @pytest.fixture(scope="module", params=[2, 3])

@@ -1,6 +1,6 @@
 """Free vibrations of the linearised ball against the exact frequencies (Lamb 1882).
 
-The exact values of omega R / c_s come from :mod:`dragkit.solid.analytic` (traction-free
+The exact values of omega R / c_s come from :mod:`dragkit.testing.solid_analytic` (traction-free
 incompressible disk and ball). On the coarse mesh (resolution 0, 960 unknowns) the lowest
 mode is within 3e-5 (measured; 1e-7 at resolution 2): N = 2, 2.35389 (exact 2.353888);
 N = 3, 2.66562 (exact 2.665622), in units of c_s / R.
@@ -18,8 +18,8 @@ from dragkit.solid import (
     modal_mass_and_stiffness,
     modes,
 )
-from dragkit.solid.analytic import incompressible_frequencies
 from dragkit.stokes.solve import geometry_factor
+from dragkit.testing.solid_analytic import incompressible_frequencies
 
 R, RHO, G = 0.2, 1001.0, 5e4  # the paper's §4.2
 C_S = np.sqrt(G / RHO)

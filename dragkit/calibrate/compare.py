@@ -10,7 +10,7 @@ Per viscosity, each reduced model (derived, and the paper's hand-picked one) is
 measured against the full model: h_min and its time, the rebound, the restitution
 (centre of mass, outgoing over incoming speed at the initial gap, the full model's
 definition; the reduced model's ``restitution_cm`` at h_ref = h0) and the sup
-distance in h(t) on the full model's steps (:func:`dragkit.fsi.compare.distance`).
+distance in h(t) on the full model's steps (:func:`dragkit.fsi.io.reduced_comparison.distance`).
 """
 
 from __future__ import annotations
@@ -75,7 +75,7 @@ def write_scene(path: Path, text: str) -> Path:
 
 def model_row(mu: float, model: str, result, series: tuple | None, gap0: float) -> dict:
     """One comparison row of a reduced-model run (distance to the full model's series)."""
-    from ..fsi.compare import distance
+    from ..fsi.io.reduced_comparison import distance
 
     row = {"mu": mu, "model": model, "h_min": result.h_min, "t_min": result.t_min,
            "rebound": bool(result.rebound), "restitution": result.restitution_cm,

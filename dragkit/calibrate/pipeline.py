@@ -3,7 +3,7 @@
 Stages and files (OUT is the output folder)::
 
     modal        OUT/modal.json              M, m, k, omega, the mode (issue 14.1)
-    fsi          OUT/fsi/RUN/...              the full-model runs (dragkit.fsi.runs.simulate)
+    fsi          OUT/fsi/RUN/...              the full-model runs (dragkit.fsi.io.runs.simulate)
     tables       OUT/tables/NAME-mode.toml    the table spec of each family (14.2): a list
                  OUT/tables/NAME-mode/*.csv   family of profile bodies, one CSV each
                  OUT/tables/NAME-mode.csv     D(h, xi) (+ .json; resumable store)
@@ -65,7 +65,7 @@ class Calibration:
 
 def read_fsi_scene(path: str | Path):
     """The FSI scene at ``path``; InputError unless it is a full-model scene with a ball."""
-    from ..fsi.scene import parse_scene
+    from ..fsi.io.scene import parse_scene
     from ..specfile import read_toml
 
     data, _ = read_toml(path, "scene file", "see scenes/fsi-paper.toml")
@@ -88,7 +88,7 @@ def measured_xi_b(samples, t: float, radius: float) -> float:
 
 def snapshots_of(runs, radius: float) -> list[Snapshot]:
     """Every interface the runs kept (snapshot times and h_min), labelled by measured xi_b."""
-    from ..fsi.diagnostics import curve_points
+    from ..fsi.control.diagnostics import curve_points
 
     found = []
     for run in runs:
@@ -112,7 +112,7 @@ def calibrate(scene_path, out_dir, *, mapping: str = "driving-point", rtol: floa
     """Derive the reduced model from the ball of an FSI scene and compare (module docstring).
 
     ``progress(stage, done, total)`` reports the table sweeps. ``driver``: the
-    full model's time driver ("module:function"; default dragkit.fsi.driver:run).
+    full model's time driver ("module:function"; default dragkit.fsi.control.driver:run).
     Raises InputError/SpecError for bad input (exit 2), SolverError when the full
     model cannot run or no run finished (exit 1).
     """
@@ -140,8 +140,8 @@ def calibrate(scene_path, out_dir, *, mapping: str = "driving-point", rtol: floa
 
 
 def _fsi_runs(scene, out: Path, driver: str | None, jobs: int) -> list:
-    from ..fsi.runs import simulate
-    from ..fsi.worker import DRIVER, resolve_driver
+    from ..fsi.io.runs import simulate
+    from ..fsi.io.worker import DRIVER, resolve_driver
 
     driver = driver or DRIVER
     try:
@@ -223,7 +223,7 @@ def _failures_by_member(family, failed: list[dict]) -> dict[float, str]:
 
 
 def _compare(report: Calibration, scene, out: Path, runs, paper_scene) -> None:
-    from ..fsi.compare import reduced_curve, reduced_runs
+    from ..fsi.io.reduced_comparison import reduced_curve, reduced_runs
     from ..ode import simulate
     from ..scenes import load_scene
 

@@ -1,7 +1,7 @@
 """``dragkit simulate`` for ``model = "fsi"`` scenes: the full model, per viscosity.
 
 Prints a table (or ``--json``: one object per viscosity), writes the files of
-:mod:`dragkit.fsi.output` and the figures with ``--out DIR``, shows a progress
+:mod:`dragkit.fsi.io.output` and the figures with ``--out DIR``, shows a progress
 bar over simulated time on a terminal, and exits 1 with the reason when a run
 did not reach t_end (its last checkpoint kept for ``--resume``).
 """
@@ -22,16 +22,16 @@ COLUMNS = [  # the text table: (row key, header, format)
     ("energy_residual", "energy_res", ".1e"), ("steps", "steps", "d"),
     ("remeshes", "remeshes", "d"), ("seconds", "seconds", ".1f"),
 ]
-DRIVER: str | None = None  # None: dragkit.fsi.worker.DRIVER, the real core
+DRIVER: str | None = None  # None: dragkit.fsi.io.worker.DRIVER, the real core
 
 
 def run_fsi(data: dict, scene_path: Path, *, as_json: bool, out_dir: Path | None,
             explain: bool, resume: bool, jobs: int, scheduler: str | None,
             force: bool = False) -> int:
     """Validate, explain or run the full-model scene given as parsed TOML; return the exit code."""
-    from ..fsi.runs import checkpoint_dir, simulate
-    from ..fsi.scene import parse_scene
-    from ..fsi.worker import DRIVER as REAL_DRIVER
+    from ..fsi.io.runs import checkpoint_dir, simulate
+    from ..fsi.io.scene import parse_scene
+    from ..fsi.io.worker import DRIVER as REAL_DRIVER
 
     scene = parse_scene(data, scene_path)
     if explain:
@@ -68,7 +68,7 @@ def run_fsi(data: dict, scene_path: Path, *, as_json: bool, out_dir: Path | None
 
 def _note_old_tolerances(runs) -> None:
     """One line per reused or resumed run whose geometry tolerance is not today's rule."""
-    from ..fsi.driver import geometry_tolerance
+    from ..fsi.control.driver import geometry_tolerance
 
     for run in runs:
         kept, rule = run.result.geometry_tol, geometry_tolerance(run.result.parameters)
@@ -80,7 +80,7 @@ def _note_old_tolerances(runs) -> None:
 
 
 def _summary(run) -> dict:
-    from ..fsi.output import summary
+    from ..fsi.io.output import summary
 
     return {**summary(run.result), "resumed": run.resumed, "reused": run.reused}
 
@@ -100,7 +100,7 @@ def _explain(scene, as_json: bool) -> None:
 
 def _write_outputs(scene, runs, rows, out_dir: Path) -> list[Path]:
     from ..fileio import write_json
-    from ..fsi.figures import write_figures
+    from ..fsi.io.figures import write_figures
 
     path = out_dir / f"{scene.name}.json"
     write_json(path, {"scene": str(scene.path), "title": scene.spec.title,

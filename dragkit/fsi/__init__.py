@@ -4,16 +4,16 @@ A Lagrangian hyperelastic solid (:mod:`dragkit.solid`) coupled monolithically to
 quasi-static Stokes flow on a fluid mesh that conforms to the current interface
 (sharp interface, the gap resolved by the drag solver's gap-graded meshing).
 
-Modules of the numerical core:
+Three layers, each importing only the ones below it (checked by import-linter):
 
-    records       the plain records shared by the core, the scenes, the writers and the CLI
-    fluid         the Stokes blocks on an interface-conforming mesh (meshing.interface)
-    coupled       the monolithic Newton system of one step and its energy identity
-    linear        sparse direct solves of the unsymmetric coupled systems
-    stepper       one step: predictor, midpoint-configuration mesh, geometry fixed point
-    driver        ``run(params)``: adaptive steps, checkpoints, frames, the RunResult
-    history       samples, h_min, rebound, restitution
-    diagnostics   gap, centre of mass, the §4.2 bottom-shape fit, profiles
-    checkpoint    the versioned checkpoint file
-    rigid         the rigid reduced model M h'' = -mu D(h) h' (the rigid limit)
+    io         scenes (TOML), the run's files (CSV, VTU, ParaView index), figures, the
+               viscosity sweep over local processes or Dask, one run as a worker task
+    control    one run: the driver's time loop and step control, the history (h_min,
+               rebound, restitution), checkpoints and stored results (sealed records),
+               the parameters' checks, the records shared with io, the diagnostics
+    numerics   the physics of one step: the fluid's Stokes blocks, the monolithic
+               Newton system, the follower stiffness, its sparse solves, the fluid's
+               transfer between meshes, the stepper
+
+The rigid limit used to verify the driver is in :mod:`dragkit.testing`.
 """

@@ -152,7 +152,7 @@ def moved_mesh(imesh: InterfaceMesh, interface: np.ndarray, container: Container
     free on the axis), so that the layers of a thin gap shrink or grow with it. Meant for
     small moves: between the geometry passes of one time step (measured near contact, N = 3:
     at most 0.1 of the local gap), and from step to step between the full model's new meshes
-    (:data:`dragkit.fsi.stepper.CARRY_LIMIT`): the mesh keeps its cells, and the Stokes
+    (:data:`dragkit.fsi.numerics.stepper.CARRY_LIMIT`): the mesh keeps its cells, and the Stokes
     matrix its sparsity pattern, which a new gmsh mesh would not. Returns None when a node moves by
     more than ``limit`` (default MOVE_LIMIT) of its gap to the walls (mesh afresh). The
     interface is checked as :func:`fluid_mesh` checks it (SolverError: contact); the caller

@@ -1,6 +1,6 @@
 """Reading a full-model run's files for its figures: series, frame index, VTU fields.
 
-Plotting only: everything here reads what :mod:`dragkit.fsi.output` wrote (the
+Plotting only: everything here reads what :mod:`dragkit.fsi.io.output` wrote (the
 series CSV, ``frames.json`` and the VTU files, through meshio) and draws the
 meridian half mirrored about the axis, as the paper's pictures show the whole ball.
 """

@@ -1,7 +1,7 @@
 """The paper's Fig. 2 (fig:miracle): h(t) of the full model against the reduced model.
 
 Reads the series.csv of every full-model run and the CSV (t, h) of the reduced
-model at the same viscosity (written by :mod:`dragkit.fsi.compare`). Left: the
+model at the same viscosity (written by :mod:`dragkit.fsi.io.reduced_comparison`). Left: the
 whole runs, full model solid, reduced model dashed, one colour per viscosity;
 right: the time near the rebound, where the gap is below a tenth of its largest
 value, on a logarithmic h axis (h_min is orders of magnitude below h0). SI units,

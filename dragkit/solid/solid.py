@@ -261,12 +261,6 @@ class Solid:
         rest = dv if lag is None else dv - np.asarray(lag)
         return self.damping * float(dv @ (self.mass @ rest))
 
-    def modes(self, k: int = 6) -> tuple[np.ndarray, np.ndarray]:
-        """The lowest k eigenfrequencies and mass-normalised shapes (:func:`.modes.modes`)."""
-        from .modes import modes
-
-        return modes(self, k)
-
     # --- energies (meridian values) -------------------------------------------------------
 
     def kinetic_energy(self, v) -> float:

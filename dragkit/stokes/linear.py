@@ -101,7 +101,7 @@ def refined_solve(system: SaddleSystem, solve: Callable[[np.ndarray], np.ndarray
     """``solve(system.b)`` refined until its backward error is <= RESIDUAL_TOL, or SolverError.
 
     ``solve`` applies a factorization of ``system.K`` (any direct solver's); the full
-    model's coupled systems are checked by the same rule (:mod:`dragkit.fsi.linear`).
+    model's coupled systems are checked by the same rule (:mod:`dragkit.fsi.numerics.linear`).
     """
     return _checked(*_refine(system, solve(system.b), solve))
 

@@ -22,26 +22,22 @@ the per-point timeout is not enforced on Dask.
 
 from __future__ import annotations
 
-import math
-import multiprocessing
 import time
 from collections import deque
 from collections.abc import Callable
-from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
-from concurrent.futures.process import BrokenProcessPool
 from dataclasses import dataclass, field
 from pathlib import Path
 
-from ..errors import InputError, SolverError
+from ..errors import InputError
+from ..executor import WORKER_ENVIRONMENT, pool_pass, run_dask
 from .records import PointRecord, PointTask
 from .spec import TableSpec
 from .store import CACHE_DIR, ResultStore, point_key, point_request
-from .worker import WORKER_ENVIRONMENT, compute_point, failure_result, initialize_worker
+from .worker import compute_point, failure_result
 
-__all__ = ["SweepReport", "build_table", "make_task", "make_tasks", "run_calls", "run_tasks"]
+__all__ = ["SweepReport", "build_table", "make_task", "make_tasks", "run_tasks"]
 
 Progress = Callable[[int, int], None]  # progress(done, total)
-_TERMINATE_WAIT = 5.0  # seconds to wait for a terminated worker to exit
 
 
 @dataclass
@@ -96,7 +92,7 @@ def run_tasks(tasks: list[PointTask], store: ResultStore, *, jobs: int = 1,
     if scheduler is not None:
         report.executor = {"kind": "dask", "scheduler": scheduler}
         if missing:
-            _run_dask(missing, scheduler, on_record)
+            run_dask(missing, scheduler, on_record, compute_point, key_prefix="dragkit-point")
     else:
         jobs = max(1, int(jobs))
         report.executor = {"kind": "processes", "jobs": jobs, "environment": WORKER_ENVIRONMENT}
@@ -104,23 +100,6 @@ def run_tasks(tasks: list[PointTask], store: ResultStore, *, jobs: int = 1,
             _run_local(missing, jobs, timeout, on_record)
     report.wall_seconds = time.perf_counter() - start
     return report
-
-
-def run_calls(function: Callable, tasks: list, on_record, *,
-              jobs: int = 1, scheduler: str | None = None) -> dict:
-    """Run ``function(task)`` for every task on the sweep's executors; returns their description.
-
-    The machinery of the table sweeps for other work (the full model's viscosity
-    sweeps): ``function`` must be importable by the workers and import its heavy
-    modules lazily; each task needs a key and a label (:class:`dragkit.fsi.worker.RunTask`);
-    ``on_record`` gets each returned record in the parent as it arrives. No timeout.
-    """
-    if scheduler is not None:
-        _run_dask(tasks, scheduler, on_record, function)
-        return {"kind": "dask", "scheduler": scheduler}
-    jobs = max(1, int(jobs))
-    _run_local(tasks, jobs, None, on_record, function)
-    return {"kind": "processes", "jobs": jobs, "environment": WORKER_ENVIRONMENT}
 
 
 def build_table(spec: TableSpec, out_dir: str | Path = "tables", *, jobs: int = 1,
@@ -145,11 +124,10 @@ def build_table(spec: TableSpec, out_dir: str | Path = "tables", *, jobs: int = 
 
 
 # --- local processes ------------------------------------------------------------------
-def _run_local(tasks: list[PointTask], jobs: int, timeout: float | None, on_record,
-               function=compute_point) -> None:
+def _run_local(tasks: list[PointTask], jobs: int, timeout: float | None, on_record) -> None:
     queue = deque(tasks)
     while queue:
-        for task in _pool_pass(queue, jobs, timeout, on_record, function):
+        for task in pool_pass(queue, jobs, timeout, on_record, compute_point):
             message = (f"timed out after {timeout:g} s (the meshing or the solve did not "
                        "finish); not stored, so a rerun retries it; raise `timeout` in the "
                        "spec if the point is merely slow")
@@ -158,91 +136,3 @@ def _run_local(tasks: list[PointTask], jobs: int, timeout: float | None, on_reco
                                   result={**result, "timed_out": True}))
 
 
-def _pool_pass(queue: deque, jobs: int, timeout: float | None, on_record,
-               function=compute_point) -> list[PointTask]:
-    """Run tasks from ``queue`` in one pool until it is empty or a point times out.
-
-    Returns the tasks that timed out (their pool is then torn down and the other
-    points in flight are put back at the front of the queue).
-    """
-    before = set(multiprocessing.active_children())
-    executor = ProcessPoolExecutor(
-        max_workers=jobs, mp_context=multiprocessing.get_context("spawn"),
-        initializer=initialize_worker, initargs=(WORKER_ENVIRONMENT,))
-    running: dict = {}  # future -> (task, deadline)
-    try:
-        while queue or running:
-            while queue and len(running) < jobs:
-                task = queue.popleft()
-                deadline = time.monotonic() + timeout if timeout else float("inf")
-                running[executor.submit(function, task)] = (task, deadline)
-            expired = _collect(running, on_record)
-            if expired:
-                queue.extendleft(reversed([task for task, _ in running.values()]))
-                _terminate(executor, before)
-                return expired
-    except BrokenProcessPool as problem:
-        _terminate(executor, before)
-        lost = ", ".join(task.label for task, _ in running.values())
-        raise SolverError(f"a worker process died while computing {lost} ({problem}); the "
-                          "finished points are stored, rerun to retry the rest") from None
-    except BaseException:  # KeyboardInterrupt included: stop the workers, keep the store
-        _terminate(executor, before)
-        raise
-    executor.shutdown(wait=True)
-    return []
-
-
-def _collect(running: dict, on_record) -> list[PointTask]:
-    """Wait for the first finished point (or deadline); return the tasks past their deadline."""
-    next_deadline = min(deadline for _, deadline in running.values())
-    wait_for = None if math.isinf(next_deadline) else max(0.0, next_deadline - time.monotonic())
-    done, _ = wait(running, timeout=wait_for, return_when=FIRST_COMPLETED)
-    for future in done:
-        running.pop(future)
-        on_record(future.result())
-    now = time.monotonic()
-    expired = [future for future, (_, deadline) in running.items() if deadline <= now]
-    return [running.pop(future)[0] for future in expired]
-
-
-def _terminate(executor: ProcessPoolExecutor, before: set) -> None:
-    """Cancel what is queued and terminate the pool's worker processes (public APIs only)."""
-    workers = set(multiprocessing.active_children()) - before
-    executor.shutdown(wait=False, cancel_futures=True)
-    for process in workers:
-        process.terminate()
-    for process in workers:
-        process.join(_TERMINATE_WAIT)
-
-
-# --- Dask -------------------------------------------------------------------------------
-def _run_dask(tasks: list[PointTask], scheduler: str, on_record, function=compute_point) -> None:
-    try:
-        from distributed import Client, as_completed
-    except ImportError:
-        raise InputError("`--scheduler` needs dask.distributed; install it with "
-                         "pip install 'dragkit[dask]'.") from None
-    try:
-        # the address first: a Client built on 'host' without a port raised at once but
-        # then blocked the interpreter's exit for 40 s, printing a traceback
-        from distributed.comm.addressing import get_address_host_port, parse_address
-
-        if parse_address(scheduler)[0] != "inproc":
-            get_address_host_port(scheduler)
-        client = Client(scheduler, set_as_default=False, timeout="20s")
-    except (OSError, TimeoutError, ValueError) as problem:
-        raise InputError(f"cannot reach the Dask scheduler at {scheduler!r} ({problem}); "
-                         "start one (`dask scheduler`) or check the address.") from None
-    futures = []
-    try:
-        futures = client.map(function, tasks, key=[f"dragkit-point-{t.key}"
-                                                        for t in tasks], pure=False)
-        with client.as_current():  # as_completed needs a current client
-            for future in as_completed(futures):
-                on_record(future.result())
-    except BaseException:
-        client.cancel(futures)
-        raise
-    finally:
-        client.close()

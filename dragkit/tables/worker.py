@@ -28,48 +28,17 @@ from __future__ import annotations
 
 import os
 import platform
-import signal
 import threading
 import time
 
+from ..executor import THREAD_VARIABLES, WORKER_ENVIRONMENT, initialize_worker
 from .records import PointRecord, PointTask
 
 __all__ = ["WORKER_ENVIRONMENT", "compute_point", "failure_result", "initialize_worker"]
 
-WORKER_ENVIRONMENT = {
-    "MKL_NUM_THREADS": "1",  # one thread per worker: the workers are the parallelism
-    "OMP_NUM_THREADS": "1",
-    "OPENBLAS_NUM_THREADS": "1",
-    "MKL_CBWR": "COMPATIBLE",  # conditional numerical reproducibility across CPUs
-}
-_THREAD_VARIABLES = tuple(WORKER_ENVIRONMENT)
-
 # gmsh keeps global state (initialize/finalize per call): serialise the solves of the
 # threads of one process (Dask workers may run several tasks at once).
 _SOLVE_LOCK = threading.Lock()
-_WATCHDOG_PERIOD = 1.0  # seconds between checks that the parent process is alive
-
-
-def initialize_worker(environment: dict[str, str]) -> None:
-    """Spawned-worker initializer: thread settings, Ctrl-C to the parent, exit with it.
-
-    The parent catches KeyboardInterrupt and terminates the workers; a worker
-    that also received SIGINT would print a traceback of its own. If the
-    parent is killed (kill -9), the worker would wait for tasks forever (a
-    multiprocessing queue gives it both ends of its pipe, so no EOF comes): a
-    watchdog thread ends it when its parent is gone.
-    """
-    os.environ.update(environment)
-    signal.signal(signal.SIGINT, signal.SIG_IGN)
-    parent = os.getppid()
-    threading.Thread(target=_exit_with_parent, args=(parent,), daemon=True,
-                     name="dragkit-parent-watchdog").start()
-
-
-def _exit_with_parent(parent: int) -> None:
-    while os.getppid() == parent:
-        time.sleep(_WATCHDOG_PERIOD)
-    os._exit(1)  # the parent is gone: nobody will read our results
 
 
 def compute_point(task: PointTask) -> PointRecord:
@@ -110,4 +79,4 @@ def failure_result(request: dict, message: str, seconds: float) -> dict:
 
 def _worker_info() -> dict:
     return {"host": platform.node(), "pid": os.getpid(),
-            **{name: os.environ.get(name) for name in _THREAD_VARIABLES}}
+            **{name: os.environ.get(name) for name in THREAD_VARIABLES}}

@@ -20,7 +20,7 @@ from pathlib import Path
 
 import numpy as np
 
-from ..errors import SpecError
+from ...errors import SpecError
 
 __all__ = ["DISTANCE_COLUMNS", "distance", "reduced_runs"]
 
@@ -31,9 +31,9 @@ _SAMPLES = 2001  # points of the reduced model's curve in its CSV
 
 def reduced_runs(path: str | Path, mus: list[float]) -> list:
     """The reduced model of the scene at ``path``, one run per full-model viscosity."""
-    from ..ode import simulate
-    from ..scenes import parse_scene
-    from ..specfile import read_toml
+    from ...ode import simulate
+    from ...scenes import parse_scene
+    from ...specfile import read_toml
 
     data, _ = read_toml(path, "scene file", "see scenes/paper-deformable.toml")
     if data.pop("model", "reduced") != "reduced":

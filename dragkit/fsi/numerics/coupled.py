@@ -38,7 +38,7 @@ from dataclasses import dataclass, field
 import numpy as np
 import scipy.sparse as sp
 
-from ..errors import SolverError
+from ...errors import SolverError
 from .fluid import FluidBlocks
 from .linear import factorize
 

@@ -1,13 +1,13 @@
 """One full-model run (one viscosity), as a task for this process, a local worker or Dask.
 
 Only the standard library is imported at import time, so that a spawned worker
-sets its thread environment (:func:`dragkit.tables.worker.initialize_worker`)
+sets its thread environment (:func:`dragkit.executor.initialize_worker`)
 before numpy and MKL load. The driver is named by its import path
 ("module:function", default :data:`DRIVER`), so that tests and other cores can
 stand in for it in worker processes too.
 
 A task is a :class:`RunTask`; the record returned is a dict {"key", "label",
-"result" (:class:`~dragkit.fsi.records.RunResult`), "resumed", "reused", "worker"}.
+"result" (:class:`~dragkit.fsi.control.records.RunResult`), "resumed", "reused", "worker"}.
 """
 
 from __future__ import annotations
@@ -21,7 +21,7 @@ from pathlib import Path
 
 __all__ = ["DRIVER", "RunTask", "resolve_driver", "run_task"]
 
-DRIVER = "dragkit.fsi.driver:run"
+DRIVER = "dragkit.fsi.control.driver:run"
 
 
 @dataclass(frozen=True)
@@ -30,7 +30,7 @@ class RunTask:
 
     key: str  # the run's label and a digest of its parameters and driver
     label: str  # the run's name in files and messages: SCENE_muMU
-    parameters: object  # dragkit.fsi.records.FSIParameters (not imported: stdlib only here)
+    parameters: object  # fsi.control.records.FSIParameters (not imported: stdlib only here)
     driver: str  # "module:function"
     run_dir: str | None  # the run's output folder; None: no files
     checkpoint: str  # the driver's checkpoint file
@@ -51,9 +51,9 @@ def run_task(task: RunTask, progress=None) -> dict:
     gives a result with status "failed" and the message; the checkpoint is kept.
     An :class:`~dragkit.errors.InputError` (parameters the driver refuses) propagates.
     """
-    from ..errors import DragkitError, InputError
+    from ...errors import DragkitError, InputError
+    from ..control.result_file import load_result, save_result
     from .output import FrameWriter, write_run
-    from .result_file import load_result, save_result
 
     params = task.parameters
     done, checkpoint = Path(task.done), Path(task.checkpoint)
@@ -88,7 +88,7 @@ def run_task(task: RunTask, progress=None) -> dict:
 
 
 def _failed(params, message: str, seconds: float):
-    from .records import RunResult
+    from ..control.records import RunResult
 
     nan = float("nan")
     return RunResult(parameters=params, status="failed", message=message, h_min=nan,

@@ -1,7 +1,7 @@
 """Plain records of the full model: one run's parameters, its samples, frames and result.
 
-These are the contract between the numerical core (``dragkit.fsi.driver.run``), the
-scene loader (``dragkit.fsi.scene``), the writers and the CLI. Units are the scene's
+These are the contract between the numerical core (``dragkit.fsi.control.driver.run``), the
+scene loader (``dragkit.fsi.io.scene``), the writers and the CLI. Units are the scene's
 (the paper's §4.2 uses SI). Energies and forces are full-body values: meridian
 integrals times :func:`dragkit.stokes.solve.geometry_factor` (2 pi r-weighted for
 N = 3, both halves for N = 2, per unit length).
@@ -15,10 +15,10 @@ from dataclasses import MISSING, asdict, dataclass, field, fields
 
 import numpy as np
 
-from ..fileio import jsonable
+from ...fileio import jsonable
 
 # The geometry iteration's tolerance of every run made before the driver had a rule for it
-# (dragkit.fsi.driver.GEOMETRY_TOL): the value of a result or checkpoint that records none.
+# (dragkit.fsi.control.driver.GEOMETRY_TOL): the value of a result or checkpoint that records none.
 LEGACY_GEOMETRY_TOL = 0.01
 
 

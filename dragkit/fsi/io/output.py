@@ -32,11 +32,11 @@ from xml.sax.saxutils import quoteattr
 
 import numpy as np
 
-from ..errors import InputError
-from ..fileio import atomic_path, write_csv_table, write_json, write_text
-from .diagnostics import bottom_wave, curve_points
-from .history import H_MIN_DEFINITION
-from .records import Frame, RunResult, Sample, parameters_digest
+from ...errors import InputError
+from ...fileio import atomic_path, write_csv_table, write_json, write_text
+from ..control.diagnostics import bottom_wave, curve_points
+from ..control.history import H_MIN_DEFINITION
+from ..control.records import Frame, RunResult, Sample, parameters_digest
 
 __all__ = ["SERIES_COLUMNS", "FrameWriter", "summary", "write_profile", "write_pvd",
            "write_run", "write_series"]

@@ -1,9 +1,9 @@
 """Run a scene: one full-model run per viscosity, here or on the table sweeps' executors.
 
-``simulate(scene)`` runs every viscosity of an :class:`~dragkit.fsi.scene.FSIScene`.
+``simulate(scene)`` runs every viscosity of an :class:`~dragkit.fsi.io.scene.FSIScene`.
 With ``jobs = 1`` and no scheduler the runs go one after the other in this
 process (with a progress callback over simulated time); otherwise they go
-through :func:`dragkit.tables.sweep.run_calls`, the local-process and Dask
+through :func:`dragkit.executor.run_calls`, the local-process and Dask
 machinery of the drag tables (one MKL thread per worker).
 
 Every run checkpoints to ``CHECKPOINTS/RUN.ckpt`` (the driver's format), where
@@ -29,9 +29,9 @@ from collections.abc import Callable
 from dataclasses import asdict, dataclass
 from pathlib import Path
 
-from ..errors import InputError
-from ..fileio import write_json
-from .records import RunResult, parameters_digest
+from ...errors import InputError
+from ...fileio import write_json
+from ..control.records import RunResult, parameters_digest
 from .scene import FSIScene
 from .worker import DRIVER, RunTask, run_task
 
@@ -71,7 +71,7 @@ def checkpoint_dir(scene: FSIScene, out_dir: str | Path | None) -> Path:
 
 
 def _is_shipped(folder: Path) -> bool:
-    from ..shipped import shipped_dir
+    from ...shipped import shipped_dir
 
     shipped = shipped_dir("scenes")
     return shipped is not None and folder.resolve() == shipped.resolve()
@@ -113,11 +113,11 @@ def simulate(scene: FSIScene, out_dir: str | Path | None = None, *, jobs: int = 
 
     Parameters
     ----------
-    scene : the validated scene (:func:`dragkit.fsi.scene.load_scene`).
-    out_dir : folder of the run folders (:mod:`dragkit.fsi.output`); None: no files.
+    scene : the validated scene (:func:`dragkit.fsi.io.scene.load_scene`).
+    out_dir : folder of the run folders (:mod:`dragkit.fsi.io.output`); None: no files.
     jobs, scheduler : local worker processes, or the address of a Dask scheduler.
     resume : reuse finished runs and continue interrupted ones from their checkpoints.
-    driver : "module:function" of the time driver (default ``dragkit.fsi.driver:run``).
+    driver : "module:function" of the time driver (default ``dragkit.fsi.control.driver:run``).
     progress : ``progress(label, t, t_end)`` after each step (in this process) or after
         each finished run (workers).
     force : replace runs of other parameters stored under the same names (else refused).
@@ -126,7 +126,7 @@ def simulate(scene: FSIScene, out_dir: str | Path | None = None, *, jobs: int = 
     LockError (an InputError) if another process is writing one of the runs, InputError
     if a run of other parameters is stored under one of their names (without ``force``).
     """
-    from ..lockfile import hold_all
+    from ...lockfile import hold_all
 
     if jobs < 1:
         raise InputError(f"`jobs` must be >= 1; got {jobs}.")
@@ -194,7 +194,7 @@ def _run_tasks(tasks: list[RunTask], jobs: int, scheduler: str | None,
             notify = _step_progress(progress, task)
             records[task.key] = run_task(task, progress=notify)
     else:
-        from ..tables.sweep import run_calls
+        from ...executor import run_calls
 
         def on_record(record: dict) -> None:
             records[record["key"]] = record

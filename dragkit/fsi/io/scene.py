@@ -58,8 +58,8 @@ from typing import Annotated, Literal
 
 from pydantic import Field, StrictBool, field_validator
 
-from ..errors import SpecError
-from ..limits import (
+from ...errors import SpecError
+from ...limits import (
     MAX_BALL_EDGES,
     MAX_DAMPING,
     MAX_GAP_FRACTION,
@@ -67,9 +67,9 @@ from ..limits import (
     ball_size_max,
     ball_surface_edges,
 )
-from ..specfile import NonNegative, Number, Positive, Section, number_list, read_toml, validate
-from .records import FSIParameters
-from .validate import SCENE_KEYS, ParameterError, check_parameters
+from ...specfile import NonNegative, Number, Positive, Section, number_list, read_toml, validate
+from ..control.records import FSIParameters
+from ..control.validate import SCENE_KEYS, ParameterError, check_parameters
 
 __all__ = ["RESOLUTIONS", "FSIScene", "SceneSpec", "default_frames", "load_scene", "parse",
            "parse_scene"]
@@ -275,7 +275,7 @@ def _check_name(path: Path | None) -> None:
 def _reduced_scene(spec: SceneSpec, path: Path | None) -> Path | None:
     """[compare] reduced: a relative path is taken from the scene's folder, else from the
     shipped scenes (so that a copy of a shipped scene still finds its reduced model)."""
-    from ..shipped import shipped_dir
+    from ...shipped import shipped_dir
 
     if spec.compare is None:
         return None
@@ -345,7 +345,7 @@ def explain_terms(scene: FSIScene) -> list[dict]:
         ("container", True, "container.kind", container),
         ("numerics", True, "run.resolution", "sharp interface: the fluid mesh conforms to the "
          "ball and is regenerated (gmsh, gap-graded); monolithic Newton; dt from the gap, "
-         "the local error and the elastic period (dragkit.fsi.driver)"),
+         "the local error and the elastic period (dragkit.fsi.control.driver)"),
         ("integrator damping", p.damping > 0, "run.damping",
          f"alpha = {p.damping:g}: the damped midpoint rule, its own loss reported as "
          "'damped'" if p.damping else "off: the implicit midpoint rule with a discrete "

@@ -8,7 +8,7 @@ at 1.7e3 unknowns, 0.08 s against 0.41 s at 3.7e3, and 0.45 s against 0.33 s at 
 Every solve is checked as the drag solver's are (:mod:`dragkit.stokes.linear`):
 componentwise backward error <= 1e-12 after at most three steps of iterative refinement;
 a PARDISO solve that misses it is redone with SuperLU, and a SuperLU one that misses it
-is a :class:`~dragkit.errors.SolverError` (a retried step in :mod:`dragkit.fsi.coupled`).
+is a :class:`~dragkit.errors.SolverError` (a retried step in :mod:`dragkit.fsi.numerics.coupled`).
 """
 
 from __future__ import annotations
@@ -20,8 +20,8 @@ import numpy as np
 import scipy.sparse as sp
 import scipy.sparse.linalg as spla
 
-from ..errors import SolverError
-from ..stokes.linear import SaddleSystem, note_fallback, pardiso_available, refined_solve
+from ...errors import SolverError
+from ...stokes.linear import SaddleSystem, note_fallback, pardiso_available, refined_solve
 
 PARDISO_ABOVE = 6000  # unknowns from which PARDISO is used (when installed)
 
@@ -141,7 +141,7 @@ def _pardiso_factors(A: sp.csr_matrix, reuse_analysis: bool):
 def factorize(K: sp.spmatrix, reuse_analysis: bool = False) -> Callable[[np.ndarray], np.ndarray]:
     """Factorize K once; return solve(b). The first solve is checked (backward error).
 
-    The chord iterations of :func:`dragkit.fsi.coupled.solve_step` reuse the factors
+    The chord iterations of :func:`dragkit.fsi.numerics.coupled.solve_step` reuse the factors
     for several right-hand sides; their convergence is watched there. ``reuse_analysis``:
     K is a refactorization within one Newton solve (the same mesh, so the same pattern as
     the solve's previous matrix), and PARDISO may keep its analysis (:class:`_Phases`);

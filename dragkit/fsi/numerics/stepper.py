@@ -57,9 +57,9 @@ from dataclasses import dataclass, field
 import numpy as np
 import scipy.sparse as sp
 
-from ..errors import InputError, SolverError
-from ..meshing import MeshSizing, symmetry_name
-from ..meshing.interface import MOVE_LIMIT, Container, fluid_mesh, moved_mesh
+from ...errors import InputError, SolverError
+from ...meshing import MeshSizing, symmetry_name
+from ...meshing.interface import MOVE_LIMIT, Container, fluid_mesh, moved_mesh
 from .coupled import Coupling, StepError, solve_step
 from .fluid import FluidBlocks, assemble_fluid
 from .follower import follower_stiffness

@@ -35,20 +35,20 @@ from pathlib import Path
 
 import numpy as np
 
-from ..errors import InputError, IntegrityError
-from ..estimates import truncation_radius
-from ..geometry import Sphere
-from ..meshing import MeshSizing
-from ..meshing.interface import Container
-from ..reference import reference_drag
-from ..solid import IncompressibleNeoHooke, NeoHooke, Solid, ball, modes
-from ..stokes.solve import geometry_factor
+from ...errors import InputError, IntegrityError
+from ...estimates import truncation_radius
+from ...geometry import Sphere
+from ...meshing import MeshSizing
+from ...meshing.interface import Container
+from ...reference import reference_drag
+from ...solid import IncompressibleNeoHooke, NeoHooke, Solid, ball, modes
+from ...stokes.solve import geometry_factor
+from ..numerics.fluid import nodal_pressure
+from ..numerics.stepper import ContactError, CoupledStepper, State, StepError, initial_state
 from . import checkpoint as ckpt
 from .diagnostics import centre_of_mass, gap, profile, shape_fit
-from .fluid import nodal_pressure
 from .history import History
 from .records import Frame, FSIParameters, RunResult, Sample
-from .stepper import ContactError, CoupledStepper, State, StepError, initial_state
 from .validate import check_parameters
 
 # Per resolution 0 ... 3: the gap fraction, the local error tolerance (relative to R), the

@@ -2,7 +2,7 @@
 
 Each figure is drawn by its module in :mod:`dragkit.plots` from the files the
 runs wrote; Fig. 2 first runs the reduced model of the scene's [compare] section
-and writes its curves and the distance table (:mod:`dragkit.fsi.compare`)::
+and writes its curves and the distance table (:mod:`dragkit.fsi.io.reduced_comparison`)::
 
     OUT/RUN/fig7-velocity.png, fig8-pressure.png, fig9-exponent.png
     OUT/SCENE-fig2-h.png                 h(t) of every run (and the reduced model)
@@ -21,9 +21,9 @@ __all__ = ["write_figures"]
 
 def write_figures(scene, runs, out_dir: str | Path) -> list[Path]:
     """Draw every figure the runs' files allow; return the paths written."""
-    from ..plots.fsi_exponent import plot_exponent
-    from ..plots.fsi_pressure import plot_pressure
-    from ..plots.fsi_velocity import plot_velocity
+    from ...plots.fsi_exponent import plot_exponent
+    from ...plots.fsi_pressure import plot_pressure
+    from ...plots.fsi_velocity import plot_velocity
 
     out_dir = Path(out_dir)
     written: list[Path | None] = []
@@ -38,9 +38,9 @@ def write_figures(scene, runs, out_dir: str | Path) -> list[Path]:
 
 
 def _figure_2(scene, runs, out_dir: Path) -> list[Path]:
-    from ..fileio import write_csv_table
-    from ..plots.fsi_miracle import plot_miracle
-    from .compare import DISTANCE_COLUMNS, distance, reduced_curve, reduced_runs
+    from ...fileio import write_csv_table
+    from ...plots.fsi_miracle import plot_miracle
+    from .reduced_comparison import DISTANCE_COLUMNS, distance, reduced_curve, reduced_runs
 
     written: list[Path] = []
     reduced = {}

@@ -13,8 +13,8 @@ from __future__ import annotations
 import math
 import numbers
 
-from ..errors import InputError
-from ..limits import MAX_DAMPING, MAX_GAP_FRACTION, MAX_GEOMETRY_TOL, check_fsi_time
+from ...errors import InputError
+from ...limits import MAX_DAMPING, MAX_GAP_FRACTION, MAX_GEOMETRY_TOL, check_fsi_time
 from .records import FSIParameters
 
 __all__ = ["MIN_VISCOSITY", "NU_INCOMPRESSIBLE", "RESOLUTION_LEVELS", "SCENE_KEYS",
@@ -24,7 +24,7 @@ RESOLUTION_LEVELS = 4  # resolution 0 (coarse, tests) ... 3 (finest)
 NU_INCOMPRESSIBLE = 1e-6  # nu closer than this to 1/2 is the incompressible law's business
 MIN_VISCOSITY = 1e-300  # the fluid rows are solved over mu: 1/mu must be a finite double
 
-# the scene file's key of each field (dragkit.fsi.scene)
+# the scene file's key of each field (dragkit.fsi.io.scene)
 SCENE_KEYS = {
     "dim": "dim", "radius": "body.radius", "rho_s": "body.rho", "G": "body.G",
     "nu": "body.nu", "mu": "fluid.mu", "rho_f": "fluid.rho", "gap0": "initial.gap",

@@ -15,8 +15,8 @@ import math
 import warnings
 from pathlib import Path
 
-from ..errors import IntegrityError
-from ..fileio import read_sealed, write_sealed
+from ...errors import IntegrityError
+from ...fileio import read_sealed, write_sealed
 from .history import samples_from, samples_table
 from .records import FSIParameters, RunResult, parameters_record, same_parameters
 

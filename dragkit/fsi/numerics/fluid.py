@@ -21,10 +21,10 @@ import numpy as np
 import scipy.sparse as sp
 from skfem import MeshTri2
 
-from ..meshing.interface import InterfaceMesh
-from ..stokes import to_skfem
-from ..stokes.assembly import StokesPattern, assemble_stokes
-from ..stokes.solve import SYMMETRY_NAMES, boundary_nodes, pressure_pin
+from ...meshing.interface import InterfaceMesh
+from ...stokes import to_skfem
+from ...stokes.assembly import StokesPattern, assemble_stokes
+from ...stokes.solve import SYMMETRY_NAMES, boundary_nodes, pressure_pin
 
 
 @dataclass
@@ -47,7 +47,7 @@ class FluidBlocks:
         if self._mass is None:
             from skfem import Basis, BilinearForm, ElementTriP2
 
-            from ..stokes.assembly import INTORDER
+            from ...stokes.assembly import INTORDER
 
             @BilinearForm
             def mass(u, v, w):

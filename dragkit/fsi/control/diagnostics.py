@@ -67,7 +67,7 @@ def bottom_wave(interface: np.ndarray, radius: float) -> float:
     The lower interface nodes with x <= WAVE_WINDOW R minus their least-squares polynomial
     of degree WAVE_DEGREE in x: what no smooth bottom has. For the paper's ball at h_min the
     fit's own error is ~1e-8 m; a geometry iteration left at 1 % of the local gap put a wave
-    of ~1e-6 m there (0.3 % of h_min; dragkit.fsi.driver.GEOMETRY_TOL). Accepts a
+    of ~1e-6 m there (0.3 % of h_min; dragkit.fsi.control.driver.GEOMETRY_TOL). Accepts a
     :func:`profile` as well (the offset is fitted away). nan with fewer than
     2 (WAVE_DEGREE + 1) nodes in the window (a coarse ball mesh).
     """

@@ -16,10 +16,10 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..meshing.ball import BEAM_END, CYLINDER_CENTRE
-from .materials import SaintVenantKirchhoff
-from .mesh import beam
-from .solid import Solid
-from .stepping import integrate, solve_static
+from ..solid.materials import SaintVenantKirchhoff
+from ..solid.mesh import beam
+from ..solid.solid import Solid
+from ..solid.stepping import integrate, solve_static
 
 RHO_S, NU_S, MU_S, GRAVITY = 1000.0, 0.4, 0.5e6, 2.0  # Turek & Hron (2006), CSM1 and CSM3
 POINT_A = (BEAM_END, CYLINDER_CENTRE[1])

@@ -17,8 +17,8 @@ from __future__ import annotations
 import numpy as np
 from skfem import Basis, ElementTriP1, ElementTriP2, ElementVector, Functional, LinearForm
 
-from .materials import IncompressibleNeoHooke, SaintVenantKirchhoff
-from .solid import Solid
+from dragkit.solid.materials import IncompressibleNeoHooke, SaintVenantKirchhoff
+from dragkit.solid.solid import Solid
 
 
 def _tensor(field, x, dim, identity: bool):

@@ -18,12 +18,12 @@ from pathlib import Path
 
 import numpy as np
 
-from ..errors import IntegrityError
-from ..fileio import read_sealed, write_sealed
+from ...errors import IntegrityError
+from ...fileio import read_sealed, write_sealed
+from ..numerics.stepper import State
+from ..numerics.transfer import FluidField
 from .history import History, samples_from
 from .records import LEGACY_GEOMETRY_TOL, Frame, FSIParameters, same_parameters
-from .stepper import State
-from .transfer import FluidField
 
 VERSION = 3  # 3: a sealed record (its sha256) with the frame at the minimum so far
 FRAME_ARRAYS = tuple(f.name for f in fields(Frame) if f.name not in ("t", "index"))

@@ -1,0 +1,8 @@
+"""Slow, obvious references shared by the tests and the benchmarks (as ``numpy.testing``).
+
+Nothing in dragkit's pipeline imports this package (an import-linter contract checks it).
+
+    rigid_limit     the rigid reduced model M h'' = -mu D(h) h' (the full model's rigid limit)
+    solid_analytic  exact elastic solutions: the incompressible ball's and disk's frequencies
+    turek_hron      the Turek-Hron CSM benchmark's reference values
+"""
