@@ -8,6 +8,7 @@ differences' own truncation error (about 1e-8 relative at these step sizes).
 
 import numpy as np
 import pytest
+from oracles import solid_reference as ref
 
 from dragkit.solid import (
     IncompressibleNeoHooke,
@@ -17,7 +18,6 @@ from dragkit.solid import (
     ball,
     beam,
 )
-from oracles import solid_reference as ref
 
 
 @pytest.fixture(scope="module", params=[2, 3])
