@@ -260,14 +260,17 @@ def choose_method(body: Body, h: float, dim: int, rtol: float, method: str, *,
     """
     if method not in METHODS:
         raise InputError(f"`method` must be one of {', '.join(METHODS)}; got {method!r}.")
+    from .bem.curve import floor_length
+
+    h_ratio = h / floor_length(body)  # the BEM's floor (R/h)^2 counts this R
     if method == "auto":
-        reachable = bem_reachable(rtol, h / body.scale, dim)
+        reachable = bem_reachable(rtol, h_ratio, dim)
         return "bem" if _verified(body) and reachable and not fem_only else "fem"
     if method == "bem":
         if fem_only:
             raise InputError("keep_solution, solver and max_unknowns are FEM options; drop them "
                              "for method=\"bem\", or use method=\"fem\".")
-        check_bem_reachable(rtol, h / body.scale, dim)
+        check_bem_reachable(rtol, h_ratio, dim)
     return method
 
 

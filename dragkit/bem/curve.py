@@ -17,7 +17,7 @@ import numpy as np
 from ..geometry.pieces import Arc, EllipseArc, Graph, Segment
 from ..geometry.spline import SplineCurve
 
-__all__ = ["CurvePiece", "focus_points", "lubrication_radius", "pieces_of"]
+__all__ = ["CurvePiece", "floor_length", "focus_points", "lubrication_radius", "pieces_of"]
 
 JOINT_SCALE = 1e-4  # grading length at a joint of two pieces (curvature jumps), times scale
 AXIS_SCALE = 1e-3  # grading length at the axis of a power body of non-integer alpha, times x_h
@@ -74,6 +74,16 @@ def lubrication_radius(body, h: float) -> float:
     if alpha == 1.0:
         return math.sqrt(h / (2.0 * gamma))
     return (h / gamma) ** (1.0 / (1.0 + alpha))
+
+
+def floor_length(body) -> float:
+    """The R of the BEM's floor (R/h)^2 (dragkit.limits.bem_floor): the body's scale, or the
+    curvature radius 1/(2 gamma) at a smooth lowest point if larger (an oblate spheroid's
+    a^2/b: its gap is wider, its force density larger than the scale says)."""
+    alpha, gamma = body.local_law
+    if alpha == 1.0 and gamma > 0:
+        return max(body.scale, 0.5 / gamma)
+    return body.scale
 
 
 def focus_points(body, h: float) -> list[tuple[float, float, float]]:

@@ -18,6 +18,7 @@ import math
 import time
 
 from ..limits import bem_floor
+from .curve import floor_length
 from .ladder import RATIO, first_density, ladder_estimate
 from .solve import solve_density
 
@@ -30,7 +31,7 @@ MAX_NODES = 3000  # the finest level allowed (a dense 6000^2 system: ~0.3 GB, ~1
 def bem_drag_record(body, h: float, dim: int, rtol: float, null: str = "constraint") -> dict:
     """The ladder for (body, h, dim, rtol); a dict of DragResult fields (no h, dim, body)."""
     start = time.perf_counter()
-    floor = bem_floor(h / body.scale, dim)
+    floor = bem_floor(h / floor_length(body), dim)
     levels, values = [], []
     density = first_density(h / body.scale)
     while True:
