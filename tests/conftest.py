@@ -1,15 +1,50 @@
-"""Shared test material: a stand-in drag table, the paper's scene text, synthetic table files.
+"""Shared test material: the paper's ball and runs, a stand-in drag table, the paper's scene
+text, synthetic table files, the stubbed FEM.
 
 Imported by the test modules (``from conftest import ...``) so that each lives once.
 """
 
+import dataclasses
 import json
 import math
 
 import numpy as np
+import pytest
 
+from dragkit.errors import SolverError
+from dragkit.fsi.control.records import FSIParameters
 from dragkit.tables.fit import exponent_trend, fit_table
 from dragkit.tables.io import write_csv
+
+# The paper's §4.2 ball: radius, density, shear modulus (SI)
+R, RHO, G = 0.2, 1001.0, 5e4
+
+# The paper's §4.2 full-model run (the disk of radius 0.2, centre 0.5 above the bottom of a
+# 0.8 x 0.8 box, moving down at 0.5, mu = 0.1) at the coarse resolution 0
+PAPER_RUN = FSIParameters(dim=2, radius=R, rho_s=RHO, G=G, nu=None, mu=0.1, rho_f=1.0,
+                          container="box", width=0.8, height=0.8, gap0=0.3, velocity0=-0.5,
+                          t_end=1.2, resolution=0)
+
+
+def paper_run(**changes) -> FSIParameters:
+    """The paper's run (PAPER_RUN) with ``changes``."""
+    return dataclasses.replace(PAPER_RUN, **changes)
+
+
+class SentinelError(SolverError):
+    """Raised by the stubbed FEM (fixture ``no_fem``): the input passed every check."""
+
+
+def _reached_fem(*args, **kwargs):
+    raise SentinelError("SENTINEL: the request reached the FEM")
+
+
+@pytest.fixture
+def no_fem(monkeypatch):
+    """Stub the meshing and the table sweep: a test that gets this far passed validation."""
+    for target in ("dragkit.controller.build_meshes", "dragkit.studies.convergence.build_meshes",
+                   "dragkit.tables.sweep.build_table"):
+        monkeypatch.setattr(target, _reached_fem)
 
 # The paper's §4.1 deformable shell (scenes/paper-deformable.toml) at three viscosities,
 # with every effect declared: the scene the scene and simulate tests edit.
@@ -88,3 +123,13 @@ def write_synthetic_table(directory, name, h, xi, D, *, family, dim):
                           "trend": exponent_trend([f for f in fits if f])}}
     csv_path.with_suffix(".json").write_text(json.dumps(provenance))
     return csv_path
+
+
+def smallest_jacobian_ratio(mesh) -> float:
+    """min over the curved cells of min det J / max det J at a rich quadrature: > 0 where
+    every cell maps one-to-one (the check of dragkit.stokes.mesh.to_skfem, as a number)."""
+    from skfem.quadrature import get_quadrature
+
+    points, _ = get_quadrature(mesh.refdom, 6)
+    det = mesh._mapping().detDF(points)
+    return float((det.min(axis=1) / det.max(axis=1)).min())

@@ -12,11 +12,10 @@ import math
 
 import numpy as np
 import pytest
+from conftest import RHO, G, R  # the paper's §4.2 ball
 
 from dragkit.calibrate import ball_mode, reduce_mode
 from dragkit.errors import InputError
-
-R, RHO, G = 0.2, 1001.0, 5e4  # the paper's §4.2
 
 
 @pytest.fixture(scope="module", params=[2, 3])

@@ -10,6 +10,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from conftest import RHO, G, R  # the paper's §4.2 ball
 
 from dragkit.calibrate import ball_mode, reduce_mode
 from dragkit.calibrate.compare import derived_scene_text
@@ -20,7 +21,6 @@ from dragkit.errors import InputError
 from dragkit.fsi.io.scene import load_scene as load_fsi_scene
 
 ROOT = Path(__file__).resolve().parent.parent
-R, RHO, G = 0.2, 1001.0, 5e4  # the paper's §4.2
 
 
 @pytest.fixture(scope="module")

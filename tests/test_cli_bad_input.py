@@ -18,27 +18,13 @@ import pytest
 
 from dragkit.cli import cli, main
 from dragkit.cli.common import Number
-from dragkit.errors import SolverError
 
 ROOT = Path(__file__).resolve().parent.parent
 D1 = str(ROOT / "tables" / "d1.csv")
 DRAGKIT = str(Path(sys.executable).with_name("dragkit"))
 
 
-class SentinelError(SolverError):
-    """Raised by the stubbed FEM: the input passed every check."""
-
-
-def _reached_fem(*args, **kwargs):
-    raise SentinelError("SENTINEL: the request reached the FEM")
-
-
-@pytest.fixture(autouse=True)
-def no_fem(monkeypatch):
-    """Stub the meshing and the table sweep: a test that gets this far passed validation."""
-    for target in ("dragkit.controller.build_meshes", "dragkit.studies.convergence.build_meshes",
-                   "dragkit.tables.sweep.build_table"):
-        monkeypatch.setattr(target, _reached_fem)
+pytestmark = pytest.mark.usefixtures("no_fem")  # conftest: the FEM raises SentinelError
 
 
 def run(capsys, *args):

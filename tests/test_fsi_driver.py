@@ -7,16 +7,14 @@ import dataclasses
 
 import numpy as np
 import pytest
+from conftest import paper_run
 from fsi_kill import KilledError, killed_then_resumed
 
 from dragkit.errors import InputError, IntegrityError
 from dragkit.fsi.control import driver
 from dragkit.fsi.control.diagnostics import bottom_wave, gap, shape_fit
-from dragkit.fsi.control.records import FSIParameters
 
-PAPER = FSIParameters(dim=2, radius=0.2, rho_s=1001.0, G=5e4, nu=None, mu=0.1, rho_f=1.0,
-                      container="box", width=0.8, height=0.8, gap0=0.3, velocity0=-0.5,
-                      t_end=0.03, resolution=0)
+PAPER = paper_run(t_end=0.03)  # conftest: the paper's run, resolution 0
 
 
 def test_vacuum_translation_is_exact_and_conserves_energy():

@@ -18,9 +18,9 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from conftest import paper_run
 
 from dragkit.fsi.control import driver
-from dragkit.fsi.control.records import FSIParameters
 from dragkit.fsi.numerics.fluid import assemble_fluid
 from dragkit.fsi.numerics.transfer import FluidField, evaluate
 from dragkit.meshing.interface import Container, fluid_mesh
@@ -29,9 +29,7 @@ sys.path.insert(0, str(Path(__file__).parent))
 from fsi_kill import killed_then_resumed  # noqa: E402
 from test_fsi_interface import circle  # noqa: E402
 
-PAPER = FSIParameters(dim=2, radius=0.2, rho_s=1001.0, G=5e4, nu=None, mu=0.1, rho_f=1.0,
-                      container="box", width=0.8, height=0.8, gap0=0.3, velocity0=-0.5,
-                      t_end=0.08, resolution=0, fluid_inertia=True)
+PAPER = paper_run(t_end=0.08, fluid_inertia=True)  # conftest: the paper's run, resolution 0
 BOX = Container("box", width=0.8, height=0.8)
 
 

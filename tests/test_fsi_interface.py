@@ -10,6 +10,7 @@ included); the tests allow 4e-3. At c = 0.25 and 240 edges the error fell to 3e-
 
 import numpy as np
 import pytest
+from conftest import smallest_jacobian_ratio
 
 from dragkit.errors import InputError, SolverError
 from dragkit.fsi.numerics.fluid import assemble_fluid
@@ -109,7 +110,7 @@ def test_a_finely_graded_interface_far_from_the_wall_meshes_without_slivers(dim,
     nodes[1, 0] -= dimple
     mesh = fluid_mesh(nodes, Container("box", width=0.8, height=0.8), symmetry_name(dim),
                       scale=R)
-    to_skfem(mesh.raw)  # raises SolverError on an inverted curved cell
+    assert smallest_jacobian_ratio(to_skfem(mesh.raw)) > 0  # no curved cell inverted
 
 
 def test_interface_through_the_wall_is_contact_and_bad_shapes_are_refused():

@@ -26,14 +26,7 @@ from dragkit.limits import (
     predicted_unknowns,
 )
 
-
-@pytest.fixture(autouse=True)
-def no_fem(monkeypatch):
-    def reached(*args, **kwargs):
-        raise AssertionError("a refused request reached the meshing")
-
-    monkeypatch.setattr("dragkit.controller.build_meshes", reached)
-    monkeypatch.setattr("dragkit.studies.convergence.build_meshes", reached)
+pytestmark = pytest.mark.usefixtures("no_fem")  # conftest: a refused request never meshes
 
 
 @pytest.mark.parametrize("kwargs, fragment", [
@@ -53,14 +46,14 @@ def no_fem(monkeypatch):
 def test_drag_refuses_unsupported_requests_before_meshing(kwargs, fragment):
     args = dict(h=0.01, dim=3) | kwargs
     with pytest.raises(InputError) as caught:
-        dragkit.drag("sphere", args.pop("h"), **args)
+        dragkit.drag("sphere", args.pop("h"), **args, method="fem")
     assert fragment in str(caught.value) and isinstance(caught.value, ValueError)
 
 
 @pytest.mark.parametrize("body", [None, 3, {"kind": "sphere"}])
 def test_drag_refuses_a_body_that_is_not_one(body):
     with pytest.raises(InputError, match="`body` must be a dragkit Body"):
-        dragkit.drag(body, 0.01, dim=3)
+        dragkit.drag(body, 0.01, dim=3, method="fem")
 
 
 @pytest.mark.parametrize("shape, fragment", [
@@ -69,7 +62,7 @@ def test_drag_refuses_a_body_that_is_not_one(body):
 ])
 def test_degenerate_power_bodies_are_refused(shape, fragment):
     with pytest.raises(InputError, match=fragment):
-        dragkit.drag("power", 0.01, dim=3, **shape)
+        dragkit.drag("power", 0.01, dim=3, **shape, method="fem")
 
 
 @pytest.mark.parametrize("radius", [1e-10, 1e13])
@@ -77,13 +70,13 @@ def test_bodies_beyond_the_sizes_gmsh_meshes_are_refused(radius):
     # measured (limits.SIZE_MIN, SIZE_MAX): R = 1e-15 and 1e20 failed at their largest gaps
     # (inverted cells), R = 1e30 never finished meshing, R = 1e-100 stopped gmsh
     with pytest.raises(InputError, match=r"size .* must lie in \[1e-09, 1e\+12\]"):
-        dragkit.drag("sphere", 0.01 * radius, dim=3, radius=radius)
+        dragkit.drag("sphere", 0.01 * radius, dim=3, radius=radius, method="fem")
     assert check_request(make_body("sphere", radius=1e-9), 1e-11, 3, 1e-5, 2_000_000)
 
 
 def test_a_refused_aspect_names_the_bodys_own_parameters():
     with pytest.raises(InputError, match=r"within 1000 : 1 .*: change a or b\.$"):
-        dragkit.drag("spheroid", 0.01, dim=3, a=1e-6, b=1.0)
+        dragkit.drag("spheroid", 0.01, dim=3, a=1e-6, b=1.0, method="fem")
 
 
 def test_the_range_scales_with_the_body():

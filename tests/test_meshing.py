@@ -5,6 +5,7 @@ import math
 import meshio
 import numpy as np
 import pytest
+from conftest import smallest_jacobian_ratio
 from numpy.testing import assert_allclose
 from skfem import Basis, ElementTriP2
 
@@ -168,4 +169,4 @@ def test_a_node_scale_kink_of_a_profile_does_not_leave_slivers(h):
     x, z = solid.mesh.doflocs[:, solid.interface_nodes] + np.array([[0.0], [R]])
     z[1] += 3e-7
     (raw,) = build_meshes(Profile(x=tuple(x), z=tuple(z)), h, 3.0, levels=1)
-    to_skfem(raw)  # raises SolverError on an inverted curved cell
+    assert smallest_jacobian_ratio(to_skfem(raw)) > 0  # no curved cell inverted

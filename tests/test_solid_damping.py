@@ -12,13 +12,12 @@ import math
 
 import numpy as np
 import pytest
+from conftest import RHO, G, R  # the paper's §4.2 ball
 
 from dragkit.errors import InputError
 from dragkit.limits import MAX_DAMPING
 from dragkit.solid import IncompressibleNeoHooke, Solid, ball, modes, satisfy_constraint
 from dragkit.solid.stepping import integrate
-
-R, RHO, G = 0.2, 1001.0, 5e4  # the paper's §4.2
 
 
 def amplification(omega_dt: float, alpha: float, ratio: float = 1.0,

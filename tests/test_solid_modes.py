@@ -8,6 +8,7 @@ N = 3, 2.66562 (exact 2.665622), in units of c_s / R.
 
 import numpy as np
 import pytest
+from conftest import RHO, G, R  # the paper's §4.2 ball
 
 from dragkit.solid import (
     IncompressibleNeoHooke,
@@ -21,7 +22,6 @@ from dragkit.solid import (
 from dragkit.stokes.solve import geometry_factor
 from dragkit.testing.solid_analytic import incompressible_frequencies
 
-R, RHO, G = 0.2, 1001.0, 5e4  # the paper's §4.2
 C_S = np.sqrt(G / RHO)
 
 

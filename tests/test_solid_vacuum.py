@@ -7,6 +7,7 @@ that moves the bottom point (amplitude 1e-4 R), so that u_0 satisfies the constr
 
 import numpy as np
 import pytest
+from conftest import RHO, G, R  # the paper's §4.2 ball
 
 from dragkit.solid import (
     IncompressibleNeoHooke,
@@ -19,8 +20,6 @@ from dragkit.solid import (
     modes,
     satisfy_constraint,
 )
-
-R, RHO, G = 0.2, 1001.0, 5e4  # the paper's §4.2
 
 
 @pytest.fixture(scope="module", params=[2, 3])
