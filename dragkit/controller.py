@@ -88,7 +88,7 @@ class DragResult:
     truncation_error: float
     observed_order: float
     method: str
-    L: float
+    L: float | None  # the FEM domain radius; None for the BEM (no truncation)
     solver: str
     seconds_mesh: float
     levels: list[Level] = field(default_factory=list)
@@ -96,7 +96,7 @@ class DragResult:
     solution: StokesSolution | None = field(  # noqa: F821 (the FEM's, imported lazily)
         default=None, repr=False, compare=False)
     # "fem" (this module) or "bem" (dragkit.bem: dofs = 2 per node, D_check the previous
-    # level's D, L inf; see dragkit.bem.drag)
+    # level's D, L None; see dragkit.bem.drag)
     discretization: str = "fem"
     bem_levels: list = field(default_factory=list)  # BEM: (nodes, panels, D, seconds) per level
 
@@ -292,7 +292,7 @@ def compute_bem_drag(body: Body, h: float, dim: int, rtol: float) -> DragResult:
 
 def drag(
     body: Body | str, h: float, *, dim: int, rtol: float = DEFAULT_RTOL, solver: str = "auto",
-    max_unknowns: int = DEFAULT_MAX_UNKNOWNS, keep_solution: bool = False, method: str = "fem",
+    max_unknowns: int = DEFAULT_MAX_UNKNOWNS, keep_solution: bool = False, method: str = "auto",
     **shape,
 ) -> DragResult:
     """The Stokes drag coefficient D(h) of a body approaching the wall, to relative accuracy rtol.

@@ -118,7 +118,7 @@ def test_the_fem_drag_of_a_dimple_meets_the_reynolds_drag(body, dim):
     # 2.3e-3 (N = 2) at h = 1e-3, 2.3e-4 and 2.2e-4 at h = 1e-4: O(h)
     misses = []
     for h in (1e-3, 1e-4):
-        result = drag(body, h, dim=dim, rtol=1e-4)
+        result = drag(body, h, dim=dim, rtol=1e-4, method="fem")
         assert result.converged, result.message
         misses.append(result.D / body_lubrication_drag(body, h, dim).value - 1)
     assert 0 < misses[1] < 5e-4 and 5 < misses[0] / misses[1] < 20

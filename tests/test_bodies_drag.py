@@ -55,7 +55,7 @@ def assert_contract(result, exact=None, check_gap=1e-3):
 # --- fast: one solve each ---------------------------------------------------------------
 def test_profile_of_a_sphere_reproduces_brenner_fast():
     # 129 points uniform in angle: sampling error estimate 1.6e-6 at h/R = 1e-2 (< rtol)
-    result = drag(sphere_profile(129), 1e-2, dim=3, rtol=1e-4)
+    result = drag(sphere_profile(129), 1e-2, dim=3, rtol=1e-4, method="fem")
     assert_contract(result, brenner_drag(1e-2))
     assert 0 < result.sampling_error < 1e-5 * result.D
 
@@ -63,14 +63,14 @@ def test_profile_of_a_sphere_reproduces_brenner_fast():
 def test_sparse_profile_reports_its_sampling_error():
     # 17 points: the spline's curvature at the axis is off by 2.6e-2 relative (spacing^2/12),
     # so at h/R = 1e-4 no mesh can reach rtol 1e-4 against the sampled sphere: say so.
-    result = drag(sphere_profile(17), 1e-4, dim=3, rtol=1e-4)
+    result = drag(sphere_profile(17), 1e-4, dim=3, rtol=1e-4, method="fem")
     assert not result.converged and "sampling error alone" in result.message
     assert abs(result.D / brenner_drag(1e-4) - 1) <= result.relative_error_estimate
 
 
 def test_flat_body_near_contact_is_stefan_fast():
     body = FlatBody(a=0.5, r_edge=0.1)
-    result = drag(body, 1e-3, dim=3, rtol=1e-4)
+    result = drag(body, 1e-3, dim=3, rtol=1e-4, method="fem")
     assert_contract(result)
     ratio = result.D / body_lubrication_drag(body, 1e-3, 3).value
     # the slow test below measures D / D_lub - 1 ~ h^0.5 (about 1e-2 here)
@@ -87,7 +87,7 @@ def test_brenner_wall_correction_coefficient_from_the_fem(a, b):
     # b/a = 1/2: 6.3e-5 (the same fit on Brenner's exact sphere gives 2.0e-4).
     F_inf = oberbeck_drag(a, b)
     d = np.array([10.0, 15.0, 22.0, 33.0, 50.0])
-    D = np.array([drag(Spheroid(a=a, b=b), di - b, dim=3, rtol=1e-6).D for di in d])
+    D = np.array([drag(Spheroid(a=a, b=b), di - b, dim=3, rtol=1e-6, method="fem").D for di in d])
     basis = np.stack([1 / d, 1 / d**2, 1 / d**3], axis=1)
     c1 = np.linalg.lstsq(basis, D / F_inf - 1, rcond=None)[0][0]
     assert_allclose(c1, 9 / 8 * F_inf / (6 * math.pi), rtol=1e-2)
@@ -103,7 +103,7 @@ def test_flat_body_tends_to_its_own_lubrication_drag(dim):
     # (N = 3) at h/a = 2e-6.
     body = FlatBody(a=0.5, r_edge=0.1)
     hs = 0.5 * np.array([2e-3, 2e-4, 2e-5, 2e-6])
-    excess = np.array([drag(body, h, dim=dim, rtol=1e-6).D
+    excess = np.array([drag(body, h, dim=dim, rtol=1e-6, method="fem").D
                        / body_lubrication_drag(body, h, dim).value - 1 for h in hs])
     q = np.polyfit(np.log(hs), np.log(excess), 1)[0]
     lub_over_stefan = (body_lubrication_drag(body, hs[-1], dim).value
@@ -118,7 +118,7 @@ def test_flat_body_tends_to_its_own_lubrication_drag(dim):
 @pytest.mark.parametrize("h", [1e-2, 1e-4])
 def test_profile_of_a_sphere_reproduces_brenner(h):
     # 257 points: sampling error estimates 2.5e-7 (h = 1e-2) and 6.3e-6 (h = 1e-4) < rtol
-    result = drag(sphere_profile(257), h, dim=3, rtol=1e-5)
+    result = drag(sphere_profile(257), h, dim=3, rtol=1e-5, method="fem")
     print(f"sphere profile h={h:g}: error {result.D / brenner_drag(h) - 1:.2e}, estimate "
           f"{result.relative_error_estimate:.2e} (sampling "
           f"{result.sampling_error / result.D:.2e})")
@@ -129,8 +129,8 @@ def test_profile_of_a_sphere_reproduces_brenner(h):
 @pytest.mark.parametrize("h", [1e-2, 1e-4])
 def test_profile_of_a_power_body_reproduces_its_drag(h):
     body = PowerBody(alpha=2.0, gamma=0.5, width=0.5)
-    exact = drag(body, h, dim=3, rtol=1e-6)
-    result = drag(power_profile(body, 201, 201), h, dim=3, rtol=1e-5)
+    exact = drag(body, h, dim=3, rtol=1e-6, method="fem")
+    result = drag(power_profile(body, 201, 201), h, dim=3, rtol=1e-5, method="fem")
     print(f"power profile h={h:g}: D/D_power - 1 = {result.D / exact.D - 1:.2e}, estimates "
           f"{result.relative_error_estimate:.2e} + {exact.relative_error_estimate:.2e} (sampling "
           f"{result.sampling_error / result.D:.2e})")
@@ -145,7 +145,7 @@ def test_profile_of_a_power_body_reproduces_its_drag(h):
                          ids=["oblate-0.05", "prolate-20", "flat-edge-0.01"])
 @pytest.mark.parametrize("dim", [2, 3])
 def test_hard_bodies_converge(body, h, dim):
-    result = drag(body, h, dim=dim, rtol=1e-5)
+    result = drag(body, h, dim=dim, rtol=1e-5, method="fem")
     print(f"check gap {result.check_gap:.1e}; hard {body.label()} N={dim} h={h:g}: "
           f"D={result.D:.10g} est "
           f"{result.relative_error_estimate:.1e} dofs {result.dofs} order "
@@ -166,9 +166,9 @@ def test_noisy_profile_gives_a_value_with_its_honest_error():
     z = 1 + np.sin(t) + 1e-4 * rng.standard_normal(65)
     x[0] = x[-1] = z[0] = 0.0
     body = Profile(x=tuple(x), z=tuple(z), name="noisy")
-    refused = drag(body, 1e-2, dim=3, rtol=1e-5)
+    refused = drag(body, 1e-2, dim=3, rtol=1e-5, method="fem")
     assert not refused.converged and "sampling error alone" in refused.message
-    result = drag(body, 1e-2, dim=3, rtol=3e-2)
+    result = drag(body, 1e-2, dim=3, rtol=3e-2, method="fem")
     print(f"noisy: refused with {refused.sampling_error / refused.D:.2e} sampling error; at rtol "
           f"3e-2: D/Brenner - 1 = {result.D / brenner_drag(1e-2) - 1:.2e}, estimate "
           f"{result.relative_error_estimate:.2e}")

@@ -21,7 +21,7 @@ GAPS = [10.0, 1.0, 0.1, 0.01, 1e-3]  # h/R, the range of the issue's accuracy co
 @pytest.mark.parametrize("h", GAPS)
 def test_sphere_and_cylinder_meet_rtol_honestly(dim, h):
     rtol = 1e-5
-    result = drag("sphere", h, dim=dim, rtol=rtol)
+    result = drag("sphere", h, dim=dim, rtol=rtol, method="fem")
     exact = reference_drag(dim, h)
     error = abs(result.D - exact)
     assert result.converged, result.message
@@ -35,13 +35,13 @@ def test_sphere_and_cylinder_meet_rtol_honestly(dim, h):
 @pytest.mark.parametrize("rtol", [1e-3, 1e-4])
 def test_estimate_is_honest_at_loose_tolerances(dim, rtol):
     for h in [1.0, 0.05]:
-        result = drag("sphere", h, dim=dim, rtol=rtol)
+        result = drag("sphere", h, dim=dim, rtol=rtol, method="fem")
         assert abs(result.D - reference_drag(dim, h)) <= result.error_estimate
 
 
 @pytest.mark.parametrize("dim", [2, 3])
 def test_observed_order_is_four(dim):
-    result = drag("sphere", 0.01, dim=dim, rtol=1e-5)
+    result = drag("sphere", 0.01, dim=dim, rtol=1e-5, method="fem")
     # D of Taylor-Hood P2/P1 on P2-curved cells converges like size^4 (energy error squared).
     assert 3.3 <= result.observed_order <= 4.5, result.observed_order
     d = np.diff([level.D for level in result.levels])
@@ -51,7 +51,7 @@ def test_observed_order_is_four(dim):
 
 @pytest.mark.parametrize("dim", [2, 3])
 def test_traction_check_converges_to_the_dissipation(dim):
-    result = drag("sphere", 0.01, dim=dim, rtol=1e-5)
+    result = drag("sphere", 0.01, dim=dim, rtol=1e-5, method="fem")
     gaps = np.array([abs(level.D_check - level.D) / level.D for level in result.levels])
     # The traction integral converges like size^2 (boundary gradients): each level cuts the
     # gap by at least 2^1.5; measured gaps on the finest level 3e-5 (N = 2), 5e-5 (N = 3).
@@ -75,7 +75,7 @@ def assert_honest_against_a_tighter_run(result, body, h, dim):
     above) is added to the allowance.
     """
     rtol = max(min(1e-6, result.relative_error_estimate / 2), 1e-9)
-    reference = drag(body, h, dim=dim, rtol=rtol)
+    reference = drag(body, h, dim=dim, rtol=rtol, method="fem")
     assert reference.converged, reference.message
     assert reference.dofs > result.dofs  # a finer ladder, not the same numbers again
     true_error = abs(result.D - reference.D)
@@ -87,7 +87,7 @@ def assert_honest_against_a_tighter_run(result, body, h, dim):
 @pytest.mark.parametrize("alpha", [0.5, 2.0])
 def test_power_body_converges(alpha):
     body = PowerBody(alpha=alpha)
-    result = drag(body, 0.01, dim=3, rtol=1e-4)
+    result = drag(body, 0.01, dim=3, rtol=1e-4, method="fem")
     assert result.converged, result.message
     assert result.observed_order > 3.0
     assert_honest_against_a_tighter_run(result, body, 0.01, 3)
@@ -99,7 +99,7 @@ def test_quadratic_power_body_approaches_the_sphere_limit():
     # 0.016 (h = 1e-3); the deviation shrinks roughly like h |log h|.
     deviations = []
     for h in [1e-2, 1e-3]:
-        result = drag(PowerBody(alpha=1.0, gamma=0.5), h, dim=3, rtol=1e-5)
+        result = drag(PowerBody(alpha=1.0, gamma=0.5), h, dim=3, rtol=1e-5, method="fem")
         deviations.append(result.D * h / (6 * math.pi / (2 * 0.5) ** 2) - 1)
     assert 0 < deviations[1] < deviations[0] / 3
     assert deviations[1] < 0.02
@@ -110,7 +110,7 @@ def test_quadratic_power_body_approaches_the_sphere_limit():
 def test_tiny_gaps(dim, h):
     # The gap block keeps the cost flat (~6e4-9e4 unknowns, about a second) down to h/R = 1e-7.
     # Stated factor 1 again; the worst measured ratio true/estimate was 0.91 (N = 2, 1e-7).
-    result = drag("sphere", h, dim=dim, rtol=1e-5)
+    result = drag("sphere", h, dim=dim, rtol=1e-5, method="fem")
     exact = reference_drag(dim, h)
     assert result.converged, result.message
     assert abs(result.D - exact) <= min(result.error_estimate, 1e-5 * exact)
@@ -122,7 +122,7 @@ def test_tiny_gaps(dim, h):
 @pytest.mark.parametrize("h", [1e-2, 1e-5])
 def test_sharp_and_flat_bodies(dim, alpha, h):
     body = PowerBody(alpha=alpha)
-    result = drag(body, h, dim=dim, rtol=1e-4)
+    result = drag(body, h, dim=dim, rtol=1e-4, method="fem")
     assert result.converged, result.message
     assert np.isfinite(result.D) and result.D > 0
     assert_honest_against_a_tighter_run(result, body, h, dim)
@@ -131,7 +131,7 @@ def test_sharp_and_flat_bodies(dim, alpha, h):
 @pytest.mark.parametrize("dim", [2, 3])
 def test_far_from_the_wall(dim):
     # h/R = 10: the planar far field needs L of several hundred radii (truncation model)
-    result = drag("sphere", 10.0, dim=dim, rtol=1e-6)
+    result = drag("sphere", 10.0, dim=dim, rtol=1e-6, method="fem")
     exact = reference_drag(dim, 10.0)
     assert result.converged and abs(result.D - exact) <= min(result.error_estimate, 1e-6 * exact)
     assert result.L > 100
@@ -142,7 +142,7 @@ def test_resource_limit_is_reported_not_hidden(monkeypatch):
     # cap of 3e4 (test_limits.py). Switched off, the ladder is coarsened to fit, and the
     # result says that it missed rtol instead of pretending.
     monkeypatch.setattr("dragkit.limits.check_reachable", lambda *args: None)
-    result = drag("sphere", 0.01, dim=3, rtol=1e-8, max_unknowns=30_000)
+    result = drag("sphere", 0.01, dim=3, rtol=1e-8, max_unknowns=30_000, method="fem")
     assert not result.converged
     assert "max_unknowns" in result.message and "not converged" in result.message
     assert result.dofs <= 30_000
@@ -153,7 +153,7 @@ def test_resource_limit_is_reported_not_hidden(monkeypatch):
 
 def test_impossible_resource_limit_is_refused():
     with pytest.raises(InputError, match="`max_unknowns`"):
-        drag("sphere", 0.01, dim=3, max_unknowns=500)
+        drag("sphere", 0.01, dim=3, max_unknowns=500, method="fem")
 
 
 @pytest.mark.parametrize("kwargs, name", [
@@ -164,7 +164,7 @@ def test_impossible_resource_limit_is_refused():
 def test_bad_input_is_refused(kwargs, name):
     args = dict(h=0.1, dim=3) | kwargs
     with pytest.raises(InputError, match=f"`{name}`"):
-        drag("sphere", args.pop("h"), **args)
+        drag("sphere", args.pop("h"), **args, method="fem")
 
 
 @pytest.mark.parametrize("kind, shape, name", [
@@ -174,4 +174,4 @@ def test_bad_input_is_refused(kwargs, name):
 ])
 def test_bad_bodies_are_refused(kind, shape, name):
     with pytest.raises(ValueError, match=f"`{name}`"):
-        drag(kind, 0.1, dim=3, **shape)
+        drag(kind, 0.1, dim=3, **shape, method="fem")

@@ -76,7 +76,7 @@ def test_a_missing_optional_solver_falls_back_to_superlu(monkeypatch):
     monkeypatch.setattr(linear, "pardiso_available", lambda: False)
     assert resolve("auto") == "superlu"  # the default install: SuperLU, no note
     with pytest.warns(SolverFallbackWarning, match="pardiso is not installed"):
-        result = drag("sphere", 0.5, dim=3, rtol=1e-3, solver="pardiso")
+        result = drag("sphere", 0.5, dim=3, rtol=1e-3, solver="pardiso", method="fem")
     assert result.solver == "superlu" and result.converged
 
 

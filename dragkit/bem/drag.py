@@ -8,7 +8,7 @@ the message says why). The fields returned are those of
 :class:`dragkit.controller.DragResult`, with the BEM's meanings: ``dofs`` counts
 the unknowns of the finest level (2 per node), ``D_check`` is the previous
 level's D (so ``check_gap`` is the last step of the ladder), ``levels`` is empty
-(the BEM's are in ``bem_levels``: nodes, panels, D, seconds), ``L`` is inf (no
+(the BEM's are in ``bem_levels``: nodes, panels, D, seconds), ``L`` is None (no
 truncated domain), ``solver`` names the dense LU and the null-vector treatment.
 """
 
@@ -54,7 +54,7 @@ def bem_drag_record(body, h: float, dim: int, rtol: float, null: str = "constrai
         D=D, D_check=levels[-2].D, error_estimate=total, dofs=2 * level.nodes,
         seconds=time.perf_counter() - start, converged=converged, message=message,
         D_finest=level.D, discretization_error=estimate.error, truncation_error=0.0,
-        observed_order=estimate.contraction, method="bem-ladder", L=math.inf,
+        observed_order=estimate.contraction, method="bem-ladder", L=None,
         solver=f"lapack dense LU ({null})", seconds_mesh=0.0, levels=[],
         sampling_error=sampling, discretization="bem",
         bem_levels=[(lv.nodes, lv.panels, lv.D, lv.seconds) for lv in levels],

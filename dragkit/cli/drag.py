@@ -44,11 +44,11 @@ def _numbered(path: Path | None, h: float, many: bool) -> Path | None:
                    f"{H_RANGE_HELP}; repeatable.")
 @click.option("--rtol", type=RTOL, default=None,
               help=f"Requested relative accuracy of D, {RTOL_RANGE_HELP}.")
-@click.option("--method", type=click.Choice(["fem", "bem", "auto"]), default="fem",
+@click.option("--method", type=click.Choice(["fem", "bem", "auto"]), default="auto",
               show_default=True,
               help="fem: finite elements; bem: boundary integrals (rigid bodies, refused "
                    "below its accuracy floor, dragkit.limits.bem_floor; dofs = 2 per node, "
-                   "D_check the previous level's D, L inf); auto: the BEM for a sphere or spheroid within its floor, "
+                   "D_check the previous level's D, L none); auto: the BEM for a sphere or spheroid within its floor, "
                    "else the FEM.")
 @click.option("--check", is_flag=True,
               help="Run both methods and report their distance against both estimates "
