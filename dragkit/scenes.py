@@ -37,7 +37,7 @@ from collections.abc import Callable
 from dataclasses import dataclass
 from importlib import import_module
 from pathlib import Path
-from typing import Annotated, Literal, Union
+from typing import Annotated, Literal, Protocol, Union
 
 from pydantic import BaseModel, ConfigDict, Field, StrictBool, create_model, field_validator
 
@@ -172,9 +172,32 @@ class SceneSpec(_Section):
     effects: EffectsSpec = EffectsSpec()
 
 
+class SceneRecord(Protocol):
+    """The shape every scene kind shares (reduced here, the full model's in dragkit.fsi):
+    what the CLI's --explain and its tables need, whatever the model."""
+
+    name: str  # the file's stem: it names the output files
+
+    @property
+    def label(self) -> str:
+        """What a reader sees: the scene's title, or its name."""
+
+    @property
+    def runs(self) -> tuple:
+        """One run per viscosity (a Problem, an FSIParameters)."""
+
+    @property
+    def model(self) -> str:
+        """The scene's ``model`` key: "reduced", "fsi"."""
+
+    def explain(self) -> list[dict]:
+        """Rows {term, state ("on"/"off"), declared (True, False, None: not an effect),
+        detail}: what each run contains, and what not."""
+
+
 @dataclass(frozen=True)
 class Scene:
-    """A validated scene: its spec and one Problem per viscosity.
+    """A validated scene: its spec and one Problem per viscosity (a :class:`SceneRecord`).
 
     ``name`` is the file's stem (it names output files); ``label`` is what a reader
     sees in the text and JSON outputs: the title, or the file's stem.
@@ -188,6 +211,14 @@ class Scene:
     @property
     def label(self) -> str:
         return self.spec.title or self.name
+
+    @property
+    def runs(self) -> tuple[Problem, ...]:
+        return self.problems
+
+    @property
+    def model(self) -> str:
+        return "reduced"
 
     def explain(self) -> list[dict]:
         """Rows {term, state, detail, declared}: what runs, what is off and what was declared."""

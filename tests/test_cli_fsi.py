@@ -111,7 +111,7 @@ def test_explain_lists_the_terms_without_running(capsys, tmp_path, fake):
     code, out, _ = run(capsys, scene_file(tmp_path), "--explain")
     assert code == 0 and fake.CALLS == []
     assert "[ on] elasticity law" in out and "[off] fluid inertia" in out
-    assert "(default) off: quasi-static Stokes" in out and "[ on] numerics" in out
+    assert "not declared  off: quasi-static Stokes" in out and "[ on] numerics" in out
     code, out, _ = run(capsys, scene_file(tmp_path), "--explain", "--json")
     rows = json.loads(out)
     assert {row["term"] for row in rows} >= {"solid inertia", "body force", "fluid viscosity"}

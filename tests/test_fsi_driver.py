@@ -128,8 +128,10 @@ def test_bad_input_is_refused():
     with pytest.raises(InputError, match="damping"):
         driver.run(dataclasses.replace(PAPER, damping=0.5))
     for bad in ("0.1", None, [0.1]):  # a TypeError of math.isfinite before
-        with pytest.raises(InputError, match="`mu` must be >= 0"):
+        with pytest.raises(InputError, match="`mu` must be a number"):
             driver.run(dataclasses.replace(PAPER, mu=bad))
+    with pytest.raises(InputError, match=r"`mu` must be a finite number >= 0; got -1.0. \(0"):
+        driver.run(dataclasses.replace(PAPER, mu=-1.0))
     for bad in (1.0, 4, True, "1"):  # a TypeError of the tuple index before
         with pytest.raises(InputError, match="`resolution` must be an integer 0 ... 3"):
             driver.run(dataclasses.replace(PAPER, resolution=bad))

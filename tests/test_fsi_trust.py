@@ -324,3 +324,16 @@ def test_a_frame_index_never_names_the_files_it_deletes(tmp_path):
                  index=0))
     assert victim.read_text() == "keep me"
     assert (run_dir / "frames" / "fluid_0000.vtu").is_file()
+
+
+def test_a_run_result_says_success_for_ok_only():
+    # as scipy.integrate's results do (issue 31: one record shape)
+    from dataclasses import replace
+
+    from conftest import PAPER_RUN
+
+    from dragkit.fsi.io.worker import _failed
+
+    failed = _failed(PAPER_RUN, "why", 0.0)
+    assert not failed.success and replace(failed, status="ok").success
+    assert not replace(failed, status="unresolved").success

@@ -198,6 +198,26 @@ def body_stem(body: Body) -> str:
     return f"{body.kind}-{params}"
 
 
+MODEL_NAMES = {"reduced": "the reduced model", "fsi": "the full model"}
+DECLARED = {True: "declared", False: "not declared", None: ""}  # an explain row's `declared`
+
+
+def echo_explain(scene, as_json: bool) -> None:
+    """``--explain`` of any scene (a :class:`dragkit.scenes.SceneRecord`): its terms, each on
+    or off and whether the scene declared it; as JSON, the rows themselves."""
+    rows = scene.explain()
+    if as_json:
+        echo_json(rows)
+        return
+    model = MODEL_NAMES.get(scene.model, scene.model)
+    click.echo(f"{scene.label}: {len(scene.runs)} run(s) of {model}; its terms (an effect the "
+               "scene does not declare is off):")
+    width = max(len(row["term"]) for row in rows)
+    for row in rows:
+        click.echo(f"  [{row['state']:>3}] {row['term']:<{width}}  "
+                   f"{DECLARED[row['declared']]:<12}  {row['detail']}")
+
+
 def echo_json(rows: Sequence[dict]) -> None:
     """Print rows as one JSON array; non-finite floats become null (JSON has no NaN)."""
     click.echo(json.dumps([jsonable(row) for row in rows], indent=2))

@@ -10,7 +10,7 @@ from pathlib import Path
 
 import click
 
-from .common import JSON, OUTPUT_DIR, count, echo_json, echo_table
+from .common import JSON, OUTPUT_DIR, count, echo_explain, echo_json, echo_table
 from .table import MAX_JOBS
 
 COLUMNS = [  # the text table: (row key, header, format)
@@ -85,7 +85,7 @@ def command(scene: Path, as_json: bool, out_dir: Path | None, explain: bool, res
 
     loaded = parse_scene(data, scene)
     if explain:
-        _explain(loaded, as_json)
+        echo_explain(loaded, as_json)
         return 0
     results = simulate(loaded)
     rows = [result.as_row() for result in results]
@@ -101,20 +101,6 @@ def command(scene: Path, as_json: bool, out_dir: Path | None, explain: bool, res
     if out_dir is not None:
         _write_outputs(loaded, results, out_dir, quiet=as_json)
     return 0 if all(result.success for result in results) else 1
-
-
-def _explain(scene, as_json: bool) -> None:
-    rows = scene.explain()
-    if as_json:
-        echo_json(rows)
-        return
-    click.echo(f"{scene.label}: {len(scene.problems)} run(s); the right-hand side assembles "
-               "(an effect the scene does not declare is off):")
-    width = max(len(row["term"]) for row in rows)
-    said = {True: "declared", False: "not declared", None: ""}
-    for row in rows:
-        click.echo(f"  [{row['state']:>3}] {row['term']:<{width}}  {said[row['declared']]:<12}  "
-                   f"{row['detail']}")
 
 
 def _write_outputs(scene, results, out_dir: Path, quiet: bool) -> None:

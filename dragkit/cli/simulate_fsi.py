@@ -13,7 +13,7 @@ from pathlib import Path
 
 import click
 
-from .common import ProgressBar, echo_json, echo_table
+from .common import ProgressBar, echo_explain, echo_json, echo_table
 
 COLUMNS = [  # the text table: (row key, header, format)
     ("mu", "mu", ".3g"), ("status", "status", "s"), ("h_min", "h_min", ".4e"),
@@ -35,7 +35,7 @@ def run_fsi(data: dict, scene_path: Path, *, as_json: bool, out_dir: Path | None
 
     scene = parse_scene(data, scene_path)
     if explain:
-        _explain(scene, as_json)
+        echo_explain(scene, as_json)
         return 0
     store = checkpoint_dir(scene, out_dir)
     with closing(_Bars(enabled=not as_json)) as bars:
@@ -83,19 +83,6 @@ def _summary(run) -> dict:
     from ..fsi.io.output import summary
 
     return {**summary(run.result), "resumed": run.resumed, "reused": run.reused}
-
-
-def _explain(scene, as_json: bool) -> None:
-    rows = scene.explain()
-    if as_json:
-        echo_json(rows)
-        return
-    click.echo(f"{scene.name}: {len(scene.parameters)} run(s) of the full model "
-               f"(model = \"fsi\", N = {scene.spec.dim}); its terms:")
-    width = max(len(row["term"]) for row in rows)
-    for row in rows:
-        how = "declared" if row["declared"] else "default"
-        click.echo(f"  [{row['state']:>3}] {row['term']:<{width}}  ({how}) {row['detail']}")
 
 
 def _write_outputs(scene, runs, rows, out_dir: Path) -> list[Path]:

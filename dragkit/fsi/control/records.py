@@ -147,6 +147,11 @@ class RunResult:
     geometry_tol: float | None = LEGACY_GEOMETRY_TOL
 
     @property
+    def success(self) -> bool:
+        """True for status "ok" only, as scipy.integrate's results say it."""
+        return self.status == "ok"
+
+    @property
     def bottom_contact(self) -> bool:
         """Contact with the wall the ball fell towards: a "contact" stop before the ball came
         back up through the initial gap. A stop after that (the restitution measured) is the

@@ -3,9 +3,11 @@
 :func:`check_parameters` is what the driver calls before any work and what a scene
 file calls for each of its runs: every problem is a :class:`ParameterError` (an
 InputError) that names the :class:`~.records.FSIParameters` field, and the scene
-parser maps the field to its TOML key (:data:`SCENE_KEYS`). Types and the shape of
-a scene are pydantic's business (:mod:`.scene`); these are the physical and
-numerical bounds. No FEM code is imported.
+parser maps the field to its TOML key (:data:`SCENE_KEYS`). The bounds are checked
+by the validators of the drag side (:mod:`dragkit.errors`: ``check_positive``,
+``check_interval``, ...), so that both sides say the same things the same way.
+Types and the shape of a scene are pydantic's business (:mod:`dragkit.fsi.io.scene`);
+these are the physical and numerical bounds. No FEM code is imported.
 """
 
 from __future__ import annotations
@@ -13,7 +15,7 @@ from __future__ import annotations
 import math
 import numbers
 
-from ...errors import InputError
+from ...errors import InputError, check_interval, check_nonnegative, check_positive
 from ...limits import MAX_DAMPING, MAX_GAP_FRACTION, MAX_GEOMETRY_TOL, check_fsi_time
 from .records import FSIParameters
 
@@ -45,21 +47,15 @@ class ParameterError(InputError):
 def check_parameters(p: FSIParameters) -> None:
     """Raise ParameterError for the first parameter of ``p`` that no run can use."""
     for name in ("radius", "rho_s", "G", "t_end", "gap0"):
-        value = getattr(p, name)
-        if not (_is_number(value) and math.isfinite(value) and value > 0):
-            raise ParameterError(name, f"`{name}` must be a positive number; got {value!r}.")
-    try:
-        check_fsi_time(p.t_end, p.radius, p.rho_s, p.G)
-    except InputError as problem:
-        raise ParameterError("t_end", str(problem)) from None
+        _check(name, check_positive, getattr(p, name))
+    _check("t_end", lambda _, t_end: check_fsi_time(t_end, p.radius, p.rho_s, p.G), p.t_end)
     _check_fluid(p)
     _check_solid(p)
     _check_numerics(p)
 
 
 def _check_fluid(p: FSIParameters) -> None:
-    if not (_is_number(p.mu) and math.isfinite(p.mu) and p.mu >= 0):
-        raise ParameterError("mu", f"`mu` must be >= 0 (0: vacuum); got {p.mu!r}.")
+    _check("mu", check_nonnegative, p.mu, "(0: vacuum)")
     if 0 < p.mu < MIN_VISCOSITY:
         raise ParameterError("mu", f"`mu` = {p.mu!r} is below {MIN_VISCOSITY:g}, where the "
                              "fluid's equations scaled by 1/mu overflow a double; give 0 for "
@@ -92,9 +88,8 @@ def _check_numerics(p: FSIParameters) -> None:
         raise ParameterError("resolution", f"`resolution` must be an integer 0 ... "
                              f"{RESOLUTION_LEVELS - 1} (0 coarse, 1 the default); got "
                              f"{p.resolution!r}.")
-    if not (_is_number(p.damping) and 0 <= p.damping <= MAX_DAMPING):
-        raise ParameterError("damping", f"`damping` must be in [0, {MAX_DAMPING:g}] (the "
-                             f"damped midpoint rule's alpha); got {p.damping!r}.")
+    _check("damping", check_interval, p.damping, 0.0, MAX_DAMPING, closed_low=True,
+           closed_high=True, hint="(the damped midpoint rule's alpha)")
     _optional_fraction(p, "gap_fraction", MAX_GAP_FRACTION, "the step rule |dh| <= f h")
     _optional_fraction(p, "geometry_tol", MAX_GEOMETRY_TOL,
                        "the geometry iteration's mismatch, relative to the local gap")
@@ -104,9 +99,20 @@ def _is_number(value) -> bool:
     return isinstance(value, int | float) and not isinstance(value, bool)
 
 
+def _check(field: str, check, value, *args, **kwargs) -> None:
+    """``check(field, value, ...)`` of :mod:`dragkit.errors`, its InputError as the field's
+    ParameterError; a bool (a number to Python) is refused first."""
+    if not _is_number(value):
+        raise ParameterError(field, f"`{field}` must be a number; got {value!r}.")
+    try:
+        check(field, value, *args, **kwargs)
+    except InputError as problem:
+        raise ParameterError(field, str(problem)) from None
+
+
 def _optional_fraction(p: FSIParameters, name: str, upper: float, meaning: str) -> None:
     """An override of a resolution's rule: None, or a number in (0, upper]."""
     value = getattr(p, name)
-    if value is not None and not (_is_number(value) and 0 < value <= upper):
-        raise ParameterError(name, f"`{name}` must be in (0, {upper:g}] ({meaning}; None: the "
-                             f"resolution's); got {value!r}.")
+    if value is not None:
+        _check(name, check_interval, value, 0.0, upper, closed_low=False, closed_high=True,
+               hint=f"({meaning}; None: the resolution's)")

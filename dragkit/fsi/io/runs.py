@@ -52,7 +52,7 @@ class FSIRun:
 
     @property
     def ok(self) -> bool:
-        return self.result.status == "ok"
+        return self.result.success
 
 
 def run_label(scene: FSIScene, mu: float) -> str:

@@ -180,13 +180,26 @@ class SceneSpec(_Section):
 
 @dataclass(frozen=True)
 class FSIScene:
-    """A validated FSI scene: its spec, one FSIParameters per viscosity, what was declared."""
+    """A validated FSI scene: its spec, one FSIParameters per viscosity, what was declared
+    (a :class:`dragkit.scenes.SceneRecord`, as the reduced model's scenes are)."""
 
     path: Path | None
     name: str
     spec: SceneSpec
     parameters: tuple[FSIParameters, ...]
     declared: frozenset[str]  # dotted keys present in the file ("effects.body_force", ...)
+
+    @property
+    def label(self) -> str:
+        return self.spec.title or self.name
+
+    @property
+    def runs(self) -> tuple[FSIParameters, ...]:
+        return self.parameters
+
+    @property
+    def model(self) -> str:
+        return "fsi"
 
     @property
     def reduced_scene(self) -> Path | None:
