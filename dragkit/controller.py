@@ -321,10 +321,11 @@ def drag(
     keep_solution
         Keep the finest-level velocity and pressure in ``result.solution``.
     method
-        "fem" (default: the finite elements of this module), "bem" (boundary integrals,
+        "auto" (default: the BEM for a sphere, cylinder or spheroid of aspect 1/4..4 within
+        its floor, else the FEM; a BEM ladder that stops short hands over to the FEM),
+        "fem" (the finite elements of this module) or "bem" (boundary integrals,
         :mod:`dragkit.bem`; rigid bodies, refused below its accuracy floor
-        :func:`dragkit.limits.bem_floor`) or "auto" (the BEM for a sphere or spheroid
-        within its floor, else the FEM). ``solver``, ``max_unknowns`` and
+        :func:`dragkit.limits.bem_floor`). ``solver``, ``max_unknowns`` and
         ``keep_solution`` are FEM options: given with "auto" they select the FEM.
         ``result.discretization`` names the method used.
 

@@ -22,9 +22,9 @@ def test_bem_result_names_its_method_and_meets_brenner():
     assert data["discretization"] == "bem" and data["bem_levels"]
 
 
-def test_fem_is_the_default_and_names_itself():
-    result = dragkit.drag("sphere", 0.5, dim=2, rtol=1e-3)
-    assert result.discretization == "fem"
+def test_auto_is_the_default_and_the_result_names_the_method_used():
+    assert dragkit.drag("sphere", 0.5, dim=2, rtol=1e-3).discretization == "bem"
+    assert dragkit.drag("power", 0.5, dim=2, rtol=1e-3, alpha=2.0).discretization == "fem"
 
 
 @pytest.mark.parametrize("body, h, dim, rtol, expected", [

@@ -48,8 +48,8 @@ def _numbered(path: Path | None, h: float, many: bool) -> Path | None:
               show_default=True,
               help="fem: finite elements; bem: boundary integrals (rigid bodies, refused "
                    "below its accuracy floor, dragkit.limits.bem_floor; dofs = 2 per node, "
-                   "D_check the previous level's D, L none); auto: the BEM for a sphere or spheroid within its floor, "
-                   "else the FEM.")
+                   "D_check the previous level's D, L none); auto: the BEM for a sphere, "
+                   "cylinder or spheroid (aspect 1/4..4) within its floor, else the FEM.")
 @click.option("--check", is_flag=True,
               help="Run both methods and report their distance against both estimates "
                    "(exit code 1 if it exceeds their sum).")
@@ -68,9 +68,12 @@ def command(dim, body, hs, rtol, method, check, solver, max_unknowns, as_json,
             vtu, mesh_out):
     """Stokes drag D(h) = 2 int |D s_h|^2 of a body approaching the wall (force for mu = 1).
 
-    D is the Richardson-extrapolated value of a nested refinement ladder;
-    +- is its estimated absolute error (discretisation + truncation of the
-    domain). The ladder is refined until the estimate meets --rtol. Every
+    --method fem: D is the Richardson-extrapolated value of a nested refinement
+    ladder; +- is its estimated absolute error (discretisation + truncation of
+    the domain). --method bem: D is the force density's integral on graded
+    boundary panels; +- comes from a ladder in the panel density plus the
+    method's floor. Either ladder is refined until the estimate meets --rtol;
+    the "method" column names the one used. Every
     request is checked first (h/R range, rtol reachable within
     --max-unknowns): a hopeless one is refused at once with exit code 2.
     Exit code 1 if any h did not converge.
@@ -82,12 +85,15 @@ def command(dim, body, hs, rtol, method, check, solver, max_unknowns, as_json,
     shape = body
     rtol = DEFAULT_RTOL if rtol is None else rtol
     max_unknowns = DEFAULT_MAX_UNKNOWNS if max_unknowns is None else max_unknowns
+    from ..controller import choose_method, drag
+
+    fem_only = (solver != "auto" or max_unknowns != DEFAULT_MAX_UNKNOWNS or vtu is not None
+                or mesh_out is not None)
     for h in hs:  # every request is checked before the first solve (and the FEM imports)
-        if method == "bem" and not check:
-            check_bem_request(shape, h, int(dim), rtol)
-        else:
+        gap, _, _ = check_bem_request(shape, h, int(dim), rtol)
+        chosen = choose_method(shape, gap, int(dim), rtol, method, fem_only=fem_only)
+        if check or chosen == "fem":
             check_request(shape, h, int(dim), rtol, max_unknowns)
-    from ..controller import drag
 
     if check:
         return _check(shape, hs, int(dim), rtol, as_json)
