@@ -54,7 +54,8 @@ def assert_refused(code, out, err, *fragments):
     (["drag", "--dim", "2", "--h", "100"], ["h/R <= 10"]),
     (["drag", "--dim", "3", "--h", "1e-15"], ["1e-07 <= h/R"]),
     (["drag", "--dim", "3", "--h", "0.01", "--rtol", "1e-15"], ["--rtol", ">= 1e-10"]),
-    (["drag", "--dim", "3", "--h", "0.01", "--rtol", "1e-10"], ["max_unknowns", "reachable"]),
+    (["drag", "--dim", "3", "--h", "0.01", "--rtol", "1e-10", "--method", "fem"],
+     ["max_unknowns", "reachable"]),  # the FEM's ladder (auto's BEM reaches it)
     (["drag", "--dim", "3", "--h", "0.01", "--rtol", "1e-8", "--max-unknowns", "30000"],
      ["predicted", "rtol >= 1e-05 is reachable"]),
     (["drag", "--dim", "3", "--body", "power", "--alpha", "1e6", "--h", "0.01"],
