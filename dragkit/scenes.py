@@ -42,10 +42,10 @@ from typing import Annotated, Literal, Protocol, Union
 from pydantic import BaseModel, ConfigDict, Field, StrictBool, create_model, field_validator
 
 from .errors import InputError, SpecError
-from .ode.assembly import assemble
 from .ode.laws import LAWS, DragLaw, LawEntry
 from .ode.model import EVALUATIONS_RANGE, MAX_EVALUATIONS, METHODS, RTOL_RANGE, Effects, Problem
 from .ode.run import check_drag
+from .ode.system import assemble
 from .specfile import read_toml, validate
 
 __all__ = ["SCENE_MODELS", "Scene", "SceneSpec", "load_scene", "parse_reduced_scene",

@@ -13,9 +13,9 @@ import pytest
 from conftest import RHO, G, R  # the paper's §4.2 ball
 
 from dragkit.calibrate import ball_mode, reduce_mode
-from dragkit.calibrate.compare import derived_scene_text
 from dragkit.calibrate.family import energy_bound, mode_family, snapshot_family, write_spec
 from dragkit.calibrate.law import fit_law, linearity
+from dragkit.calibrate.model_comparison import derived_scene_text
 from dragkit.cli import main
 from dragkit.errors import InputError
 from dragkit.fsi.io.scene import load_scene as load_fsi_scene

@@ -7,10 +7,10 @@ import pytest
 
 from dragkit.errors import InputError
 from dragkit.ode import CallableLaw, Crossing, Effects, Problem, paper_problem, solve
-from dragkit.ode.assembly import assemble
 from dragkit.ode.exact import inverse_gap
 from dragkit.ode.integrate import METHODS, integrate, locate
 from dragkit.ode.laws import PowerLaw, lubrication_law
+from dragkit.ode.system import assemble
 
 H0, HDOT0 = 0.3, -0.5
 

@@ -9,8 +9,8 @@ from numpy.testing import assert_allclose
 
 from dragkit.errors import InputError
 from dragkit.ode import Effects, Problem, paper_problem
-from dragkit.ode.assembly import assemble
 from dragkit.ode.laws import D2Law
+from dragkit.ode.system import assemble
 
 STATES = {  # (s, v, xi, u, E) near contact, in flight, and with xi < 0
     "contact": [math.log(1e-7), -1e-3, 0.01, -0.4, 0.1],

@@ -28,7 +28,6 @@ import numpy as np
 
 from ..errors import InputError, SolverError, SpecError
 from ..fileio import jsonable, write_json
-from .compare import COMPARISON_COLUMNS, compare_runs, derived_scene_text, write_scene
 from .family import (
     Snapshot,
     energy_bound,
@@ -40,6 +39,7 @@ from .family import (
 )
 from .law import verdict
 from .modal import Reduction, ball_mode, reduce_mode
+from .model_comparison import COMPARISON_COLUMNS, compare_runs, derived_scene_text, write_scene
 
 __all__ = ["Calibration", "calibrate", "measured_xi_b", "read_fsi_scene", "snapshots_of"]
 
@@ -261,7 +261,7 @@ def _compare(report: Calibration, scene, out: Path, runs, paper_scene) -> None:
 
 def _write_curves(folder: Path, fsi: dict, reduced: dict, reduced_curve) -> None:
     from ..fileio import write_csv_table
-    from ..ode.assembly import REACHES_THE_WALL
+    from ..ode.system import REACHES_THE_WALL
 
     for mu, result in fsi.items():
         columns = {"t": np.array([s.t for s in result.samples]),

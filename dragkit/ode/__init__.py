@@ -5,7 +5,7 @@ No FEM here: nothing in this package imports skfem, gmsh or the Stokes solver.
 Notation: the table of the package docstring (:mod:`dragkit`; the README has the
 same). D is the drag coefficient per unit viscosity of the whole package (the
 paper's 𝒟; the system (gf) writes D for 𝒟/M); the state is named, not counted
-(:data:`dragkit.ode.assembly.STATE_LAYOUTS`: s = log h, v = hdot, xi, u = hdot - xidot,
+(:data:`dragkit.ode.system.STATE_LAYOUTS`: s = log h, v = hdot, xi, u = hdot - xidot,
 E the dissipation).
 
 Layers: ``laws`` (drag sources) -> ``model`` (Problem, Effects) -> ``assembly``

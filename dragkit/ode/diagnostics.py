@@ -23,7 +23,7 @@ kinetic energy   shell M hdot^2 / 2 and inner mass m u^2 / 2 (u = hdot - xidot),
 dissipation      ``dissipated_fraction`` = E(t_end) / F(0): the share of the
                  initial energy the drag has taken (-> M / (M + m) as mu -> 0, §4.1).
 energy identity  F(t) + E(t) = F(0) with F and E as in
-                 :mod:`dragkit.ode.assembly` (paper (EE), with the body-force
+                 :mod:`dragkit.ode.system` (paper (EE), with the body-force
                  potential); ``energy_residual`` is the largest
                  |F + E - F(0)| over the accepted steps, over the largest
                  energy scale of the run, max_t of the sum of |parts| (F(0) for
@@ -37,9 +37,9 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from .assembly import System
 from .integrate import Crossing, Trajectory, locate
 from .model import Problem
+from .system import System
 
 __all__ = ["OUTCOMES", "RunResult", "diagnose", "run_events"]
 

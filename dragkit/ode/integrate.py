@@ -23,8 +23,8 @@ from scipy.integrate import solve_ivp
 from scipy.optimize import brentq
 
 from ..errors import check_choice
-from .assembly import CONTACT_S, ContactError, RunError, System, contact_message
 from .model import MAX_EVALUATIONS, METHODS
+from .system import CONTACT_S, ContactError, RunError, System, contact_message
 
 __all__ = ["METHODS", "Crossing", "Trajectory", "integrate", "locate"]
 

@@ -3,7 +3,7 @@
 Every law returns D, the drag coefficient per unit viscosity: the fluid force
 on the shell is -mu D(h, xi) hdot. This is the D of the whole package (the FEM
 drag, the tables) and the 𝒟 of the paper's §2.2.2; the system (gf) of §3.1
-writes D for 𝒟/M, and :mod:`dragkit.ode.assembly` divides by the mass itself.
+writes D for 𝒟/M, and :mod:`dragkit.ode.system` divides by the mass itself.
 
 Two evaluations, in plain floats at one point:
 

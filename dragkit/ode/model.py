@@ -15,7 +15,7 @@ acts on shell and inner mass alike; it does not load the spring.
 Without the spring the body is rigid: 2 states, total mass M + m (the model of
 Lemma 2.2 (pde-ode)): (M + m) hdd = -mu D(h, 0) hd - F.
 
-Nothing is integrated here; :mod:`dragkit.ode.assembly` turns a ``Problem``
+Nothing is integrated here; :mod:`dragkit.ode.system` turns a ``Problem``
 into a right-hand side and :func:`dragkit.ode.solve` runs it.
 """
 
@@ -206,7 +206,7 @@ class Problem:
         It bounds (1 + a) v^2, u^2 and (k/m) xi^2 by the identity (EE); the body force
         g = F/(M+m) can add at most 2 |g| ((1 + a) h0 + |xi0|); a body at rest gets the
         geometric scale (1 + a) (h0 / t_end)^2. The solver's absolute tolerances follow
-        from it (:mod:`dragkit.ode.assembly`). InputError if it is not a finite double.
+        from it (:mod:`dragkit.ode.system`). InputError if it is not a finite double.
         """
         a, g = self.a, self.effects.body_force / (self.M + self.m)
         try:

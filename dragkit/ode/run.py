@@ -15,11 +15,11 @@ from collections.abc import Callable, Iterable, Sequence
 import numpy as np
 
 from ..errors import InputError
-from .assembly import System, assemble
 from .diagnostics import RunResult, diagnose, run_events
 from .integrate import integrate
 from .laws import CallableLaw, DragLaw, make_law, probe_law
 from .model import Effects, Problem
+from .system import System, assemble
 
 __all__ = ["check_drag", "simulate", "simulate_rebound", "solve"]
 

@@ -55,10 +55,10 @@ from .materials import IncompressibleNeoHooke, NeoHooke, SaintVenantKirchhoff
 from .mesh import SolidMesh, ball, beam, solid_mesh
 from .modes import bottom_mode, modal_mass_and_stiffness, modes
 from .solid import Solid
-from .stepping import Trajectory, integrate, newton, satisfy_constraint, solve_static
+from .stepping import Motion, integrate, newton, satisfy_constraint, solve_static
 
 __all__ = [
     "IncompressibleNeoHooke", "NeoHooke", "SaintVenantKirchhoff", "Solid", "SolidMesh",
-    "Trajectory", "ball", "beam", "bottom_mode", "integrate", "modal_mass_and_stiffness",
+    "Motion", "ball", "beam", "bottom_mode", "integrate", "modal_mass_and_stiffness",
     "modes", "newton", "satisfy_constraint", "solid_mesh", "solve_static",
 ]

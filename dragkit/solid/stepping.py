@@ -61,8 +61,9 @@ def _next_correction(last: float, before: float) -> float:
 
 
 @dataclass
-class Trajectory:
-    """Samples of a free motion: times, energies (meridian), and the tracked dofs."""
+class Motion:
+    """Samples of a free motion of the solid: times, energies (meridian), the tracked dofs
+    (not the reduced model's :class:`dragkit.ode.integrate.Trajectory`)."""
 
     t: np.ndarray
     energy: np.ndarray
@@ -76,7 +77,7 @@ class Trajectory:
 
 
 def integrate(solid: Solid, u0: np.ndarray, v0: np.ndarray, dt: float, steps: int, *,
-              track=(), u_scale: float | None = None) -> Trajectory:
+              track=(), u_scale: float | None = None) -> Motion:
     """``steps`` midpoint steps of the solid alone (body force only) from (u0, v0).
 
     ``u0`` may be a displacement or a full y (then its pressures start Newton).
@@ -103,7 +104,7 @@ def integrate(solid: Solid, u0: np.ndarray, v0: np.ndarray, dt: float, steps: in
         rows.append(_sample(solid, y, v, track))
         iterations.append(its)
     data = np.array([r[:3] for r in rows])
-    return Trajectory(t=dt * np.arange(steps + 1), energy=data.sum(axis=1),
+    return Motion(t=dt * np.arange(steps + 1), energy=data.sum(axis=1),
                       kinetic=data[:, 0], elastic=data[:, 1],
                       tracked=np.array([r[3] for r in rows]), iterations=np.array(iterations),
                       u=y, v=v, damped=np.array(damped))
