@@ -19,7 +19,8 @@ from ..geometry.spline import SplineCurve
 
 __all__ = ["CurvePiece", "floor_length", "focus_points", "lubrication_radius", "pieces_of"]
 
-JOINT_SCALE = 1e-4  # grading length at a joint of two pieces (curvature jumps), times scale
+JOINT_SCALE = 1e-2  # grading length at a joint of two pieces (curvature jumps), times scale
+# (1e-4 gave the same D to 12 digits for power bodies, with 1.9x the nodes)
 AXIS_SCALE = 1e-3  # grading length at the axis of a power body of non-integer alpha, times x_h
 
 
