@@ -2,38 +2,39 @@
 
 from __future__ import annotations
 
-import argparse
+import dataclasses
 import shutil
 from pathlib import Path
 
 from dragkit.fsi.io.output import summary
 from dragkit.fsi.io.worker import DRIVER
 
-ROOT = Path(__file__).resolve().parents[1]
-SCENES = ROOT / "scenes"
-RESULTS = ROOT / "benchmarks" / "results"
-FIGURES = ROOT / "scenes" / "figures"
-OUT = RESULTS / "fsi"  # the run folders (shared by the scripts: finished runs are reused)
+from . import harness
+
+SCENES = harness.ROOT / "scenes"
+FIGURES = harness.ROOT / "scenes" / "figures"
 
 
-def parser(description: str) -> argparse.ArgumentParser:
-    parser = argparse.ArgumentParser(description=description)
-    parser.add_argument("--driver", default=DRIVER,
-                        help="module:function of the time driver (default: the real core)")
-    parser.add_argument("--out", type=Path, default=OUT, help="folder of the run folders")
-    parser.add_argument("--fresh", action="store_true",
-                        help="run everything again instead of reusing finished runs")
-    return parser
+def parser(doc: str, *, jobs: int = 1):
+    """The harness's options with --driver and --fresh; --out is the folder of the run
+    folders (benchmarks/results/fsi, shared by the scripts: finished runs are reused)."""
+    options = harness.parser(doc, "fsi", jobs=jobs)
+    options.add_argument("--driver", default=DRIVER,
+                         help="module:function of the time driver (default: the real core)")
+    options.add_argument("--fresh", action="store_true",
+                         help="run everything again instead of reusing finished runs")
+    return options
 
 
 def is_real(args) -> bool:
-    """True with the real core: only then are results and figures published."""
-    return args.driver == DRIVER
+    """True with the real core and not --quick: only then are results and figures published."""
+    return args.driver == DRIVER and not args.quick
 
 
 def results_dir(args) -> Path:
-    """benchmarks/results with the real core; the --out folder with a stand-in driver."""
-    return RESULTS if is_real(args) else args.out
+    """benchmarks/results with the real core; the --out folder otherwise (a stand-in driver,
+    or --quick)."""
+    return harness.RESULTS if is_real(args) else args.out
 
 
 def row(run) -> dict:
@@ -51,3 +52,13 @@ def publish(args, source: Path, name: str) -> Path | None:
     target = FIGURES / name
     shutil.copyfile(source, target)
     return target
+
+
+QUICK_T_END = 0.02  # --quick: the first run of a scene at resolution 0, to t = 0.02 (a few steps)
+
+
+def quick_scene(scene):
+    """The scene cut to its first run, at resolution 0 and t_end = QUICK_T_END."""
+    first = dataclasses.replace(scene.parameters[0], resolution=0, t_end=QUICK_T_END,
+                                snapshot_times=())
+    return dataclasses.replace(scene, parameters=(first,))

@@ -11,23 +11,21 @@ first one and are not damped, so single periods differ by a few per cent in u_x)
 series go to CSV files next to the JSON; the statistics are recomputed from them.
 
 Each run is stored in the JSON file as soon as it is done; a rerun skips the stored ones
-(``--fresh`` starts over).
+(``--fresh`` starts over). --quick: the 1 cm mesh, CSM3 to t = 2 (seconds).
 
-Usage: python benchmarks/bench_csm.py [--out benchmarks/results/csm.json] [--quick]
+Usage: python -m benchmarks.bench_csm [--out benchmarks/results/csm.json] [--quick]
        [--fresh] [--stored-only]
 """
 
 from __future__ import annotations
 
-import argparse
 import json
-import sys
 import time
 from pathlib import Path
 
 import numpy as np
 
-from dragkit.fileio import jsonable, write_json, write_text
+from dragkit.fileio import jsonable, write_text
 from dragkit.testing.turek_hron import (
     CSM1_REFERENCE,
     CSM3_REFERENCE,
@@ -38,8 +36,7 @@ from dragkit.testing.turek_hron import (
     periods,
 )
 
-sys.path.insert(0, str(Path(__file__).resolve().parent))
-from _common import emit, machine  # noqa: E402
+from . import harness
 
 
 def run_csm1(size: float) -> dict:
@@ -94,18 +91,20 @@ def run_csm3(size: float, dt: float, t_end: float, series: Path) -> dict:
     return out
 
 
-def main(argv=None) -> int:
-    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--out", type=Path, default=Path(__file__).parent / "results/csm.json")
-    parser.add_argument("--quick", action="store_true", help="coarse runs only (minutes)")
+def options():
+    parser = harness.parser(__doc__, "csm.json")
     parser.add_argument("--fresh", action="store_true", help="ignore stored runs")
     parser.add_argument("--stored-only", action="store_true",
                         help="only report (and re-analyse) the runs already stored")
-    args = parser.parse_args(argv)
+    return parser
+
+
+def run(args) -> dict:
     store = {} if args.fresh or not args.out.exists() else json.loads(args.out.read_text())
-    store["machine"] = machine()
-    csm1_sizes = (0.004,) if args.quick else (0.004, 0.002, 0.001)
-    csm3_runs = [(0.01, 0.02, 10.0)] if args.quick else [
+    for key in harness.provenance():  # this run's, written with every run stored
+        store.pop(key, None)
+    csm1_sizes = (0.01,) if args.quick else (0.004, 0.002, 0.001)
+    csm3_runs = [(0.01, 0.02, 2.0)] if args.quick else [
         (0.004, 0.02, 10.0), (0.004, 0.01, 10.0), (0.004, 0.005, 10.0), (0.002, 0.01, 10.0)]
     for size in csm1_sizes:
         key = f"csm1 size={size:g}"
@@ -113,7 +112,7 @@ def main(argv=None) -> int:
             continue
         if key not in store:
             store[key] = run_csm1(size)
-            write_json(args.out, store)
+            harness.write_result(args.out, store)
         r = store[key]
         print(f"{key}: u_A = ({r['u_x']:.5e}, {r['u_z']:.5e}), rel. err. "
               f"({r['rel_err_x']:+.2e}, {r['rel_err_z']:+.2e}), {r['cpu_seconds']:.1f} s CPU")
@@ -124,10 +123,10 @@ def main(argv=None) -> int:
         if key not in store:
             series = args.out.with_name(f"csm3-size{size:g}-dt{dt:g}.csv")
             store[key] = run_csm3(size, dt, t_end, series)
-            write_json(args.out, store)
+            harness.write_result(args.out, store)
         r = store[key]
         r.update(statistics(*read_series(args.out.with_name(r["series"]))))  # cheap: redo
-        write_json(args.out, store)
+        harness.write_result(args.out, store)
         print(f"{key}: {r['steps']} steps, {r['cpu_seconds']:.0f} s CPU, energy drift "
               f"{r['energy_drift']:.1e}")
         for c in "xz":
@@ -139,9 +138,8 @@ def main(argv=None) -> int:
             low, high = r[c]["spread_mean"]
             print(f"  u_{c}(A) mean of single periods in [{low:.4e}, {high:.4e}] "
                   f"({r[c]['periods']} periods)")
-    emit(jsonable({"benchmark": "csm", **{k: v for k, v in store.items() if k != "machine"}}))
-    return 0
+    return jsonable({"benchmark": "csm", **store})
 
 
 if __name__ == "__main__":
-    sys.exit(main())
+    raise SystemExit(harness.main(run, options()))

@@ -6,22 +6,20 @@ unknowns of the finest level, the wall seconds of a warm call (best of
 and the relative error against Brenner's exact drag. With --gaps it also times
 rtol 1e-6 at h/R = 1, 1e-2, 1e-4, 1e-6 (gap independence).
 
-Target (issue 2): relative error 1e-6 in <= 0.5 s on the 2-core machine.
-Usage: python benchmarks/bench_drag.py [--repeat 3] [--gaps]
+Target (issue 2): relative error 1e-6 in <= 0.5 s on the 2-core machine. --quick: rtol
+1e-4 once. Prints only (run_all.py tabulates the --json result).
+
+Usage: python -m benchmarks.bench_drag [--repeat 3] [--gaps] [--quick] [--json]
 """
 
 from __future__ import annotations
 
-import argparse
-import sys
 import time
-from pathlib import Path
 
-sys.path.insert(0, str(Path(__file__).resolve().parent))
-from _common import emit, machine  # noqa: E402
+from dragkit import drag
+from dragkit.reference import reference_drag
 
-from dragkit import drag  # noqa: E402
-from dragkit.reference import reference_drag  # noqa: E402
+from . import harness
 
 
 def best_of(repeat: int, **kwargs):
@@ -35,29 +33,34 @@ def best_of(repeat: int, **kwargs):
     return best
 
 
-def main(argv=None) -> int:
-    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+def options():
+    parser = harness.parser(__doc__, "")
     parser.add_argument("--repeat", type=int, default=3)
     parser.add_argument("--gaps", action="store_true", help="also time rtol 1e-6 against h")
-    args = parser.parse_args(argv)
-    print(f"# {machine()}")
+    return parser
+
+
+def run(args) -> dict:
+    print(f"# {harness.machine()}")
     drag("sphere", 0.01, dim=3, rtol=1e-3)  # warm-up: imports, MKL threads
     rows = {}
     print(f"{'case':28s} {'unknowns':>9s} {'seconds':>8s} {'rel. error':>10s} {'estimate':>9s}")
     cases = [(f"sphere h=1e-2 rtol={rtol:g}", 0.01, rtol) for rtol in (1e-4, 1e-5, 1e-6)]
-    if args.gaps:
+    repeat = args.repeat
+    if args.quick:
+        cases, repeat = cases[:1], 1
+    elif args.gaps:
         cases += [(f"sphere h={h:g} rtol=1e-6", h, 1e-6) for h in (1.0, 1e-4, 1e-6)]
     for label, h, rtol in cases:
-        result, seconds = best_of(args.repeat, h=h, dim=3, rtol=rtol)
+        result, seconds = best_of(repeat, h=h, dim=3, rtol=rtol)
         exact = reference_drag(3, h)
         error = abs(result.D - exact) / exact
         rows[label] = dict(unknowns=result.dofs, seconds=round(seconds, 3), rel_error=error,
                            estimate=result.relative_error_estimate)
         print(f"{label:28s} {result.dofs:9d} {seconds:8.3f} {error:10.1e} "
               f"{result.relative_error_estimate:9.1e}", flush=True)
-    emit({"drag": rows})
-    return 0
+    return {"drag": rows}
 
 
 if __name__ == "__main__":
-    sys.exit(main())
+    raise SystemExit(harness.main(run, options()))

@@ -12,35 +12,38 @@ the honest measure there, and the ratio of the two says how loaded the machine w
 With --fluid-inertia the same run with the declared effect rho_f dv/dt (the run folder goes
 to OUT/inertia, the numbers to bench_fsi_inertia.json; figures are not published).
 
-Usage: python benchmarks/bench_fsi.py [--resolution N] [--fluid-inertia]   (a fresh run)
+--quick: resolution 0 to t = 0.02, everything in out/benchmarks-quick/fsi (nothing published).
+
+Usage: python -m benchmarks.bench_fsi [--resolution N] [--fluid-inertia] [--quick] (a fresh run)
 """
 
 from __future__ import annotations
 
 import dataclasses
-import sys
 import time
-from pathlib import Path
 
-from dragkit.fileio import write_json
 from dragkit.fsi.io.figures import write_figures
 from dragkit.fsi.io.runs import simulate
 from dragkit.fsi.io.scene import load_scene
 
-sys.path.insert(0, str(Path(__file__).resolve().parent))
-from _common import emit, machine  # noqa: E402
-from _fsi import SCENES, parser, publish, results_dir, row  # noqa: E402
+from . import harness
+from ._fsi import SCENES, parser, publish, quick_scene, results_dir, row
 
 TARGET_SECONDS = 600.0
 
 
-def main(argv=None) -> int:
-    options = parser(__doc__.splitlines()[0])
+def options():
+    options = parser(__doc__)
     options.add_argument("--resolution", type=int, default=None, help="override run.resolution")
     options.add_argument("--fluid-inertia", action="store_true",
                          help="declare effects.fluid_inertia (rho_f dv/dt)")
-    args = options.parse_args(argv)
+    return options
+
+
+def run(args) -> dict:
     scene = load_scene(SCENES / "fsi-paper.toml")
+    if args.quick:
+        scene = quick_scene(scene)
     changes = {} if args.resolution is None else {"resolution": args.resolution}
     if args.fluid_inertia:
         changes["fluid_inertia"] = True
@@ -52,23 +55,23 @@ def main(argv=None) -> int:
     wall, cpu = time.perf_counter() - wall, time.process_time() - cpu
     write_figures(scene, [run], args.out)
     result = row(run) | {"wall_seconds": wall, "cpu_seconds": cpu, "reused": run.reused,
-                         "target_seconds": TARGET_SECONDS, "machine": machine()}
+                         "target_seconds": TARGET_SECONDS}
     name = "bench_fsi_inertia.json" if args.fluid_inertia else "bench_fsi.json"
-    write_json(results_dir(args) / name, result | {"energy": run.result.energy})
+    harness.write_result(results_dir(args) / name, result | {"energy": run.result.energy})
     for figure in ("fig7-velocity", "fig8-pressure", "fig9-exponent"):
         if not args.fluid_inertia:
             publish(args, run.run_dir / f"{figure}.png", f"fsi-paper-{figure}.png")
-    print(f"bench_fsi: {machine()}")
+    print(f"bench_fsi: {harness.machine()}")
     print(f"{run.label}: status {run.result.status} ({run.result.message})")
     print(f"run seconds {run.result.seconds:.1f} (wall {wall:.1f}, CPU {cpu:.1f}; target "
           f"{TARGET_SECONDS:.0f}), steps {run.result.steps}, "
           f"{result['seconds_per_step']:.3f} s/step, remeshes {run.result.remeshes}")
     print(f"h_min {run.result.h_min:.4e} at t {run.result.t_min:.4f}, restitution "
           f"{run.result.restitution}, energy residual {run.result.energy_residual:.2e}")
-    emit({"benchmark": "fsi-paper", "seconds": run.result.seconds, "steps": run.result.steps,
-          "status": run.result.status})
-    return 0 if run.ok and run.result.seconds <= TARGET_SECONDS else 1
+    return {"benchmark": "fsi-paper", "seconds": run.result.seconds, "steps": run.result.steps,
+            "status": run.result.status,
+            "ok": run.ok and run.result.seconds <= TARGET_SECONDS}
 
 
 if __name__ == "__main__":
-    raise SystemExit(main())
+    raise SystemExit(harness.main(run, options()))

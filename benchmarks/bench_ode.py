@@ -5,24 +5,22 @@ Each is timed at rtol 1e-8 (best of ``--repeat`` passes, the whole solve: probe,
 integration, events, diagnostics) and compared with an rtol 1e-12 run of the same problem
 (untimed): relative error in h_min, absolute error in the rebound instant t_rebound.
 
-Usage: python benchmarks/bench_ode.py [--repeat 3] [--rtol 1e-8]
+--quick: the rigid scene's runs, one pass each. Prints only (run_all.py tabulates the result).
+
+Usage: python -m benchmarks.bench_ode [--repeat 3] [--rtol 1e-8] [--quick] [--json]
 """
 
 from __future__ import annotations
 
-import argparse
 import dataclasses
-import sys
 import time
-from pathlib import Path
 
 from dragkit.ode import solve
 from dragkit.scenes import load_scene
 
-sys.path.insert(0, str(Path(__file__).resolve().parent))
-from _common import emit, machine  # noqa: E402
+from . import harness
 
-SCENES = Path(__file__).resolve().parents[1] / "scenes"
+SCENES = harness.ROOT / "scenes"
 REFERENCE_RTOL = 1e-12
 
 
@@ -37,21 +35,26 @@ def best_time(problem, repeat: int):
     return best, first
 
 
-def main(argv=None) -> int:
-    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+def options():
+    parser = harness.parser(__doc__, "")
     parser.add_argument("--repeat", type=int, default=3, help="passes per run; the best counts")
     parser.add_argument("--rtol", type=float, default=1e-8)
-    args = parser.parse_args(argv)
+    return parser
+
+
+def run(args) -> dict:
+    if args.quick:
+        args.repeat = 1
     rows = []
     wall = time.perf_counter()
-    for name in ("paper-rigid", "paper-deformable"):
+    for name in ("paper-rigid",) if args.quick else ("paper-rigid", "paper-deformable"):
         for problem in load_scene(SCENES / f"{name}.toml").problems:
             problem = dataclasses.replace(problem, rtol=args.rtol)
             run, first = best_time(problem, args.repeat)
             reference = solve(dataclasses.replace(problem, rtol=REFERENCE_RTOL))
             rows.append((name, problem.mu, run, reference, first))
     wall = time.perf_counter() - wall
-    print(f"bench_ode: {machine()}")
+    print(f"bench_ode: {harness.machine()}")
     print(f"rtol {args.rtol:g} (LSODA, solver rtol {rows[0][2].work['solver_rtol']:g}) against "
           f"rtol {REFERENCE_RTOL:g}; seconds = best of {args.repeat}")
     header = (f"{'model':<17}{'mu':>8}{'seconds':>9}{'nfev':>7}{'njev':>6}{'h_min':>14}"
@@ -65,16 +68,16 @@ def main(argv=None) -> int:
         print(f"{name:<17}{mu:>8.0e}{run.seconds:>9.3f}{run.work['nfev']:>7d}"
               f"{run.work['njev']:>6d}{run.h_min:>14.6e}{error_h:>11.1e}{run.t_rebound:>11.6f}"
               f"{error_t:>11.1e}{run.energy_residual:>12.1e}")
-    print(f"total seconds (10 runs): {total:.3f} (best of {args.repeat}); first pass "
+    print(f"total seconds ({len(rows)} runs): {total:.3f} (best of {args.repeat}); first pass "
           f"{first_pass:.3f}   [whole benchmark with references and repeats: {wall:.1f} s]")
-    emit({"ode": {
-        "total_seconds": round(total, 3), "first_pass_seconds": round(first_pass, 3),
+    return {"ode": {
+        "runs": len(rows), "total_seconds": round(total, 3),
+        "first_pass_seconds": round(first_pass, 3),
         "max_err_h_min": max(abs(run.h_min / ref.h_min - 1.0) for _, _, run, ref, _ in rows),
         "max_err_t_rebound": max(abs(run.t_rebound - ref.t_rebound) for _, _, run, ref, _ in rows),
         "max_energy_residual": max(run.energy_residual for _, _, run, _, _ in rows),
-    }})
-    return 0
+    }}
 
 
 if __name__ == "__main__":
-    sys.exit(main())
+    raise SystemExit(harness.main(run, options()))

@@ -12,25 +12,23 @@ point's time series (interpolated zero crossings) against `modes` and against th
 value (:mod:`dragkit.testing.solid_analytic`), raw and with the midpoint rule's known phase error
 removed (omega = (2/dt) tan(omega_h dt / 2)); the raw error's observed order in dt.
 
-Usage: python benchmarks/bench_solid.py [--out benchmarks/results/solid.json]
+--quick: N = 2 only, the cost at resolution 0 and 2 periods of ringing.
+
+Usage: python -m benchmarks.bench_solid [--out benchmarks/results/solid.json] [--quick]
 """
 
 from __future__ import annotations
 
-import argparse
-import sys
 import time
-from pathlib import Path
 
 import numpy as np
 import scipy.sparse.linalg as sla
 
-from dragkit.fileio import jsonable, write_json
+from dragkit.fileio import jsonable
 from dragkit.solid import IncompressibleNeoHooke, Solid, ball, bottom_mode, integrate, modes
 from dragkit.testing.solid_analytic import incompressible_frequencies
 
-sys.path.insert(0, str(Path(__file__).resolve().parent))
-from _common import emit, machine  # noqa: E402
+from . import harness
 
 R, RHO, G = 0.2, 1001.0, 5e4  # the paper's §4.2
 
@@ -88,20 +86,22 @@ def ringing(dim: int, steps_per_period: int, periods: int = 10) -> dict:
             "cpu_per_step": seconds / (len(run.t) - 1)}
 
 
-def main(argv=None) -> int:
-    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--out", type=Path, default=Path(__file__).parent / "results/solid.json")
-    args = parser.parse_args(argv)
-    out = {"machine": machine(), "cost": [], "vacuum": []}
-    for dim in (2, 3):
-        for resolution in (0, 1, 2):
+def options():
+    return harness.parser(__doc__, "solid.json")
+
+
+def run(args) -> dict:
+    out = {"cost": [], "vacuum": []}
+    dims, resolutions, periods = ((2,), (0,), 2) if args.quick else ((2, 3), (0, 1, 2), 10)
+    for dim in dims:
+        for resolution in resolutions:
             row = cost(dim, resolution)
             out["cost"].append(row)
             print(f"N={dim} resolution {resolution}: {row['unknowns']} unknowns, "
                   f"{row['cells']} cells, step_system {1e3 * row['step_system_cpu']:.1f} ms, "
                   f"LU {1e3 * row['lu_cpu']:.1f} ms (CPU)")
-    for dim in (2, 3):
-        rows = [ringing(dim, spp) for spp in (20, 40, 80)]
+    for dim in dims:
+        rows = [ringing(dim, spp, periods) for spp in (20, 40, 80)]
         errors = [abs(r["rel_err_raw"]) for r in rows]
         order = float(np.polyfit(np.log([r["dt"] for r in rows]), np.log(errors), 1)[0])
         for r in rows:
@@ -113,10 +113,9 @@ def main(argv=None) -> int:
                   f"{r['rel_err_raw']:+.2e}, corrected {r['rel_err_corrected']:+.2e}; "
                   f"{1e3 * r['cpu_per_step']:.0f} ms/step")
         print(f"N={dim}: observed order of the raw frequency error {order:.2f}")
-    write_json(args.out, out)
-    emit(jsonable({"benchmark": "solid", **out}))
-    return 0
+    harness.write_result(args.out, out)
+    return jsonable({"benchmark": "solid", **out})
 
 
 if __name__ == "__main__":
-    sys.exit(main())
+    raise SystemExit(harness.main(run, options()))

@@ -20,7 +20,10 @@ solvers on the finest system. With --baseline DIR (a checkout of the old code, e
 ``git archive main | tar -x -C DIR``) the same in-tool and whole-process runs use the
 old code in the same session, and the table gives the ratios. With --peer [PYTHON] (an
 interpreter with NGSolve: the ``bench`` extra) peer_ngsolve.py runs too. Writes
-speed.json and speed.csv to --out (default benchmarks/results).
+speed.json and speed.csv to --out (default benchmarks/results). --quick: one pass of each.
+
+Usage: python -m benchmarks.bench_speed [--repeat 5] [--solver superlu] [--baseline DIR]
+           [--peer [PYTHON]] [--quick]
 """
 
 from __future__ import annotations
@@ -37,10 +40,9 @@ import sys
 import time
 from pathlib import Path
 
-HERE = Path(__file__).resolve().parent
-ROOT = HERE.parent
-sys.path.insert(0, str(HERE))
-from _common import RESULT_PREFIX, emit, machine  # noqa: E402
+from . import harness
+
+ROOT = harness.ROOT
 
 CASE = dict(body="sphere", h=0.01, dim=3)
 TARGETS = {"in_tool_1e-06": 0.3, "whole_process_1e-06": 0.8, "in_tool_1e-05": 0.12,
@@ -162,12 +164,14 @@ CHILDREN = {"in_tool": child_in_tool, "assembly": child_assembly, "solvers": chi
 # ---- the parent --------------------------------------------------------------------------
 
 def run_child(tree: Path, name: str, **kwargs) -> dict:
-    env = dict(os.environ, PYTHONPATH=str(tree))
-    out = subprocess.run([sys.executable, str(Path(__file__).resolve()), "--child", name,
-                          "--kwargs", json.dumps(kwargs)], env=env, capture_output=True,
-                         text=True, check=True, cwd=tree).stdout
-    line = next(line for line in out.splitlines() if line.startswith(RESULT_PREFIX))
-    return json.loads(line[len(RESULT_PREFIX):])
+    """A child in a fresh interpreter: dragkit from ``tree`` (first on the path), this
+    harness from ROOT (an older tree's benchmarks/ is no package)."""
+    env = dict(os.environ, PYTHONPATH=os.pathsep.join([str(tree), str(ROOT)]))
+    out = subprocess.run([sys.executable, "-m", "benchmarks.bench_speed", "--child", name,
+                          "--kwargs", json.dumps(kwargs), "--json"], env=env,
+                         capture_output=True, text=True, check=True, cwd=tree).stdout
+    line = next(line for line in out.splitlines() if line.startswith(harness.RESULT_PREFIX))
+    return json.loads(line[len(harness.RESULT_PREFIX):])
 
 
 def whole_process(tree: Path, rtol: float, repeat: int, solver: str) -> dict:
@@ -232,10 +236,10 @@ def rows_of(result: dict) -> list[dict]:
 
 
 def write_outputs(out: Path, result: dict, rows: list[dict]) -> None:
-    from dragkit.fileio import write_json, write_text
+    from dragkit.fileio import write_text
 
     out.mkdir(parents=True, exist_ok=True)
-    write_json(out / "speed.json", result)
+    harness.write_result(out / "speed.json", result)
     columns = ["measure", "target_s", "wall_s", "cpu_s", "cold_in_tool_s", "old_wall_s",
                "old_cpu_s", "cpu_ratio_old_new", "rel_error"]
     buffer = io.StringIO()
@@ -270,8 +274,8 @@ def print_table(result: dict, rows: list[dict]) -> None:
     print(f"  assembly: fast and reference agree to {result['assembly']['rel_difference']:.1e}")
 
 
-def main(argv=None) -> int:
-    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+def options():
+    parser = harness.parser(__doc__, "")
     parser.add_argument("--repeat", type=int, default=5)
     parser.add_argument("--solver", default="superlu",
                         help="superlu: the default install (no extras); or auto/pardiso")
@@ -279,17 +283,20 @@ def main(argv=None) -> int:
     parser.add_argument("--peer", nargs="?", const=sys.executable, metavar="PYTHON",
                         help="run peer_ngsolve.py too (with PYTHON, default this one: "
                              "pip install -e '.[bench]')")
-    parser.add_argument("--out", type=Path, default=HERE / "results")
     parser.add_argument("--child", choices=sorted(CHILDREN), help=argparse.SUPPRESS)
     parser.add_argument("--kwargs", default="{}", help=argparse.SUPPRESS)
-    args = parser.parse_args(argv)
+    return parser
+
+
+def run(args) -> dict:
     if args.child:
-        emit(CHILDREN[args.child](**json.loads(args.kwargs)))
-        return 0
-    print(f"# {machine()}")
+        return CHILDREN[args.child](**json.loads(args.kwargs))
+    if args.quick:
+        args.repeat = 1
+    print(f"# {harness.machine()}")
     load = os.getloadavg()
     print(f"# load average at the start: {load[0]:.1f} (on {os.cpu_count()} cores)", flush=True)
-    result = {"machine": machine(), "load_average_start": load[0], "solver": args.solver,
+    result = {"load_average_start": load[0], "solver": args.solver,
               "new": measure(ROOT, args.repeat, args.solver)}
     if args.baseline:
         result["baseline"] = measure(args.baseline.resolve(), args.repeat, args.solver)
@@ -298,10 +305,9 @@ def main(argv=None) -> int:
     if args.peer:
         peer_json = args.out / "peer_ngsolve.json"
         args.out.mkdir(parents=True, exist_ok=True)
-        subprocess.run([args.peer, str(HERE / "peer_ngsolve.py"), "--inverse", "pardiso",
-                        "--json", str(peer_json)],
-                       check=True, env=dict(os.environ, MKL_NUM_THREADS="1",
-                                            OMP_NUM_THREADS="1"))
+        subprocess.run([args.peer, "-m", "benchmarks.peer_ngsolve", "--inverse", "pardiso",
+                        "--out", str(peer_json)], check=True, cwd=ROOT,
+                       env=dict(os.environ, MKL_NUM_THREADS="1", OMP_NUM_THREADS="1"))
         result["peer"] = json.loads(peer_json.read_text())
     result["load_average_end"] = os.getloadavg()[0]
     rows = rows_of(result)
@@ -309,8 +315,8 @@ def main(argv=None) -> int:
     write_outputs(args.out, result, rows)
     print(f"# load average at the end: {result['load_average_end']:.1f}; wrote "
           f"{args.out / 'speed.json'} and speed.csv")
-    return 0
+    return result
 
 
 if __name__ == "__main__":
-    sys.exit(main())
+    raise SystemExit(harness.main(run, options()))

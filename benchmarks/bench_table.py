@@ -6,28 +6,29 @@ built in a temporary directory with an empty cache, so every point is solved.
 Prints the wall time, the mean per point, the jobs, the machine and its load
 average before the run (a busy machine makes the numbers meaningless).
 
+--quick builds 3 points (3 h x 1 xi). Prints only (run_all.py tabulates the result).
+
 Run (on an otherwise idle machine):
 
-    python benchmarks/bench_table.py               # --jobs 2
-    python benchmarks/bench_table.py --jobs 1 --jobs 2   # both, and the speed-up
-    python benchmarks/bench_table.py --default-threads   # workers keep MKL/OpenMP's threads
+    python -m benchmarks.bench_table                    # --jobs 2
+    python -m benchmarks.bench_table --speed-up         # 1 job, then --jobs, and the speed-up
+    python -m benchmarks.bench_table --default-threads  # workers keep MKL/OpenMP's threads
 """
 
-import argparse
 import json
 import os
 import resource
-import sys
 import tempfile
 import time
 import tomllib
-from pathlib import Path
 
-sys.path.insert(0, str(Path(__file__).resolve().parent))
-from _common import emit, machine  # noqa: E402
+from . import harness
+
+GRID = {"xi": [0.0, 0.5, 1.0], "h_min": 1e-3, "h_max": 1.0, "n": 20}
+QUICK_GRID = {"xi": [0.0], "h_min": 1e-2, "h_max": 1.0, "n": 3}
 
 
-def run(jobs: int, default_threads: bool) -> dict:
+def build(jobs: int, default_threads: bool, grid: dict) -> dict:
     from dragkit.tables import build_table, parse_spec
     from dragkit.tables.spec import EXAMPLE
     from dragkit.tables.worker import WORKER_ENVIRONMENT
@@ -37,7 +38,7 @@ def run(jobs: int, default_threads: bool) -> dict:
 
     data = tomllib.loads(EXAMPLE)  # the spec example of issue 4, on a 20 x 3 grid
     data["name"] = "bench"
-    data["grid"] = {"xi": [0.0, 0.5, 1.0], "h_min": 1e-3, "h_max": 1.0, "n": 20}
+    data["grid"] = grid
     spec = parse_spec(data)
     load = os.getloadavg()[0]
     with tempfile.TemporaryDirectory() as directory:
@@ -49,7 +50,8 @@ def run(jobs: int, default_threads: bool) -> dict:
         with open(built.csv_path) as handle:
             seconds = [float(line.split(",")[6]) for line in list(handle)[1:]]
     points = len(seconds)
-    assert built.report.computed == points == 60 and not built.problems, built.problems
+    expected = len(grid["xi"]) * grid["n"]
+    assert built.report.computed == points == expected and not built.problems, built.problems
     return {"jobs": jobs, "threads": "default" if default_threads else 1, "points": points,
             "wall_seconds": round(wall, 2),
             "wall_per_point": round(wall / points, 3),
@@ -58,17 +60,21 @@ def run(jobs: int, default_threads: bool) -> dict:
             "fit_p": [round(f["p"], 4) for f in meta["fit"]["columns"]]}
 
 
-def main():
-    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--jobs", type=int, action="append",
-                        help="worker processes (repeatable; default 2)")
+def options():
+    parser = harness.parser(__doc__, "", jobs=2)
+    parser.add_argument("--speed-up", action="store_true",
+                        help="build with 1 job first, then with --jobs, and give the speed-up")
     parser.add_argument("--default-threads", action="store_true",
                         help="do not limit the workers to one MKL/OpenMP thread")
-    args = parser.parse_args()
-    print(f"# {machine()}", flush=True)
+    return parser
+
+
+def run(args) -> dict:
+    print(f"# {harness.machine()}", flush=True)
+    grid = QUICK_GRID if args.quick else GRID
     results = []
-    for jobs in args.jobs or [2]:
-        results.append(run(jobs, args.default_threads))
+    for jobs in [1, args.jobs] if args.speed_up else [args.jobs]:
+        results.append(build(jobs, args.default_threads, grid))
         print(json.dumps(results[-1]), flush=True)
     if len(results) > 1:
         base = results[0]["wall_seconds"]
@@ -76,8 +82,8 @@ def main():
                                        for r in results}}))
     # the workers are child processes: their peak counts too
     children = resource.getrusage(resource.RUSAGE_CHILDREN).ru_maxrss / 1024
-    emit({"table": results[-1] | {"peak_rss_children_mb": round(children, 1)}})
+    return {"table": results[-1] | {"peak_rss_children_mb": round(children, 1)}}
 
 
 if __name__ == "__main__":
-    sys.exit(main())
+    raise SystemExit(harness.main(run, options()))

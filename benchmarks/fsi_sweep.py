@@ -26,9 +26,10 @@ together. The run folders are not kept in the repository, so a run that has not 
 keeps its row from the previous benchmarks/results/fsi_sweep.json (marked "carried", with
 the machine line it was measured on, and the legacy geometry tolerance 1e-2 if the row records
 none): the table accumulates over sessions and machines. Every row and the fit's list of runs
-carry each run's geometry tolerance.
+carry each run's geometry tolerance. --quick: the first run of scenes/fsi-sweep.toml at
+resolution 0 to t = 0.02, its table in out/benchmarks-quick/fsi.
 
-Usage: python benchmarks/fsi_sweep.py [--jobs 2] [--dims 2 3] [--fresh] [--finished-only]
+Usage: python -m benchmarks.fsi_sweep [--jobs 2] [--dims 2 3] [--fresh] [--finished-only]
 """
 
 from __future__ import annotations
@@ -36,20 +37,18 @@ from __future__ import annotations
 import dataclasses
 import json
 import math
-import sys
 from pathlib import Path
 
 import numpy as np
 
-from dragkit.fileio import write_csv_table, write_json
+from dragkit.fileio import write_csv_table
 from dragkit.fsi.control.records import LEGACY_GEOMETRY_TOL
 from dragkit.fsi.io.figures import write_figures
 from dragkit.fsi.io.runs import ended, simulate
 from dragkit.fsi.io.scene import load_scene
 
-sys.path.insert(0, str(Path(__file__).resolve().parent))
-from _common import emit, machine  # noqa: E402
-from _fsi import SCENES, parser, publish, results_dir, row  # noqa: E402
+from . import harness
+from ._fsi import SCENES, parser, publish, quick_scene, results_dir, row
 
 SCENES_OF_DIM = {2: ("fsi-sweep.toml", "fsi-sweep-low.toml", "fsi-sweep-lowest.toml",
                      "fsi-sweep-finest.toml"),
@@ -107,19 +106,23 @@ def _ended_only(scene, out: Path, dim: int, previous: dict):
     return (dataclasses.replace(scene, parameters=kept) if kept else None), carried
 
 
-def main(argv=None) -> int:
-    options = parser(__doc__.splitlines()[0])
-    options.add_argument("--jobs", type=int, default=2)
+def options():
+    options = parser(__doc__, jobs=2)
     options.add_argument("--dims", type=int, nargs="+", default=[2, 3])
     options.add_argument("--finished-only", action="store_true",
                          help="tabulate the finished runs only; run nothing")
-    args = options.parse_args(argv)
+    return options
+
+
+def run(args) -> dict:
     rows, fits = [], {}
     previous = _previous_rows(results_dir(args) / "fsi_sweep.json") if args.finished_only else {}
-    for dim in args.dims:
+    for dim in [2] if args.quick else args.dims:
         dim_rows = []
-        for name in SCENES_OF_DIM[dim]:
+        for name in SCENES_OF_DIM[dim][:1] if args.quick else SCENES_OF_DIM[dim]:
             scene = listed = load_scene(SCENES / name)
+            if args.quick:
+                scene = listed = quick_scene(scene)
             by_mu = {}
             if args.finished_only:
                 scene, by_mu = _ended_only(scene, args.out, dim, previous)
@@ -137,11 +140,10 @@ def main(argv=None) -> int:
     rows = [{"carried": False} | r for r in rows]
     columns = {name: np.array([np.nan if r[name] is None else float(r[name]) for r in rows])
                for name in COLUMNS}
-    write_csv_table(results_dir(args) / "fsi_sweep.csv", columns, {"machine": machine()})
-    write_json(results_dir(args) / "fsi_sweep.json", {"runs": rows, "fits": {str(d): f for d, f in
-                                                                   fits.items()},
-                                            "soft_ehl_q": SOFT_EHL_Q, "machine": machine()})
-    print(f"fsi_sweep: {machine()}")
+    write_csv_table(results_dir(args) / "fsi_sweep.csv", columns, harness.provenance_lines())
+    harness.write_result(results_dir(args) / "fsi_sweep.json", {
+        "runs": rows, "fits": {str(d): f for d, f in fits.items()}, "soft_ehl_q": SOFT_EHL_Q})
+    print(f"fsi_sweep: {harness.machine()}")
     print(f"{'N':>2}{'mu':>8}{'status':>9}{'h_min':>12}{'e':>8}{'lost':>8}{'a':>7}"
           f"{'bottom':>8}{'steps':>7}{'s/step':>8}{'geom tol':>9}  scene")
     for r in rows:
@@ -157,10 +159,10 @@ def main(argv=None) -> int:
         else:
             print(f"N = {dim}: h_min ~ mu^q, q = {fit['q']:.3f} +- {fit['q_stderr']:.3f} "
                   f"({fit['n']} runs; soft EHL: {SOFT_EHL_Q})")
-    emit({"benchmark": "fsi-sweep", "fits": fits,
-          "failed": sum(not r["passed_minimum"] for r in rows)})
-    return 0 if all(r["passed_minimum"] for r in rows) else 1
+    return {"benchmark": "fsi-sweep", "fits": fits,
+            "failed": sum(not r["passed_minimum"] for r in rows),
+            "ok": args.quick or all(r["passed_minimum"] for r in rows)}  # quick: no verdict
 
 
 if __name__ == "__main__":
-    raise SystemExit(main())
+    raise SystemExit(harness.main(run, options()))

@@ -2,16 +2,16 @@
 
 The reference (dragkit.testing.rigid_limit) integrates M h'' = -mu D(h) h' with the exact drag of
 dragkit.reference; its first integral gives the asymptote h_inf, which the ODE must
-approach. The full-model run is the benchmark benchmarks/bench_fsi_rigid.py's (half-space,
-N = 2, R = 0.2, mu = 3, gap0 = 0.04, w0 = -0.5, t_end = 0.15); measured relative errors of
-h(t_end): 3.3e-3 (resolution 0), 1.2e-3 (1), 5.1e-4 (2, 138 steps, 140 s CPU); the slow
+approach. The full-model run is stiff_ball_parameters, that of benchmarks/bench_fsi_rigid.py
+(half-space, N = 2, R = 0.2, mu = 3, gap0 = 0.04, w0 = -0.5, t_end = 0.15); measured relative
+errors of h(t_end): 3.3e-3 (resolution 0), 1.2e-3 (1), 5.1e-4 (2, 138 steps, 140 s CPU); the slow
 test runs resolution 2.
 """
 
 import numpy as np
 import pytest
 
-from dragkit.testing.rigid_limit import rigid_asymptote, rigid_gap
+from dragkit.testing.rigid_limit import rigid_asymptote, rigid_gap, stiff_ball_parameters
 
 
 def test_rigid_model_approaches_its_first_integral():
@@ -24,15 +24,9 @@ def test_rigid_model_approaches_its_first_integral():
 
 @pytest.mark.slow
 def test_stiff_ball_in_the_half_space_follows_the_rigid_model():
-    import sys
-    from pathlib import Path
-
-    sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "benchmarks"))
-    from bench_fsi_rigid import parameters
-
     from dragkit.fsi.control.driver import run
 
-    p = parameters(2, 2)
+    p = stiff_ball_parameters(2, 2)
     result = run(p)
     assert result.status == "ok"
     t = np.array([s.t for s in result.samples])

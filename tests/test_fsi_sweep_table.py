@@ -3,36 +3,41 @@
 The run folders are not kept in the repository, so a run that has not ended here keeps its
 row from the previous table (marked carried); a run that has ended here replaces it. Runs
 with the stand-in driver of tests/fsi_fake.py (not physics), which writes its table into
-the --out folder.
+the --out folder. The benchmark runs as a program (``python -m benchmarks.fsi_sweep``):
+tests never import benchmark scripts.
 """
 
 from __future__ import annotations
 
 import dataclasses
-import importlib.util
 import json
+import os
+import subprocess
+import sys
 from pathlib import Path
 
+from dragkit.fileio import read_csv_table
 from dragkit.fsi.control.driver import geometry_tolerance
 from dragkit.fsi.control.records import LEGACY_GEOMETRY_TOL
 from dragkit.fsi.io.runs import simulate
 from dragkit.fsi.io.scene import load_scene
 
 ROOT = Path(__file__).resolve().parents[1]
+# the sweep's columns: those of its committed table
+COLUMNS = list(read_csv_table(ROOT / "benchmarks" / "results" / "fsi_sweep.csv")[0])
 
 
-def _sweep_module():
-    path = ROOT / "benchmarks" / "fsi_sweep.py"
-    spec = importlib.util.spec_from_file_location("fsi_sweep", path)
-    module = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(module)
-    return module
+def _sweep(*args: str) -> None:
+    """benchmarks/fsi_sweep.py in a fresh process; fsi_fake importable by it and its workers."""
+    path = os.pathsep.join([str(Path(__file__).parent), os.environ.get("PYTHONPATH", "")])
+    done = subprocess.run([sys.executable, "-m", "benchmarks.fsi_sweep", *args], cwd=ROOT,
+                          env=dict(os.environ, PYTHONPATH=path), capture_output=True, text=True)
+    assert done.returncode in (0, 1), done.stderr  # 1: a (fake) run did not pass h_min
 
 
 def test_rows_of_runs_not_here_are_carried_and_runs_here_replace_them(tmp_path):
-    sweep = _sweep_module()
     scene = load_scene(ROOT / "scenes" / "fsi-sweep.toml")
-    old = {name: 1.0 for name in sweep.COLUMNS if name != "geometry_tol"} | {
+    old = {name: 1.0 for name in COLUMNS if name != "geometry_tol"} | {
         "scene": "fsi-sweep", "dim": 2, "status": "ok", "passed_minimum": True,
         "bottom_contact": False, "steps": 10}
     previous = {"machine": "an older machine", "runs": [
@@ -41,8 +46,7 @@ def test_rows_of_runs_not_here_are_carried_and_runs_here_replace_them(tmp_path):
     (tmp_path / "fsi_sweep.json").write_text(json.dumps(previous))
     here = dataclasses.replace(scene, parameters=scene.parameters[:1])  # mu = 0.1 ends here
     simulate(here, tmp_path, driver="fsi_fake:run")
-    sweep.main(["--finished-only", "--dims", "2", "--out", str(tmp_path),
-                "--driver", "fsi_fake:run"])
+    _sweep("--finished-only", "--dims", "2", "--out", str(tmp_path), "--driver", "fsi_fake:run")
     rows = {r["mu"]: r for r in json.loads((tmp_path / "fsi_sweep.json").read_text())["runs"]}
     assert set(rows) == {0.1, 0.03}  # the others neither ended here nor were in the table
     assert rows[0.1]["carried"] is False and rows[0.1]["h_min"] != 1.0  # the run of here

@@ -7,17 +7,37 @@ whole ball (per unit length for N = 2), as in the full model's full-body values.
 rigid ball never rebounds: h decreases to the asymptote h_inf with
 
     int_(h_inf)^(h0) D(s) ds = M |h'(0)| / mu.
+
+``stiff_ball_parameters`` is the full-model run that this limit checks (the slow test of
+tests/test_fsi_rigid.py and benchmarks/bench_fsi_rigid.py).
 """
 
 from __future__ import annotations
 
 import math
+from typing import TYPE_CHECKING
 
 import numpy as np
 from scipy.integrate import quad, solve_ivp
 from scipy.optimize import brentq
 
 from ..reference import reference_drag
+
+if TYPE_CHECKING:
+    from ..fsi.control.records import FSIParameters
+
+
+def stiff_ball_parameters(dim: int, resolution: int, t_end: float = 0.15) -> FSIParameters:
+    """The full model's rigid limit: the paper's ball made stiff (G = 1e8) in the half-space.
+
+    R = 0.2, rho_s = 1001, mu = 3, gap0 = 0.04, w0 = -0.5: the elastic deflection
+    mu U R^(3/2) / (G h^(5/2)) stays below ~1e-4, so h(t) must follow ``rigid_gap``.
+    """
+    from ..fsi.control.records import FSIParameters  # the full model only when asked for
+
+    return FSIParameters(dim=dim, radius=0.2, rho_s=1001.0, G=1e8, nu=None, mu=3.0, rho_f=1.0,
+                         container="half-space", width=None, height=None, gap0=0.04,
+                         velocity0=-0.5, t_end=t_end, resolution=resolution)
 
 
 def ball_mass(dim: int, radius: float, rho: float) -> float:
