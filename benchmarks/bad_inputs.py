@@ -15,12 +15,13 @@ and the script prints the table and the counts, and writes
 benchmarks/results/bad_inputs.json. The cases are those of the sweep of 2026-12-21 (README,
 "Commands") and the classic ones of issue 11; tests/ hold one test per fix.
 
-Run: python benchmarks/bad_inputs.py [--filter TEXT] [--jobs 2]
+--quick runs the first QUICK cases only.
+
+Run: python -m benchmarks.bad_inputs [--filter TEXT] [--jobs 2] [--quick]
 """
 
 from __future__ import annotations
 
-import argparse
 import os
 import resource
 import shutil
@@ -31,9 +32,10 @@ import time
 from concurrent.futures import ThreadPoolExecutor
 from pathlib import Path
 
-from dragkit.fileio import write_json
+from . import harness
 
-ROOT = Path(__file__).resolve().parent.parent
+ROOT = harness.ROOT
+QUICK = 3  # cases of --quick
 SCENES, TABLES = ROOT / "scenes", ROOT / "tables"
 DRAGKIT = str(Path(sys.executable).with_name("dragkit"))
 TIMEOUT, MEMORY = 60.0, 6 * 2**30
@@ -225,12 +227,15 @@ def run_case(name: str) -> dict:
             "seconds": round(seconds, 2), "message": last[:300]}
 
 
-def main():
-    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--filter", default="", help="only the cases whose name contains this")
-    parser.add_argument("--jobs", type=int, default=2, help="cases at once (default 2)")
-    args = parser.parse_args()
-    names = [name for name in CASES if args.filter in name]
+def options():
+    parser = harness.parser(__doc__, "bad_inputs.json", jobs=2)
+    parser.add_argument("--filter", default="",
+                        help="only the cases whose name contains this (writes no file)")
+    return parser
+
+
+def run(args) -> dict:
+    names = [name for name in CASES if args.filter in name][:QUICK if args.quick else None]
     with ThreadPoolExecutor(args.jobs) as pool:
         rows = list(pool.map(run_case, names))
     width = max(len(name) for name in names)
@@ -240,12 +245,11 @@ def main():
     counts = {kind: sum(row["outcome"] == kind for row in rows)
               for kind in ("refused", "failed", "ran", "CRASH", "HANG", "MEMORY")}
     print(", ".join(f"{kind} {n}" for kind, n in counts.items()), f"of {len(rows)}")
+    result = {"counts": counts, "cases": rows}
     if not args.filter:
-        out = ROOT / "benchmarks" / "results" / "bad_inputs.json"
-        write_json(out, {"counts": counts, "cases": rows})
-        print(f"wrote {out}")
-    return 1 if counts["CRASH"] + counts["HANG"] + counts["MEMORY"] else 0
+        print(f"wrote {harness.write_result(args.out, result)}")
+    return result | {"ok": not counts["CRASH"] + counts["HANG"] + counts["MEMORY"]}
 
 
 if __name__ == "__main__":
-    sys.exit(main())
+    raise SystemExit(harness.main(run, options()))

@@ -26,27 +26,28 @@ suffix _geom<g>).
 --surface-ladder runs the middle level again with the ball's bottom surface mesh (its edge
 at the bottom point and its growth) of SURFACE_LADDER, level 1's halved once and twice,
 nothing else changed (suffix _surface<k> of the checkpoints; "surface_ladder" in the JSON).
+--out is the folder of the files and the checkpoints (default benchmarks/results). --quick:
+level 0 three times (one run, then its checkpoint) to t = 0.02.
 
-    python benchmarks/bench_fsi_convergence.py [--t-end 1.2 | --restitution] [--within-level]
+    python -m benchmarks.bench_fsi_convergence [--t-end 1.2 | --restitution] [--within-level]
                                                [--mu 0.1] [--dim 2] [--damping 0.05]
                                                [--gap-fraction 0.05] [--surface-ladder]
-                                               [--geometry-tol 1e-3]
+                                               [--geometry-tol 1e-3] [--quick]
 """
 
 from __future__ import annotations
 
-import argparse
 import dataclasses
 import math
 import time
 from pathlib import Path
 
-from dragkit.fileio import write_json, write_text
-from dragkit.fsi.control.driver import geometry_tolerance, run
+from dragkit.fileio import write_text
+from dragkit.fsi.control.driver import geometry_tolerance
+from dragkit.fsi.control.driver import run as run_fsi
 from dragkit.fsi.control.records import LEGACY_GEOMETRY_TOL, FSIParameters
 
-OUT = Path(__file__).parent / "results"
-
+from . import harness
 
 SNAPSHOT_SETS = ((0.3, 0.5, 0.65, 0.7), (0.25, 0.45, 0.61, 0.69, 0.73))
 # the ball's bottom surface (edge at the bottom point, growth) halved once and twice from level
@@ -74,20 +75,20 @@ def study(args, level: int, snapshot_times: tuple = (), **mesh) -> FSIParameters
                                      args.geometry_tol), **mesh)
 
 
-def checkpoint(params: FSIParameters, tag: str, run: str = "") -> Path:
+def checkpoint(out: Path, params: FSIParameters, tag: str, run: str = "") -> Path:
     """The checkpoint of one run. Its name carries the level's geometry tolerance when that
     is not the one of the runs made before it was a rule (LEGACY_GEOMETRY_TOL, whose
     checkpoints keep their names), so that a changed rule never reuses an old run; a
     tolerance given on the command line is in ``tag`` already."""
     tol = geometry_tolerance(params)
     geometry = "" if tol == LEGACY_GEOMETRY_TOL or params.geometry_tol else f"_geom{tol:g}"
-    return OUT / f"fsi_convergence_{params.resolution}{tag}{geometry}{run}.ckpt"
+    return out / f"fsi_convergence_{params.resolution}{tag}{geometry}{run}.ckpt"
 
 
 def measure(params: FSIParameters, checkpoint: Path) -> dict:
     """One (resumable) run and its row."""
     cpu = time.process_time()
-    r = run(params, checkpoint=checkpoint, resume=True)
+    r = run_fsi(params, checkpoint=checkpoint, resume=True)
     return dict(resolution=params.resolution, status=r.status, h_min=r.h_min, t_min=r.t_min,
                 restitution=r.restitution,
                 w_end=None if r.restitution is not None else r.samples[-1].w_c / 0.5,
@@ -126,14 +127,14 @@ def surface_ladder(args, tag: str, first: dict) -> list[dict]:
     rows = [first | {"surface_size": None, "surface_growth": None}]
     for k, (size, growth) in enumerate(SURFACE_LADDER, start=1):
         params = study(args, level, surface_size=size, surface_growth=growth)
-        rows.append(measure(params, checkpoint(params, tag, f"_surface{k}"))
+        rows.append(measure(params, checkpoint(args.out, params, tag, f"_surface{k}"))
                     | {"surface_size": size, "surface_growth": growth})
         print(rows[-1], flush=True)
     return rows
 
 
-def main() -> None:
-    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+def options():
+    parser = harness.parser(__doc__, "")
     parser.add_argument("--t-end", type=float, default=1.2)
     parser.add_argument("--mu", type=float, default=0.1)
     parser.add_argument("--dim", type=int, default=2)
@@ -153,9 +154,14 @@ def main() -> None:
     parser.add_argument("--surface-ladder", action="store_true",
                         help="also run the middle level with its ball's bottom surface mesh "
                              "halved once and twice (edge at the bottom and growth)")
-    args = parser.parse_args()
+    return parser
+
+
+def run(args) -> dict:
     if args.restitution:
         args.t_end = 2.0
+    if args.quick:
+        args.t_end, args.levels = 0.02, [0, 0, 0]
     variant = (f"_damped{args.damping:g}" if args.damping else "") + \
         (f"_gap{args.gap_fraction:g}" if args.gap_fraction else "") + \
         (f"_geom{args.geometry_tol:g}" if args.geometry_tol else "")
@@ -164,7 +170,7 @@ def main() -> None:
     runs = []
     for level in args.levels:
         params = study(args, level)
-        runs.append(measure(params, checkpoint(params, tag)))
+        runs.append(measure(params, checkpoint(args.out, params, tag)))
         print(runs[-1], flush=True)
     summary = {}
     for key in QUANTITIES:
@@ -179,19 +185,21 @@ def main() -> None:
         rows = [first]
         for k, times in enumerate(SNAPSHOT_SETS):
             params = study(args, level, times)
-            rows.append(measure(params, checkpoint(params, tag, f"_frames{k}"))
+            rows.append(measure(params, checkpoint(args.out, params, tag, f"_frames{k}"))
                         | {"snapshot_times": list(times)})
         within[str(level)] = {"runs": rows, "spread": spreads(rows)}
         print(f"within level {level}: {within[str(level)]['spread']}", flush=True)
     ladder = surface_ladder(args, tag, runs[1]) if args.surface_ladder else []
-    write_json(OUT / f"{name}.json", {"args": vars(args), "runs": runs,
-                                      "summary": summary, "within_level": within,
-                                      "surface_ladder": ladder})
+    options_used = {k: str(v) if isinstance(v, Path) else v for k, v in vars(args).items()}
+    result = {"args": options_used, "runs": runs, "summary": summary, "within_level": within,
+              "surface_ladder": ladder}
+    harness.write_result(args.out / f"{name}.json", result)
     header = list(runs[0])
     lines = [",".join(header)] + [",".join(str(r[k]) for k in header) for r in runs]
-    write_text(OUT / f"{name}.csv", "\n".join(lines) + "\n")
+    write_text(args.out / f"{name}.csv", "\n".join(lines) + "\n")
     print(summary)
+    return result
 
 
 if __name__ == "__main__":
-    main()
+    raise SystemExit(harness.main(run, options()))

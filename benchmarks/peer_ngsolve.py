@@ -23,20 +23,20 @@ solve; in-process, imports excluded; wall and CPU) and the error against Brenner
 drag. NGSolve gives no error estimate: the user has to pick k by such a study.
 
 Run it in an environment with NGSolve (pip install ngsolve; optional, the ``bench``
-extra), e.g. ``python benchmarks/peer_ngsolve.py --json out.json``.
+extra), from the repository root: ``python -m benchmarks.peer_ngsolve [--out FILE]`` (default
+benchmarks/results/peer_ngsolve.json). Without NGSolve it reports that and writes nothing.
+--quick: the graded mesh alone, once.
 """
 
 from __future__ import annotations
 
-import argparse
-import json
+import importlib.util
 import math
-import sys
 import time
-from pathlib import Path
 
-sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
-from dragkit.reference import brenner_drag  # noqa: E402
+from dragkit.reference import brenner_drag
+
+from . import harness
 
 H, RADIUS, L = 0.01, 1.0, 47.0
 BONUS = 2  # extra quadrature order: the weight r, the hoop term 1/r and the curved cells
@@ -138,15 +138,22 @@ def solve(c: float, inverse: str, refinements: int = 0) -> dict:
             "cpu_seconds": time.process_time() - cpu0, "inverse": inverse}
 
 
-def main(argv=None) -> int:
-    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+def options():
+    parser = harness.parser(__doc__, "peer_ngsolve.json")
     parser.add_argument("--c", type=float, default=0.5, help="graded mesh size factor")
     parser.add_argument("--refinements", type=int, nargs="*", default=[0, 1, 2, 3])
     parser.add_argument("--inverse", default="pardiso",
                         help="NGSolve direct solver (pardiso, umfpack, sparsecholesky)")
     parser.add_argument("--repeat", type=int, default=2)
-    parser.add_argument("--json", type=Path, help="write the rows here")
-    args = parser.parse_args(argv)
+    return parser
+
+
+def run(args) -> dict:
+    if importlib.util.find_spec("ngsolve") is None:
+        print("# NGSolve is not installed here (pip install -e '.[bench]'): nothing to compare")
+        return {"skipped": "NGSolve not installed"}
+    if args.quick:
+        args.refinements, args.repeat = [0], 1
     start = time.perf_counter()
     import ngsolve as ng
 
@@ -170,10 +177,9 @@ def main(argv=None) -> int:
               f"{best['seconds_solve']:.3f})  rel. error {best['rel_error']:.1e}", flush=True)
     result = {"ngsolve": ng.__version__, "inverse": inverse, "threads": 1,
               "seconds_import": seconds_import, "rows": rows}
-    if args.json:
-        args.json.write_text(json.dumps(result, indent=1))
-    return 0
+    harness.write_result(args.out, result)
+    return result
 
 
 if __name__ == "__main__":
-    sys.exit(main())
+    raise SystemExit(harness.main(run, options()))

@@ -8,7 +8,7 @@ table machinery (rtol 1e-3, 6 gaps in [2.5e-4, 0.45]) and writes the fits and th
 c2(h) = -(d log D / d xi) / log h between consecutive interfaces to
 benchmarks/results/calibrate-fsi-snapshots.json.
 
-Usage: python benchmarks/calibrate_fsi_snapshots.py CHECKPOINT [--radius 0.2 --dim 2]
+Usage: python -m studies.calibrate_fsi_snapshots CHECKPOINT [--radius 0.2 --dim 2]
 (the ball of scenes/fsi-paper.toml: rho_s = 1001, G = 5e4; mesh resolution 0)
 """
 

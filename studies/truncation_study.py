@@ -8,7 +8,7 @@ with D at L = 2000 body sizes instead. Each line also prints the model's
 estimate dragkit.estimates.truncation_error (fitted to these measurements,
 with its safety factor): model / measured must stay >= 1.
 
-Usage: python benchmarks/truncation_study.py [--quick]   (~10 minutes in full)
+Usage: python -m studies.truncation_study [--quick]   (~10 minutes in full)
 """
 
 from __future__ import annotations

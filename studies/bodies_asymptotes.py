@@ -1,6 +1,6 @@
 """The three new body kinds against their exact near-contact asymptotes (N = 3).
 
-    python benchmarks/bodies_asymptotes.py [--rtol 1e-4] [--out tables/figures]
+    python -m studies.bodies_asymptotes [--rtol 1e-4] [--out tables/figures]
 
 Writes OUT/bodies-asymptotes.csv (h; per body: the FEM drag D, its error estimate, the
 Reynolds drag of the body's own gap, the asymptote's C and p) and the PNG drawn from it by

@@ -12,7 +12,7 @@ P3's two nodes per edge must be numbered alike by the two cells that share the e
 scikit-fem assumes each cell lists its vertices in increasing order, so the meshes are
 given to it with their vertices sorted (the edge midpoints permuted with them).
 
-Run: python benchmarks/lever_p3.py [--sizes 2 1.5 1]
+Run: python -m studies.lever_p3 [--sizes 2 1.5 1]
 """
 
 import argparse

@@ -1,6 +1,6 @@
 """Regenerate every figure (and its CSV) that the README shows: one command.
 
-    python benchmarks/make_figures.py            # all of them (about two minutes)
+    python -m studies.make_figures            # all of them (about two minutes)
 
 Writes benchmarks/figures/ (accuracy and cost of the drag solver and of the
 reduced model), tables/figures/ (FEM against lubrication theory, the paper's

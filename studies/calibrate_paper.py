@@ -17,7 +17,7 @@ another FSI scene of the one --dim (scenes/fsi-sweep-3d-rim.toml: the N = 3 ball
 is resolved; its modal reduction is on that scene's ball mesh); outputs then go to
 out/calibrate-STEM and benchmarks/results/calibrate-STEM.json.
 
-Usage: python benchmarks/calibrate_paper.py [--jobs 2] [--dim 2 3] [--with-fsi [--finished-only]]
+Usage: python -m studies.calibrate_paper [--jobs 2] [--dim 2 3] [--with-fsi [--finished-only]]
            [--scene FILE]
 """
 
@@ -31,14 +31,12 @@ import sys
 import time
 from pathlib import Path
 
+from benchmarks import harness
 from dragkit.calibrate import calibrate
 from dragkit.errors import InputError
-from dragkit.fileio import jsonable, write_json
+from dragkit.fileio import jsonable
 from dragkit.fsi.io.runs import ended
 from dragkit.fsi.io.scene import load_scene
-
-sys.path.insert(0, str(Path(__file__).resolve().parent))
-from _common import emit, machine  # noqa: E402
 
 ROOT = Path(__file__).resolve().parent.parent
 SCENES = {2: ROOT / "scenes" / "fsi-sweep.toml", 3: ROOT / "scenes" / "fsi-sweep-3d.toml"}
@@ -81,11 +79,9 @@ def main(argv=None) -> int:
         record = {"dim": dim, "with_fsi": with_fsi, "reduction": report.reduction.as_dict(),
                   "unconverged": report.unconverged, "verdicts": report.verdicts,
                   "comparison": report.rows, "notes": report.notes,
-                  "seconds": seconds, "parent_cpu_seconds": time.process_time() - cpu,
-                  "machine": machine()}
-        write_json(results / f"calibrate-{label}.json", jsonable(record))
-        emit({"benchmark": f"calibrate-{label}", "seconds": round(seconds, 1),
-              "unconverged": report.unconverged})
+                  "seconds": seconds, "parent_cpu_seconds": time.process_time() - cpu}
+        harness.write_result(results / f"calibrate-{label}.json", jsonable(record))
+        print(f"calibrate-{label}: {seconds:.1f} s, unconverged {report.unconverged}")
     return 0
 
 
@@ -116,4 +112,4 @@ if __name__ == "__main__":
     try:
         sys.exit(main())
     except InputError as problem:  # a scene or body the calibration refuses: one line
-        sys.exit(f"calibrate_paper.py: {problem}")
+        sys.exit(f"calibrate_paper: {problem}")

@@ -7,30 +7,29 @@ time, the rms distance, and both models' h_min and t_min per mu
 (dragkit.fsi.io.reduced_comparison). Writes benchmarks/results/fsi_fig2_distance.csv and the figure
 scenes/figures/fsi-sweep-fig2-h.png.
 
-Usage: python benchmarks/fsi_fig2.py [--jobs 2] [--fresh]
+The options are the full-model benchmarks' (benchmarks/_fsi.py); --quick: the first run at
+resolution 0 to t = 0.02, everything in out/benchmarks-quick/fsi.
+
+Usage: python -m studies.fsi_fig2 [--jobs 2] [--fresh] [--quick]
 """
 
 from __future__ import annotations
 
 import shutil
-import sys
-from pathlib import Path
 
+from benchmarks import harness
+from benchmarks._fsi import SCENES, parser, publish, quick_scene, results_dir
 from dragkit.fileio import read_csv_table
 from dragkit.fsi.io.figures import write_figures
 from dragkit.fsi.io.runs import simulate
 from dragkit.fsi.io.scene import load_scene
 
-sys.path.insert(0, str(Path(__file__).resolve().parent))
-from _common import emit, machine  # noqa: E402
-from _fsi import SCENES, parser, publish, results_dir  # noqa: E402
-
 
 def main(argv=None) -> int:
-    options = parser(__doc__.splitlines()[0])
-    options.add_argument("--jobs", type=int, default=2)
-    args = options.parse_args(argv)
+    args = harness.parse(parser(__doc__, jobs=2), argv)
     scene = load_scene(SCENES / "fsi-sweep.toml")
+    if args.quick:
+        scene = quick_scene(scene)
     runs = simulate(scene, args.out, jobs=args.jobs, resume=not args.fresh, driver=args.driver)
     write_figures(scene, runs, args.out)
     source = args.out / f"{scene.name}-fig2-distance.csv"
@@ -38,14 +37,13 @@ def main(argv=None) -> int:
     shutil.copyfile(source, target)
     publish(args, args.out / f"{scene.name}-fig2-h.png", f"{scene.name}-fig2-h.png")
     columns, _ = read_csv_table(target)
-    print(f"fsi_fig2: {machine()}")
+    print(f"fsi_fig2: {harness.machine()}")
     print(f"{'mu':>8}{'sup |dh|':>11}{'at t':>8}{'rms':>10}{'sup/h0':>8}{'h_min fsi':>12}"
           f"{'h_min red':>12}")
     for i, mu in enumerate(columns["mu"]):
         print(f"{mu:>8.0e}{columns['sup_distance'][i]:>11.4f}{columns['t_at_sup'][i]:>8.3f}"
               f"{columns['rms_distance'][i]:>10.4f}{columns['sup_over_gap0'][i]:>8.3f}"
               f"{columns['h_min_fsi'][i]:>12.3e}{columns['h_min_reduced'][i]:>12.3e}")
-    emit({"benchmark": "fsi-fig2", "sup_distance": columns["sup_distance"].tolist()})
     return 0 if all(run.ok for run in runs) else 1
 
 

@@ -1,6 +1,6 @@
 """How many points a profile needs: the sphere sampled at n points, FEM against Brenner.
 
-    python benchmarks/profile_sampling.py [--out benchmarks/figures]
+    python -m studies.profile_sampling [--out benchmarks/figures]
 
 For n points uniform in angle on the unit sphere (spacing pi/(n-1)), at h/R = 1e-2 and
 1e-4: the FEM drag of the spline body (rtol 1e-7, the discretisation far below the
@@ -51,7 +51,7 @@ def main(argv: list[str] | None = None) -> int:
             print(f"n={n:4d} spacing={np.pi / (n - 1):.4f} h={h:g}: true {true:+.2e}, "
                   f"sampling estimate {values[4]:.2e}, FEM estimate {fem:.1e}", flush=True)
     meta = {"title": "sphere profiles: true error against the sampling estimate",
-            "source": "benchmarks/profile_sampling.py"}
+            "source": "studies/profile_sampling.py"}
     print("wrote", write_csv_table(args.out / "profile-sampling.csv",
                                    {k: np.array(v, float) for k, v in rows.items()}, meta))
     return 0
