@@ -10,7 +10,7 @@ observed order p = log2((q0 - q1) / (q1 - q2)) (nominally 2) and the error estim
 then the spread max - min over the levels, also reported, is the honest bound). Times:
 wall_seconds is the run's own, summed over the segments of a resumed run (checkpoints);
 cpu_seconds_this_process counts only what this process computed (not a reused run).
-Writes benchmarks/results/fsi_convergence.{csv,json}.
+Writes benchmarks/results/fsi_convergence.json and fsi_convergence.csv.
 
 --restitution runs each level on to t = 2, stopping once the ball is back at the initial gap
 moving up (as the sweep's scenes do), so that the restitution is measured at every level.

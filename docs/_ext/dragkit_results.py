@@ -330,10 +330,12 @@ def _page_name(source: str) -> str:
 
 
 def _scripts(benchmarks: Path | None) -> dict[str, str]:
+    """The text of the scripts that write results files: benchmarks/ and its sibling studies/."""
     if benchmarks is None or not benchmarks.is_dir():
         return {}
-    return {f"benchmarks/{p.name}": p.read_text(encoding="utf-8", errors="replace")
-            for p in sorted(benchmarks.glob("*.py"))}
+    folders = [benchmarks, benchmarks.parent / "studies"]
+    return {f"{folder.name}/{p.name}": p.read_text(encoding="utf-8", errors="replace")
+            for folder in folders if folder.is_dir() for p in sorted(folder.glob("*.py"))}
 
 
 def _writer(filename: str, scripts: dict[str, str]) -> str:

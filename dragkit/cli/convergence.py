@@ -139,7 +139,8 @@ def _scene_ladder(scene_path: Path, out_dir, as_json) -> int:
     if not isinstance(scene, Scene):  # a full-model scene: its convergence is a benchmark
         raise click.UsageError(
             f"--scene takes a reduced-model scene; {scene_path} is a full-model scene (model = "
-            '"fsi"), whose refinement study is `python benchmarks/bench_fsi_convergence.py`.')
+            '"fsi"), whose refinement study is benchmarks/bench_fsi_convergence.py (`python -m '
+            'benchmarks.bench_fsi_convergence` from the repository root).')
     rows = tolerance_ladder(scene)
     files = []
     if out_dir is not None:

@@ -22,7 +22,7 @@ From the last three levels D0, D1, D2 (differences d1 = D1 - D0, d2 = D2 - D1):
   observed and nominal orders, p' = clip(p_obs, P_FLOOR, p).
 
 Measured on the sphere and the cylinder (1e-3 <= h/R <= 10, base sizes 0.5 to
-1, three and four levels; benchmarks/calibrate_levels.py): without the safety
+1, three and four levels; studies/calibrate_levels.py): without the safety
 factor the ratio true error / estimate was 0.4-1.6 on the extrapolated branch
 (so |R2 - R1| / (2^q - 1) is nearly asymptotically exact) and 0.46-0.74 on the
 finest-level branch. SAFETY = 2 put every ratio of that grid below 0.82,

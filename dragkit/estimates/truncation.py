@@ -3,7 +3,7 @@
 Pure Python. The outer boundary carries s = 0 instead of the decaying far
 field, which raises D by an amount that decays like a power of L and grows
 with the body's size and its distance from the wall. Measured for the sphere
-and the cylinder (benchmarks/truncation_study.py: Richardson-extrapolated D
+and the cylinder (studies/truncation_study.py: Richardson-extrapolated D
 at 5 <= L/R <= 1280 against the exact drag, 1e-2 <= h/R <= 10):
 
     Delta D(L) ~ K_N (ell/d)^A_N (d/L)^P_N  x ell^(N-2),

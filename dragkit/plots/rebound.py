@@ -9,7 +9,7 @@ Agg canvas of ``_base``; files are written atomically.
 
 Regenerate scenes/figures/fig6-rebound.png (from the repository root)::
 
-    python benchmarks/make_figures.py   # simulate --out, then figure_rebound on the CSVs
+    python -m studies.make_figures   # simulate --out, then figure_rebound on the CSVs
 """
 
 from __future__ import annotations
