@@ -7,7 +7,7 @@ and the relative error against Brenner's exact drag. With --gaps it also times
 rtol 1e-6 at h/R = 1, 1e-2, 1e-4, 1e-6 (gap independence).
 
 Target (issue 2): relative error 1e-6 in <= 0.5 s on the 2-core machine. --quick: rtol
-1e-4 once. Prints only (run_all.py tabulates the --json result).
+1e-4 once. Writes benchmarks/results/bench_drag.json.
 
 Usage: python -m benchmarks.bench_drag [--repeat 3] [--gaps] [--quick] [--json]
 """
@@ -34,7 +34,7 @@ def best_of(repeat: int, **kwargs):
 
 
 def options():
-    parser = harness.parser(__doc__, "")
+    parser = harness.parser(__doc__, "bench_drag.json")
     parser.add_argument("--repeat", type=int, default=3)
     parser.add_argument("--gaps", action="store_true", help="also time rtol 1e-6 against h")
     return parser
@@ -59,7 +59,9 @@ def run(args) -> dict:
                            estimate=result.relative_error_estimate)
         print(f"{label:28s} {result.dofs:9d} {seconds:8.3f} {error:10.1e} "
               f"{result.relative_error_estimate:9.1e}", flush=True)
-    return {"drag": rows}
+    result = {"drag": rows}
+    harness.write_result(args.out, result)
+    return result
 
 
 if __name__ == "__main__":

@@ -5,7 +5,7 @@ Each is timed at rtol 1e-8 (best of ``--repeat`` passes, the whole solve: probe,
 integration, events, diagnostics) and compared with an rtol 1e-12 run of the same problem
 (untimed): relative error in h_min, absolute error in the rebound instant t_rebound.
 
---quick: the rigid scene's runs, one pass each. Prints only (run_all.py tabulates the result).
+--quick: the rigid scene's runs, one pass each. Writes benchmarks/results/bench_ode.json.
 
 Usage: python -m benchmarks.bench_ode [--repeat 3] [--rtol 1e-8] [--quick] [--json]
 """
@@ -36,7 +36,7 @@ def best_time(problem, repeat: int):
 
 
 def options():
-    parser = harness.parser(__doc__, "")
+    parser = harness.parser(__doc__, "bench_ode.json")
     parser.add_argument("--repeat", type=int, default=3, help="passes per run; the best counts")
     parser.add_argument("--rtol", type=float, default=1e-8)
     return parser
@@ -70,13 +70,15 @@ def run(args) -> dict:
               f"{error_t:>11.1e}{run.energy_residual:>12.1e}")
     print(f"total seconds ({len(rows)} runs): {total:.3f} (best of {args.repeat}); first pass "
           f"{first_pass:.3f}   [whole benchmark with references and repeats: {wall:.1f} s]")
-    return {"ode": {
+    result = {"ode": {
         "runs": len(rows), "total_seconds": round(total, 3),
         "first_pass_seconds": round(first_pass, 3),
         "max_err_h_min": max(abs(run.h_min / ref.h_min - 1.0) for _, _, run, ref, _ in rows),
         "max_err_t_rebound": max(abs(run.t_rebound - ref.t_rebound) for _, _, run, ref, _ in rows),
         "max_energy_residual": max(run.energy_residual for _, _, run, _, _ in rows),
     }}
+    harness.write_result(args.out, result)
+    return result
 
 
 if __name__ == "__main__":

@@ -6,7 +6,8 @@ built in a temporary directory with an empty cache, so every point is solved.
 Prints the wall time, the mean per point, the jobs, the machine and its load
 average before the run (a busy machine makes the numbers meaningless).
 
---quick builds 3 points (3 h x 1 xi). Prints only (run_all.py tabulates the result).
+--quick builds 3 points (3 h x 1 xi). Writes benchmarks/results/bench_table.json (every
+build, and the speed-up with --speed-up).
 
 Run (on an otherwise idle machine):
 
@@ -61,7 +62,7 @@ def build(jobs: int, default_threads: bool, grid: dict) -> dict:
 
 
 def options():
-    parser = harness.parser(__doc__, "", jobs=2)
+    parser = harness.parser(__doc__, "bench_table.json", jobs=2)
     parser.add_argument("--speed-up", action="store_true",
                         help="build with 1 job first, then with --jobs, and give the speed-up")
     parser.add_argument("--default-threads", action="store_true",
@@ -76,13 +77,16 @@ def run(args) -> dict:
     for jobs in [1, args.jobs] if args.speed_up else [args.jobs]:
         results.append(build(jobs, args.default_threads, grid))
         print(json.dumps(results[-1]), flush=True)
+    speed_up = None
     if len(results) > 1:
         base = results[0]["wall_seconds"]
-        print(json.dumps({"speed_up": {r["jobs"]: round(base / r["wall_seconds"], 2)
-                                       for r in results}}))
+        speed_up = {r["jobs"]: round(base / r["wall_seconds"], 2) for r in results}
+        print(json.dumps({"speed_up": speed_up}))
     # the workers are child processes: their peak counts too
     children = resource.getrusage(resource.RUSAGE_CHILDREN).ru_maxrss / 1024
-    return {"table": results[-1] | {"peak_rss_children_mb": round(children, 1)}}
+    result = {"table": results[-1] | {"peak_rss_children_mb": round(children, 1)}}
+    harness.write_result(args.out, result | {"builds": results, "speed_up": speed_up})
+    return result
 
 
 if __name__ == "__main__":

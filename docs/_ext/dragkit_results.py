@@ -30,7 +30,8 @@ MAX_CSV_BYTES = 8000  # CSV files up to this size are shown as tables, larger on
 MAX_DEPTH = 4  # deepest heading level; below it nested dicts are flattened to dotted keys
 
 # Which page a results file belongs on; a file not named here goes to Verification.
-PERFORMANCE = ("speed", "bench_fsi", "bench_fsi_inertia", "convergence-")
+PERFORMANCE = ("speed", "bench_fsi", "bench_fsi_inertia", "convergence-", "bench_drag",
+               "bench_ode", "bench_table", "peer_ngsolve")
 # One line per known file: what it holds (no numbers: those come from the file).
 DESCRIPTIONS = {
     "bad_inputs": "Bad or extreme CLI inputs, each in a fresh process under time and memory "
@@ -39,6 +40,14 @@ DESCRIPTIONS = {
                  "diagnostics and its cost.",
     "bench_fsi_inertia": "The paper's full-model run with the fluid's inertia "
                          "(`fluid_inertia`).",
+    "bench_drag": "The drag solver on the sphere at h/R = 0.01: unknowns, seconds and the true "
+                  "error per rtol, and the cost against the gap.",
+    "bench_ode": "The reduced model's runs of the paper (§4.1) at rtol 1e-8: seconds, and the "
+                 "errors against rtol 1e-12.",
+    "bench_table": "A drag table built from an empty cache: wall seconds per point, the jobs, "
+                   "the fit.",
+    "peer_ngsolve": "The same drag solved with NGSolve, the peer comparison: unknowns, seconds "
+                    "and the true error per refinement.",
     "calibrate-": "The reduced model derived from the full model's ball (`dragkit calibrate`): "
                   "modal reduction, law fits, and the distance of the reduced models to the "
                   "full model.",
