@@ -23,11 +23,12 @@ from types import SimpleNamespace
 
 import numpy as np
 
+from benchmarks import harness
 from dragkit.calibrate import ball_mode, reduce_mode
 from dragkit.calibrate.family import Snapshot, h_grid, snapshot_family, write_spec
 from dragkit.calibrate.law import verdict
 from dragkit.calibrate.pipeline import measured_xi_b
-from dragkit.fileio import jsonable, write_json
+from dragkit.fileio import jsonable
 
 ROOT = Path(__file__).resolve().parent.parent
 
@@ -67,7 +68,7 @@ def main(argv=None) -> int:
               "members": [(v, body.name) for v, body in members], "notes": notes,
               "verdict": verdict(columns), "c2_local": local,
               "points": {k: table[k].tolist() for k in ("h", "xi", "D", "error_estimate")}}
-    write_json(ROOT / "benchmarks" / "results" / "calibrate-fsi-snapshots.json", jsonable(record))
+    harness.write_result(harness.RESULTS / "calibrate-fsi-snapshots.json", jsonable(record))
     print(json.dumps(jsonable({k: record[k] for k in ("members", "notes", "c2_local")}), indent=1))
     return 0
 
