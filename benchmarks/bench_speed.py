@@ -1,7 +1,7 @@
 """Benchmark of issue 12 (fast by default): every target, the new code against the old.
 
-    python benchmarks/bench_speed.py [--repeat 5] [--baseline DIR] [--out DIR]
-                                     [--peer PYTHON]
+    python -m benchmarks.bench_speed [--repeat 5] [--solver superlu] [--baseline DIR]
+                                     [--out DIR] [--peer [PYTHON]] [--quick]
 
 Targets (the sphere, N = 3, h/R = 0.01; SuperLU, the solver of the default install):
 
@@ -21,9 +21,6 @@ solvers on the finest system. With --baseline DIR (a checkout of the old code, e
 old code in the same session, and the table gives the ratios. With --peer [PYTHON] (an
 interpreter with NGSolve: the ``bench`` extra) peer_ngsolve.py runs too. Writes
 speed.json and speed.csv to --out (default benchmarks/results). --quick: one pass of each.
-
-Usage: python -m benchmarks.bench_speed [--repeat 5] [--solver superlu] [--baseline DIR]
-           [--peer [PYTHON]] [--quick]
 """
 
 from __future__ import annotations
