@@ -37,6 +37,7 @@ def run_fsi(data: dict, scene_path: Path, *, as_json: bool, out_dir: Path | None
     if explain:
         echo_explain(scene, as_json)
         return 0
+    _note_inertia(scene)
     store = checkpoint_dir(scene, out_dir)
     with closing(_Bars(enabled=not as_json)) as bars:
         try:
@@ -64,6 +65,19 @@ def run_fsi(data: dict, scene_path: Path, *, as_json: bool, out_dir: Path | None
         click.echo(f"dragkit: {run.label}: {status}: {message}; the last checkpoint is kept "
                    f"in {store}: rerun with --resume to continue", err=True)
     return 1 if failed else 0
+
+
+def _note_inertia(scene) -> None:
+    """One line on stderr per quasi-static run whose bulk Reynolds number exceeds 1."""
+    from ..fsi.control.regime import reynolds
+
+    for p in scene.parameters:
+        Re = reynolds(p.rho_f, abs(p.velocity0), p.radius, p.mu)
+        if not p.fluid_inertia and p.mu > 0 and Re > 1:
+            click.echo(f"dragkit: note: mu = {p.mu:g}: the bulk Reynolds number rho_f U R / mu "
+                       f"is {Re:.3g} > 1, and this run is quasi-static Stokes (the paper's "
+                       "model); effects.fluid_inertia = true adds the fluid's inertia",
+                       err=True)
 
 
 def _note_old_tolerances(runs) -> None:

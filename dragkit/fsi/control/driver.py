@@ -143,7 +143,8 @@ class Setup:
             energy["damped"] = f * state.damped
         return energy
 
-    def sample(self, state: State, dt: float, unknowns: int, energy0: float) -> Sample:
+    def sample(self, state: State, dt: float, unknowns: int, energy0: float,
+               pressure_range: float = 0.0) -> Sample:
         interface = self.stepper.interface(state.y)
         e = self.energy(state)
         z_c, w_c = centre_of_mass(self.solid.mass, self.reference_z, self.z_dofs, state.y,
@@ -155,6 +156,7 @@ class Setup:
                       elastic=e["elastic"], dissipated=e["dissipated"],
                       energy_residual=abs(total - energy0) / max(abs(energy0), 1e-300),
                       shape_a=a, shape_d1=d1, dt=dt, unknowns=int(unknowns),
+                      pressure_range=pressure_range,
                       damped=e.get("damped", 0.0))
 
     def frame(self, state: State, info) -> Frame:
@@ -326,7 +328,10 @@ class _Loop:
         for key, value in info.seconds.items():
             history.cost[key] = history.cost.get(key, 0.0) + value
         interface = setup.stepper.interface(new.y)
-        lowest = history.add(setup.sample(new, dt, info.unknowns, history.energy0),
+        pressure_range = float(np.ptp(info.pressure)) if info.pressure is not None \
+            and info.pressure.size else 0.0
+        lowest = history.add(setup.sample(new, dt, info.unknowns, history.energy0,
+                                          pressure_range),
                              profile(interface))
         if lowest and self.observer is not None:
             self.frame_at_min = setup.frame(new, info)

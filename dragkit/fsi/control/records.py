@@ -98,6 +98,8 @@ class Sample:
     # the damped rule's own dissipation so far (run.damping; 0 for the midpoint rule, and
     # in checkpoints written before the column existed)
     damped: float = 0.0
+    # max - min of the fluid pressure over the step's fluid (the film's peak; 0 in vacuum)
+    pressure_range: float = 0.0
 
 
 @dataclass(frozen=True)

@@ -22,7 +22,7 @@ from .records import FSIParameters, RunResult, parameters_record, same_parameter
 
 __all__ = ["LegacyResultWarning", "load_result", "save_result"]
 
-VERSION = 1
+VERSION = 2  # 2: the samples' pressure_range column
 _WHAT = "finished full-model result"
 _ZIP_MAGIC = b"PK\x03\x04"  # every npz is a zip file
 _PICKLE_MAGIC = b"\x80"  # pickle protocols 2 and above begin with PROTO

@@ -37,12 +37,14 @@ from ...fileio import atomic_path, write_csv_table, write_json, write_text
 from ..control.diagnostics import bottom_wave, curve_points
 from ..control.history import H_MIN_DEFINITION
 from ..control.records import Frame, RunResult, Sample, parameters_digest
+from ..control.regime import measured, regime
 
 __all__ = ["SERIES_COLUMNS", "FrameWriter", "summary", "write_profile", "write_pvd",
            "write_run", "write_series"]
 
 SERIES_COLUMNS = ["t", "h", "z_c", "w_c", "kinetic", "elastic", "dissipated",
-                  "energy_residual", "shape_a", "shape_d1", "dt", "unknowns", "damped"]
+                  "energy_residual", "shape_a", "shape_d1", "dt", "unknowns", "damped",
+                  "pressure_range"]
 _SAME_TIME = 1e-12  # relative: two frames at the same time are one
 
 
@@ -66,7 +68,8 @@ def summary(result: RunResult) -> dict:
             "bottom_wave_at_h_min": (None if result.profile_at_h_min is None else
                                      bottom_wave(result.profile_at_h_min, p.radius)),
             "steps": result.steps, "remeshes": result.remeshes, "seconds": result.seconds,
-            "cost": dict(result.cost), "geometry_tol": result.geometry_tol}
+            "cost": dict(result.cost), "geometry_tol": result.geometry_tol,
+            "regime": regime(p), "measured": measured(result)}
 
 
 def write_series(path: str | Path, samples: list[Sample], meta: dict[str, str]) -> Path:

@@ -69,6 +69,7 @@ from ...limits import (
 )
 from ...specfile import NonNegative, Number, Positive, Section, number_list, read_toml, validate
 from ..control.records import FSIParameters
+from ..control.regime import regime
 from ..control.validate import SCENE_KEYS, ParameterError, check_parameters
 
 __all__ = ["RESOLUTIONS", "FSIScene", "SceneSpec", "default_frames", "load_scene", "parse",
@@ -372,5 +373,27 @@ def explain_terms(scene: FSIScene) -> list[dict]:
          + (f"; geometry iteration to {p.geometry_tol:g} of the local gap (run.geometry_tol)"
             if p.geometry_tol is not None else "")),
     ]
-    return [{"term": term, "state": "on" if on else "off", "declared": key in declared,
+    rows = [{"term": term, "state": "on" if on else "off", "declared": key in declared,
              "detail": detail} for term, on, key, detail in rows]
+    return rows + [{"term": f"regime, mu = {run.mu:g}", "state": "on", "declared": None,
+                    "detail": regime_line(run)} for run in scene.parameters]
+
+
+def regime_line(p: FSIParameters) -> str:
+    """The run's regime numbers in one line (:func:`dragkit.fsi.control.regime.regime`)."""
+    numbers = regime(p)
+    parts = [f"Re = {numbers['reynolds']:.3g}", f"St = {numbers['stokes']:.3g}"]
+    if "elastic_gap" in numbers:
+        parts += [f"elastic gap {numbers['elastic_gap']:.3g}" + (
+            f" (DSH; epsilon {numbers['dsh_parameter']:.2g})" if p.dim == 3
+            else " (plane strain, (4 mu U R / (pi E*))^(1/2))")]
+    if numbers["hertz_indentation"] is not None:
+        kind = "sphere" if p.dim == 3 else "line contact"
+        parts += [f"Hertz ({kind}): indentation {numbers['hertz_indentation']:.3g} "
+                  f"= {numbers['hertz_indentation'] / p.radius:.3g} R, contact radius "
+                  f"{numbers['hertz_contact_radius'] / p.radius:.3g} R, time "
+                  f"{numbers['hertz_contact_time']:.3g}, peak pressure "
+                  f"{numbers['hertz_peak_pressure']:.3g}"]
+    if "hertz_over_elastic_gap" in numbers:
+        parts += [f"indentation / elastic gap = {numbers['hertz_over_elastic_gap']:.3g}"]
+    return "; ".join(parts)

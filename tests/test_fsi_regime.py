@@ -1,0 +1,132 @@
+"""The regime numbers of a full-model run (dragkit.fsi.control.regime), against independent
+integrations of the dry impacts they describe and the paper's run."""
+
+import math
+
+import numpy as np
+import pytest
+from conftest import RHO, G, R, paper_run
+from scipy.integrate import solve_ivp
+from scipy.optimize import brentq
+
+from dragkit.fsi.control import regime as rg
+
+U = 0.5  # the paper's impact speed (§4.2)
+E_STAR = rg.contact_modulus(G, None)
+
+
+def _impact(mass, force):
+    """(largest indentation, contact time) of m x'' = -force(x), x(0) = 0, x'(0) = U."""
+    def rhs(t, y):
+        return [y[1], -force(max(y[0], 0.0)) / mass]
+
+    def out(t, y):
+        return y[0]
+
+    def turn(t, y):
+        return y[1]
+
+    out.terminal, out.direction, turn.direction = True, -1, -1
+    solution = solve_ivp(rhs, (0.0, 10.0), [0.0, U], events=(out, turn), rtol=1e-12,
+                         atol=1e-15, max_step=1e-3, method="DOP853")
+    (t_c,), (deepest,) = solution.t_events[0], solution.y_events[1]
+    return float(deepest[0]), float(t_c)
+
+
+def test_the_incompressible_contact_modulus_is_4g():
+    # E* = E / (1 - nu^2) with E = 3 G at nu = 1/2 (Johnson 1985, §5.3)
+    assert rg.contact_modulus(G, None) == pytest.approx(4 * G, rel=1e-15)
+    assert rg.contact_modulus(G, 0.3) == pytest.approx(2 * G * 1.3 / (1 - 0.09), rel=1e-15)
+
+
+def test_the_sphere_hertz_scales_match_an_integrated_impact():
+    # m x'' = -(4/3) E* R^(1/2) x^(3/2): Hertz's force; Johnson's t_c constant 2.87 is
+    # rounded (2.868), hence 1e-3
+    mass = RHO * 4 / 3 * math.pi * R ** 3
+    numbers = rg.hertz_sphere(mass, U, R, E_STAR)
+    delta, t_c = _impact(mass, lambda x: 4 / 3 * E_STAR * math.sqrt(R) * x ** 1.5)
+    assert numbers["indentation"] == pytest.approx(delta, rel=1e-9)
+    assert numbers["contact_time"] == pytest.approx(t_c, rel=1e-3)
+    assert numbers["contact_radius"] == pytest.approx(math.sqrt(R * delta), rel=1e-9)
+
+
+def test_the_line_contact_scales_match_an_integrated_impact():
+    # the plane-strain approach delta(F) = F/(pi E*) (2 ln(4R/b) - 1), inverted by brentq
+    # and integrated as an ODE: the energy balance and the contact time's quadrature
+    mass = RHO * math.pi * R * R
+
+    def approach(F):
+        b = math.sqrt(4 * F * R / (math.pi * E_STAR))
+        return F / (math.pi * E_STAR) * (2 * math.log(4 * R / b) - 1)
+
+    def force(x):
+        return brentq(lambda F: approach(F) - x, 1e-300, 1e5, xtol=1e-14, rtol=1e-14) \
+            if x > 0 else 0.0
+
+    numbers = rg.hertz_line(mass, U, R, E_STAR)
+    delta, t_c = _impact(mass, force)
+    assert numbers["indentation"] == pytest.approx(delta, rel=1e-6)
+    assert numbers["contact_time"] == pytest.approx(t_c, rel=1e-5)
+
+
+def test_the_paper_run_is_hertzian_not_at_the_onset_of_the_two_fifths_law():
+    # the regime of the sweeps (issue 29): delta ~ 0.12 R, a ~ 0.35 R, t_c ~ 0.14,
+    # p0 ~ 4.4e4 at N = 3; St = 22 / mu; Re = 100 at mu = 1e-3; the indentation 25-160
+    # times the DSH gap over mu = 0.1 ... 1e-3
+    ratios = []
+    for mu in (0.1, 1e-3):
+        numbers = rg.regime(paper_run(dim=3, mu=mu))
+        assert numbers["hertz_indentation"] / R == pytest.approx(0.119, rel=0.01)
+        assert numbers["hertz_contact_radius"] / R == pytest.approx(0.345, rel=0.01)
+        assert numbers["hertz_contact_time"] == pytest.approx(0.14, rel=0.01)
+        assert numbers["hertz_peak_pressure"] == pytest.approx(4.4e4, rel=0.01)
+        assert numbers["stokes"] == pytest.approx(RHO * U * 2 * R / (9 * mu), rel=1e-15)
+        ratios.append(numbers["hertz_over_elastic_gap"])
+    assert rg.regime(paper_run(dim=3, mu=1e-3))["reynolds"] == pytest.approx(100.0)
+    assert ratios == pytest.approx([24.9, 157.0], rel=0.01)
+
+
+def test_the_measured_counterparts_come_from_the_result(tmp_path):
+    # a real coarse run past its minimum (the bounce of test_fsi_trust): the film pressure
+    # is recorded per step, the flat and the time near the wall are those of its samples
+    from test_fsi_trust import bounce_scene
+
+    from dragkit.fsi.control import driver
+    from dragkit.fsi.io.scene import load_scene
+
+    (params,) = load_scene(bounce_scene(tmp_path)).parameters
+    result = driver.run(params)
+    numbers = rg.measured(result)
+    assert numbers["peak_film_pressure"] == max(s.pressure_range for s in result.samples) > 0
+    assert 0 < numbers["time_near_wall"] <= params.t_end
+    assert numbers["flat_radius"] >= 0
+
+
+def test_explain_and_the_json_carry_the_regime(capsys, tmp_path):
+    import json
+    from pathlib import Path
+
+    from dragkit.cli import main
+
+    scene = Path(__file__).resolve().parents[1] / "scenes" / "fsi-sweep-3d.toml"
+    assert main(["simulate", str(scene), "--explain"]) == 0
+    out = capsys.readouterr().out
+    assert "regime, mu = 0.001" in out and "Re = 100" in out and "Hertz (sphere)" in out
+    assert main(["simulate", str(scene), "--explain", "--json"]) == 0
+    rows = json.loads(capsys.readouterr().out)
+    assert sum(row["term"].startswith("regime") for row in rows) == 5
+
+
+def test_a_quasi_static_run_above_re_1_is_noted_once_per_viscosity(capsys):
+    # the scene decides what runs: a note on stderr, not an error (the sweep's scene at
+    # mu = 0.1 has Re = 1 exactly: no note; its four smaller viscosities get one each)
+    from pathlib import Path
+
+    from dragkit.cli.simulate_fsi import _note_inertia
+    from dragkit.fsi.io.scene import load_scene
+
+    scene = load_scene(Path(__file__).resolve().parents[1] / "scenes" / "fsi-sweep-3d.toml")
+    _note_inertia(scene)
+    lines = capsys.readouterr().err.splitlines()
+    assert len(lines) == 4 and all("effects.fluid_inertia" in line for line in lines)
+    assert "mu = 0.001: the bulk Reynolds number rho_f U R / mu is 100 > 1" in lines[-1]
