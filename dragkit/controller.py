@@ -13,6 +13,10 @@ unknowns the rtol is predicted to need), so a hopeless request fails at once:
    estimate is below rtol * |D| (at least three levels), or the next level
    would exceed ``max_unknowns``: then the result is returned with
    ``converged = False`` and a message saying why; never a silent wrong number.
+
+:func:`drag` is the one entry point of both methods: ``method="auto"`` (default)
+hands a sphere, cylinder or spheroid within the BEM's floor to the boundary-integral
+solver :mod:`dragkit.bem` (:func:`choose_method`), everything else to the ladder above.
 """
 
 from __future__ import annotations
