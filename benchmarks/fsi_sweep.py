@@ -3,7 +3,7 @@
 Runs scenes/fsi-sweep.toml (N = 2) and scenes/fsi-sweep-3d.toml (N = 3), mu = 0.1, 0.03,
 0.01, 3e-3, 1e-3, in local worker processes (--jobs, default 2), and the runs on ball meshes
 finer at the rim of the flattened bottom, where the default mesh stops the low viscosities as
-contact: for N = 2 scenes/fsi-sweep-low.toml (3e-3, 1e-3; growth 0.04),
+unresolved: for N = 2 scenes/fsi-sweep-low.toml (3e-3, 1e-3; growth 0.04),
 scenes/fsi-sweep-lowest.toml (3e-3, 1e-3; growth 0.015) and scenes/fsi-sweep-finest.toml (3e-4;
 growth 0.005, the axis twice as fine), for N = 3 scenes/fsi-sweep-3d-rim.toml (0.1, 0.03; fine
 at the axis too), scenes/fsi-sweep-3d-rim-fine.toml (0.03, 0.01; growth 0.015),
@@ -13,14 +13,15 @@ finer again).
 The fit takes, per viscosity, one run that passed h_min: that of the last scene listed in
 SCENES_OF_DIM (the finest rim) among those that did. Writes per run h_min,
 t_min, the restitution, the energy lost (dissipated over the initial energy), the exponent
-a of the bottom fit at h_min, whether the ball touched, steps, remeshes and seconds to
+a of the bottom fit at h_min, whether the gap went unresolved at the bottom, steps, remeshes
+and seconds to
 benchmarks/results/fsi_sweep.csv, and the fit h_min ~ C mu^q per N (least squares in
 log-log over the runs that reached t_end, with the standard error of q) against the
 soft-EHL prediction q = 2/5 to benchmarks/results/fsi_sweep.json. q is a trend to report,
 not a target. The Fig. 2 comparison of each sweep with the reduced model is drawn as well.
 
 --finished-only reports the runs that have ended (a result or a run folder, in any process;
-an ended run with a checkpoint, such as a contact stop, is resumed to its end in a few steps)
+an ended run with a checkpoint, such as an unresolved stop, is resumed to its end in a few steps)
 without starting the others: the sweeps can run as separate processes and be tabulated
 together. The run folders are not kept in the repository, so a run that has not ended here
 keeps its row from the previous benchmarks/results/fsi_sweep.json (marked "carried", with
@@ -57,7 +58,7 @@ SCENES_OF_DIM = {2: ("fsi-sweep.toml", "fsi-sweep-low.toml", "fsi-sweep-lowest.t
                      "fsi-sweep-3d-deepest.toml")}
 SOFT_EHL_Q = 0.4
 COLUMNS = ["dim", "mu", "h_min", "t_min", "restitution", "energy_lost", "a_at_h_min",
-           "contact", "bottom_contact", "rebound", "steps", "remeshes", "seconds",
+           "unresolved", "unresolved_at_bottom", "rebound", "steps", "remeshes", "seconds",
            "seconds_per_step", "geometry_tol", "carried"]
 
 
@@ -85,10 +86,18 @@ def _previous_rows(path: Path) -> dict:
     if not path.is_file():
         return {}
     table = json.loads(path.read_text())
-    # a row from before the runs recorded their geometry tolerance had the legacy one
+    # a row from before the runs recorded their geometry tolerance had the legacy one; rows
+    # from before the status "unresolved" named it "contact"
     return {(r["scene"], r["mu"]): {"machine": table.get("machine"),
-                                    "geometry_tol": LEGACY_GEOMETRY_TOL} | r
+                                    "geometry_tol": LEGACY_GEOMETRY_TOL} | _renamed(r)
             for r in table.get("runs", [])}
+
+
+LEGACY_KEYS = {"contact": "unresolved", "bottom_contact": "unresolved_at_bottom"}
+
+
+def _renamed(row: dict) -> dict:
+    return {LEGACY_KEYS.get(key, key): value for key, value in row.items()}
 
 
 def _ended_only(scene, out: Path, dim: int, previous: dict):
@@ -150,7 +159,7 @@ def run(args) -> dict:
         e = f"{r['restitution']:.3f}" if r["restitution"] is not None else "-"
         a = f"{r['a_at_h_min']:.2f}" if r["a_at_h_min"] is not None else "-"
         print(f"{r['dim']:>2}{r['mu']:>8.0e}{r['status']:>9}{r['h_min']:>12.4e}{e:>8}"
-              f"{r['energy_lost']:>8.3f}{a:>7}{str(r['bottom_contact']):>8}{r['steps']:>7}"
+              f"{r['energy_lost']:>8.3f}{a:>7}{str(r['unresolved_at_bottom']):>8}{r['steps']:>7}"
               f"{r['seconds_per_step']:>8.3f}{r['geometry_tol'] or math.nan:>9.0e}  "
               f"{r['scene']}{' (carried)' if r['carried'] else ''}")
     for dim, fit in fits.items():

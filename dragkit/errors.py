@@ -58,6 +58,11 @@ class SolverError(DragkitError, RuntimeError):
     """A computation failed for numerical reasons (not because of bad input)."""
 
 
+class UnresolvedGapError(SolverError):
+    """The gap has closed below what the mesh resolves: a resolution failure, never contact
+    (in the paper's model nothing touches); the message says what would resolve it."""
+
+
 def check_finite(name: str, value: float) -> float:
     """Return ``value`` as a float, or raise InputError if it is not a finite number."""
     try:

@@ -150,7 +150,7 @@ def _result(params, samples, status, message, first):
     return RunResult(
         parameters=params, status=status, message=message + (f"; resumed at step {first}"
                                                              if first else ""),
-        h_min=low.h, t_min=low.t, rebound=end.w_c > 0, contact=False,
+        h_min=low.h, t_min=low.t, rebound=end.w_c > 0, unresolved=False,
         restitution=E if end.w_c > 0 else None, energy_residual=end.energy_residual,
         energy={"kinetic": end.kinetic, "elastic": end.elastic, "dissipated": end.dissipated},
         steps=len(samples) - 1, remeshes=3, seconds=0.01, samples=samples,

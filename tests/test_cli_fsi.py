@@ -49,7 +49,7 @@ frames = [0.3, 0.5, 0.9]
 [compare]
 reduced = "{reduced}"
 """
-JSON_KEYS = {"mu", "h_min", "t_min", "rebound", "contact", "restitution", "energy_residual",
+JSON_KEYS = {"mu", "h_min", "t_min", "rebound", "unresolved", "restitution", "energy_residual",
              "energy", "steps", "remeshes", "seconds", "status", "message"}
 
 
@@ -125,7 +125,7 @@ def test_json_has_one_object_per_mu_with_the_issues_keys(capsys, tmp_path, fake)
     for row in rows:
         assert JSON_KEYS <= set(row)
         assert set(row["energy"]) == {"kinetic", "elastic", "dissipated"}
-        assert row["status"] == "ok" and row["contact"] is False
+        assert row["status"] == "ok" and row["unresolved"] is False
         assert row["restitution"] == pytest.approx(fsi_fake.E)
     assert [call["frame_times"] for call in fake.CALLS] == [(0.3, 0.5, 0.9)] * 2
     # without --out, the finished runs are stored beside the scene (for --resume)
@@ -304,7 +304,7 @@ def test_coarse_real_run_writes_everything(capsys, tmp_path):
     assert (run_dir / "fig7-velocity.png").is_file()
 
 
-def test_a_gap_below_what_the_ball_mesh_resolves_stops_as_contact_in_one_line(
+def test_a_gap_below_what_the_ball_mesh_resolves_stops_as_unresolved_in_one_line(
         capsys, tmp_path):
     # a real coarse run started 1e-12 above the wall: its first step cannot resolve the
     # gap (the ball's bottom edge is ~1e-3 wide), a numerical stop with its reason, said once
@@ -312,9 +312,10 @@ def test_a_gap_below_what_the_ball_mesh_resolves_stops_as_contact_in_one_line(
     code, out, err = run(capsys, scene_file(tmp_path, text), "--json")
     assert code == 1 and "Traceback" not in err
     (line,) = err.strip().splitlines()
-    assert line.startswith("dragkit: fake_mu0.1: contact: the gap h=")
-    assert "contact: contact" not in line and line.endswith("rerun with --resume to continue")
-    assert json.loads(out)[0]["contact"] is True
+    assert line.startswith("dragkit: fake_mu0.1: unresolved: the gap h=")
+    assert "unresolved: unresolved" not in line and "refine the solid's mesh" in line
+    assert line.endswith("rerun with --resume to continue")
+    assert json.loads(out)[0]["unresolved"] is True
 
 
 @pytest.mark.slow  # three coarse runs

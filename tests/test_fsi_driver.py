@@ -1,4 +1,4 @@
-"""The full model's driver: energy identity, vacuum motion, checkpoints, bad input, contact.
+"""The full model's driver: energy identity, vacuum motion, checkpoints, bad input, unresolved.
 
 Coarse runs only (resolution 0, a few steps): the long ones are slow tests and benchmarks.
 """
@@ -104,10 +104,10 @@ def test_frames_at_the_requested_times_then_at_t_min_and_the_end(paper_run):
     assert 0.01 in result.profiles and result.profiles[0.01][:, 0].tolist() == [0.0, 0.0]
 
 
-def test_unresolvable_gap_is_contact_never_silent():
+def test_an_unresolvable_gap_is_unresolved_never_silent():
     # 1e-6 R: the coarse ball's bottom edges are far wider than the lubrication radius
     result = driver.run(dataclasses.replace(PAPER, gap0=0.2e-6, velocity0=-0.01))
-    assert result.status == "contact" and result.contact
+    assert result.status == "unresolved" and result.unresolved
     assert "columns" in result.message
 
 
@@ -315,21 +315,21 @@ def test_stop_after_restitution_ends_the_run_when_the_ball_is_back_at_the_initia
     assert result.samples[-2].h < params.gap0 <= result.samples[-1].h
 
 
-def test_a_contact_stop_after_the_restitution_is_the_lid_not_the_bottom():
+def test_an_unresolved_stop_after_the_restitution_is_the_lid_not_the_bottom():
     # The lower viscosities of the sweep rebound up to the lid of the box, whose gap the
     # coarse top of the solid mesh cannot resolve: the bottom's h_min is measured by then.
     from dragkit.fsi.control.records import RunResult
 
     def result(status, restitution, rebound=True):
         return RunResult(parameters=PAPER, status=status, message="", h_min=1e-4, t_min=0.7,
-                         rebound=rebound, contact=status == "contact",
+                         rebound=rebound, unresolved=status == "unresolved",
                          restitution=restitution, energy_residual=0.0, energy={}, steps=1,
                          remeshes=1, seconds=0.0)
 
-    at_lid = result("contact", 0.79)
-    assert not at_lid.bottom_contact and at_lid.passed_minimum
-    at_bottom = result("contact", None, rebound=False)
-    assert at_bottom.bottom_contact and not at_bottom.passed_minimum
+    at_lid = result("unresolved", 0.79)
+    assert not at_lid.unresolved_at_bottom and at_lid.passed_minimum
+    at_bottom = result("unresolved", None, rebound=False)
+    assert at_bottom.unresolved_at_bottom and not at_bottom.passed_minimum
     assert result("ok", None).passed_minimum and not result("failed", None).passed_minimum
 
 

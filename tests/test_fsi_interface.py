@@ -12,7 +12,7 @@ import numpy as np
 import pytest
 from conftest import smallest_jacobian_ratio
 
-from dragkit.errors import InputError, SolverError
+from dragkit.errors import InputError, SolverError, UnresolvedGapError
 from dragkit.fsi.numerics.fluid import assemble_fluid
 from dragkit.meshing import symmetry_name
 from dragkit.meshing.interface import Container, fluid_mesh
@@ -78,22 +78,22 @@ def test_reaction_rows_sum_to_the_drag():
     assert force == pytest.approx(float(v @ fluid.A @ v), rel=1e-9)
 
 
-def test_too_coarse_an_interface_for_the_gap_is_contact():
-    with pytest.raises(SolverError, match="contact.*columns"):
+def test_too_coarse_an_interface_for_the_gap_is_unresolved():
+    with pytest.raises(SolverError, match="unresolved.*columns"):
         fluid_mesh(circle(1e-5 * R), Container("half-space", L=60 * R), "axis", scale=R)
 
 
-def test_an_edge_that_sags_into_its_gap_is_contact():
+def test_an_edge_that_sags_into_its_gap_is_unresolved():
     # The rim of a flattened ball on a coarse solid mesh (seen at N = 3, resolution 0):
     # an edge whose P2 midpoint dips towards the wall by more than half the gap under it
-    # leaves no room for a valid curved cell; it is contact, not a failed step.
+    # leaves no room for a valid curved cell; it is unresolved, not a failed step.
     nodes = circle(1e-3)
     box = Container("box", width=0.8, height=0.8)
     fluid_mesh(nodes, box, "axis", scale=R)  # the smooth circle meshes
     k = 5  # the midpoint of the sixth edge, lowered by 0.6 of the gap under it
     gap = min(nodes[1, 2 * k], nodes[1, 2 * k + 2])
     nodes[1, 2 * k + 1] = 0.5 * (nodes[1, 2 * k] + nodes[1, 2 * k + 2]) - 0.6 * gap
-    with pytest.raises(SolverError, match="contact.*bends"):
+    with pytest.raises(SolverError, match="unresolved.*bends"):
         fluid_mesh(nodes, box, "axis", scale=R)
 
 
@@ -113,10 +113,10 @@ def test_a_finely_graded_interface_far_from_the_wall_meshes_without_slivers(dim,
     assert smallest_jacobian_ratio(to_skfem(mesh.raw)) > 0  # no curved cell inverted
 
 
-def test_interface_through_the_wall_is_contact_and_bad_shapes_are_refused():
+def test_interface_through_the_wall_is_unresolved_and_bad_shapes_are_refused():
     nodes = circle(0.01)
     nodes[1] -= 0.02
-    with pytest.raises(SolverError, match="contact"):
+    with pytest.raises(UnresolvedGapError, match="unresolved"):
         fluid_mesh(nodes, Container("box", width=0.8, height=0.8), "axis")
     with pytest.raises(InputError, match="axis"):
         fluid_mesh(circle(0.01) + [[0.01], [0.0]], Container("box", width=0.8, height=0.8),
@@ -168,7 +168,7 @@ def test_a_moved_mesh_keeps_its_cells_and_gives_the_exact_drag_at_the_new_gap(di
     assert abs(D / reference_drag(dim, 0.9 * h, R) - 1) < 4e-3
 
 
-def test_a_move_too_large_for_the_mesh_asks_for_a_new_one_and_contact_is_still_contact():
+def test_a_move_too_large_for_the_mesh_asks_for_a_new_one_and_unresolved_stays_so():
     from dragkit.meshing.interface import MOVE_LIMIT, moved_mesh
 
     box = Container("box", width=0.8, height=0.8)
@@ -177,5 +177,5 @@ def test_a_move_too_large_for_the_mesh_asks_for_a_new_one_and_contact_is_still_c
     assert moved_mesh(base, circle(1e-3 * (1 - 2 * MOVE_LIMIT)), box, "axis") is None
     through = circle(1e-3)
     through[1] -= 2e-3
-    with pytest.raises(SolverError, match="contact"):
+    with pytest.raises(UnresolvedGapError, match="unresolved"):
         moved_mesh(base, through, box, "axis")

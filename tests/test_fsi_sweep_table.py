@@ -33,13 +33,14 @@ def _sweep(*args: str) -> None:
     done = subprocess.run([sys.executable, "-m", "benchmarks.fsi_sweep", *args], cwd=ROOT,
                           env=dict(os.environ, PYTHONPATH=path), capture_output=True, text=True)
     assert done.returncode in (0, 1), done.stderr  # 1: a (fake) run did not pass h_min
+    assert "Traceback" not in done.stderr, done.stderr
 
 
 def test_rows_of_runs_not_here_are_carried_and_runs_here_replace_them(tmp_path):
     scene = load_scene(ROOT / "scenes" / "fsi-sweep.toml")
     old = {name: 1.0 for name in COLUMNS if name != "geometry_tol"} | {
         "scene": "fsi-sweep", "dim": 2, "status": "ok", "passed_minimum": True,
-        "bottom_contact": False, "steps": 10}
+        "unresolved_at_bottom": False, "steps": 10}
     previous = {"machine": "an older machine", "runs": [
         old | {"mu": 0.1, "label": "fsi-sweep_mu0.1"},
         old | {"mu": 0.03, "label": "fsi-sweep_mu0.03"}]}

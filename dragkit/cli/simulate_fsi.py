@@ -17,7 +17,7 @@ from .common import ProgressBar, echo_explain, echo_json, echo_table
 
 COLUMNS = [  # the text table: (row key, header, format)
     ("mu", "mu", ".3g"), ("status", "status", "s"), ("h_min", "h_min", ".4e"),
-    ("t_min", "t_min", ".4f"), ("rebound", "rebound", ""), ("contact", "contact", ""),
+    ("t_min", "t_min", ".4f"), ("rebound", "rebound", ""), ("unresolved", "unresolved", ""),
     ("restitution", "e", ".4f"), ("a_at_h_min", "a(h_min)", ".3f"),
     ("energy_residual", "energy_res", ".1e"), ("steps", "steps", "d"),
     ("remeshes", "remeshes", "d"), ("seconds", "seconds", ".1f"),

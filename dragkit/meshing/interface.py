@@ -21,8 +21,8 @@ slivers). A thin gap gets the structured block of :mod:`.gap`, its
 columns placed at the interface vertices under the body (the solid's mesh is graded
 there). An interface too coarse for the gap (columns wider than RESOLUTION times the
 lubrication scale max(x, x_h), x_h where the surface has risen by h above its lowest
-point) raises :class:`~dragkit.errors.SolverError`: the run reports contact instead of
-resolving the gap badly.
+point) raises :class:`~dragkit.errors.UnresolvedGapError`: the run reports the gap as
+unresolved instead of resolving it badly.
 """
 
 from __future__ import annotations
@@ -32,7 +32,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from ..errors import InputError, SolverError
+from ..errors import InputError, SolverError, UnresolvedGapError
 from ._gmsh import _gmsh_session, generate_p2
 from .gap import (
     CROSSOVER,
@@ -155,7 +155,7 @@ def moved_mesh(imesh: InterfaceMesh, interface: np.ndarray, container: Container
     (:data:`dragkit.fsi.numerics.stepper.CARRY_LIMIT`): the mesh keeps its cells, and the Stokes
     matrix its sparsity pattern, which a new gmsh mesh would not. Returns None when a node moves by
     more than ``limit`` (default MOVE_LIMIT) of its gap to the walls (mesh afresh). The
-    interface is checked as :func:`fluid_mesh` checks it (SolverError: contact); the caller
+    interface is checked as :func:`fluid_mesh` checks it (UnresolvedGapError); the caller
     checks the cells.
     """
     nodes = _resolvable(interface, container)
@@ -230,9 +230,10 @@ def _checked_interface(interface, container: Container) -> np.ndarray:
     inside = container.wall_distance(nodes[0], nodes[1])
     if np.any(inside <= 0):
         i = int(np.argmin(inside))
-        raise SolverError(
-            f"the interface touches or crosses the container at ({nodes[0, i]:.3g}, "
-            f"{nodes[1, i]:.3g}): contact")
+        raise UnresolvedGapError(
+            f"unresolved: the interface touches or crosses the container at "
+            f"({nodes[0, i]:.3g}, {nodes[1, i]:.3g}) (a step too long for the gap); take "
+            "smaller steps (run.gap_fraction) or refine the solid's mesh at the bottom")
     return nodes
 
 
@@ -249,7 +250,7 @@ def lubrication_radius(vertices: np.ndarray) -> float:
 
 
 def check_resolution(vertices: np.ndarray) -> None:
-    """Refuse an interface whose columns are too wide for its gap (SolverError: contact).
+    """Refuse an interface whose columns are too wide for its gap (UnresolvedGapError).
 
     Every edge of the lower surface that starts at x < 4 x_h must be at most RESOLUTION
     max(x, x_h) wide: about 1/RESOLUTION columns across the lubrication radius.
@@ -264,8 +265,8 @@ def check_resolution(vertices: np.ndarray) -> None:
     bad = near[width > allowed]
     if bad.size:
         i = int(bad[0])
-        raise SolverError(
-            f"contact: the gap h={h:.3g} needs interface columns of at most "
+        raise UnresolvedGapError(
+            f"unresolved: the gap h={h:.3g} needs interface columns of at most "
             f"{RESOLUTION:g} max(x, x_h) (x_h={x_h:.3g}), but the edge at x={x[i]:.3g} is "
             f"{width[bad[0] == near][0]:.3g} wide; refine the solid's mesh at the bottom")
 
@@ -275,7 +276,7 @@ def check_bend(nodes: np.ndarray, container: Container) -> None:
 
     Such an edge leaves no room for straight-sided cells under it: its curved cell would
     invert (seen at the rim of a flattened ball, where a coarse solid edge sags into the
-    neck of the gap, and on wiggly predicted interfaces). SolverError: contact.
+    neck of the gap, and on wiggly predicted interfaces). UnresolvedGapError.
     """
     a, m, b = nodes[:, 0:-2:2], nodes[:, 1::2], nodes[:, 2::2]
     chord = 0.5 * (a + b)
@@ -284,10 +285,10 @@ def check_bend(nodes: np.ndarray, container: Container) -> None:
     bad = np.flatnonzero(bend > BEND * gap)
     if bad.size:
         i = int(bad[np.argmax(bend[bad] / gap[bad])])
-        raise SolverError(
-            f"contact: the interface edge at x={a[0, i]:.3g} bends by {bend[i]:.3g} towards "
-            f"the wall, more than {BEND:g} of the gap {gap[i]:.3g} under it; refine the "
-            f"solid's mesh there")
+        raise UnresolvedGapError(
+            f"unresolved: the interface edge at x={a[0, i]:.3g} bends by {bend[i]:.3g} "
+            f"towards the wall, more than {BEND:g} of the gap {gap[i]:.3g} under it; refine "
+            "the solid's mesh there")
 
 
 def _block_columns(vertices: np.ndarray, scale: float, c: float) -> int:

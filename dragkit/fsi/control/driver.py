@@ -4,7 +4,7 @@
 solid (incompressible neo-Hookean, or NeoHooke(G, nu)), the container and the stepper
 (:class:`.stepper.CoupledStepper`), and marches to ``t_end``. The loop knows only the
 stepper's interface (``step(state, dt) -> (state, info)``, raising StepError or
-ContactError), as scipy.integrate's solvers are driven.
+UnresolvedGapError), as scipy.integrate's solvers are driven.
 
 Step size. After every accepted step the next dt is the smallest of
 
@@ -22,8 +22,9 @@ a step that exceeds twice a rule is retried with the dt the rules give; a step w
 Newton, mesh or geometry iteration fails is retried with dt / 2, and dt then stays below
 0.8 times the failed step, a ceiling that rises by 2 % per accepted step (without it,
 the growth by 2 after each success met the same failure every other step near contact);
-below DT_MIN t_end the run stops with status "failed" (or "contact" when the interface
-could not resolve the gap) and the reason. Steps also land exactly on the frame times.
+below DT_MIN t_end the run stops with status "failed" (or "unresolved" when the meshes
+could not resolve the gap: a resolution failure, never contact, whose message says what
+would resolve it) and the reason. Steps also land exactly on the frame times.
 """
 
 from __future__ import annotations
@@ -35,7 +36,7 @@ from pathlib import Path
 
 import numpy as np
 
-from ...errors import InputError, IntegrityError
+from ...errors import InputError, IntegrityError, UnresolvedGapError
 from ...estimates import truncation_radius
 from ...geometry import Sphere
 from ...meshing import MeshSizing
@@ -44,7 +45,7 @@ from ...reference import reference_drag
 from ...solid import IncompressibleNeoHooke, NeoHooke, Solid, ball, modes
 from ...stokes.solve import geometry_factor
 from ..numerics.fluid import nodal_pressure
-from ..numerics.stepper import ContactError, CoupledStepper, State, StepError, initial_state
+from ..numerics.stepper import CoupledStepper, State, StepError, initial_state
 from . import checkpoint as ckpt
 from .diagnostics import centre_of_mass, gap, profile, shape_fit
 from .history import History
@@ -277,9 +278,9 @@ class _Loop:
             fresh = self.history.steps % CHECKPOINT_STEPS == 0
             try:
                 new, info = setup.stepper.step(self.state, dt, fresh=fresh)
-            except ContactError as error:
+            except UnresolvedGapError as error:
                 if dt / 4 < DT_MIN * t_end:
-                    return "contact", str(error)
+                    return "unresolved", str(error)
                 self._reject(dt / 4)
                 continue
             except StepError as error:
@@ -371,7 +372,7 @@ class _Loop:
         energy = setup.energy(self.state)
         return RunResult(
             parameters=setup.params, status=status, message=message, h_min=h_min,
-            t_min=t_min, rebound=history.rebound(), contact=status == "contact",
+            t_min=t_min, rebound=history.rebound(), unresolved=status == "unresolved",
             restitution=history.restitution, energy_residual=last.energy_residual,
             energy=energy, steps=history.steps, remeshes=history.remeshes,
             seconds=history.seconds, samples=list(history.samples),

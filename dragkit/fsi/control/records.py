@@ -46,7 +46,7 @@ class FSIParameters:
     stop_after_restitution: bool = False  # end the run once it is back at gap0 moving up
     # growth of the ball's surface edges with the distance from the bottom point (None: the
     # resolution's, 0.1 * 2^(1 - resolution)); smaller resolves the rim of a flattened
-    # bottom, where the low viscosities stop as "contact" on the default mesh
+    # bottom, where the low viscosities stop as "unresolved" on the default mesh
     surface_growth: float | None = None
     # the ball's surface edge length at the bottom point (None: the resolution's,
     # 2e-3 R 2^(1 - resolution)); the N = 3 ball's flattened bottom needs it finer near the axis
@@ -126,12 +126,15 @@ class RunResult:
     """The outcome of one run; failure is data (status, message), as in scipy.integrate."""
 
     parameters: FSIParameters
-    status: str  # "ok", "contact" (the gap closed below what the mesh resolves), "failed"
+    # "ok"; "unresolved": the gap closed below what the meshes resolve (a resolution failure,
+    # never contact: nothing touches in this model; the message says what would resolve it);
+    # "failed": a numerical failure (the message says which)
+    status: str
     message: str
     h_min: float
     t_min: float
     rebound: bool  # the centre of mass moved up again after t_min
-    contact: bool
+    unresolved: bool
     restitution: float | None  # outgoing / incoming centre-of-mass speed at the initial gap
     energy_residual: float  # relative, at the end
     energy: dict[str, float]  # kinetic, elastic, dissipated at the end
@@ -154,15 +157,15 @@ class RunResult:
         return self.status == "ok"
 
     @property
-    def bottom_contact(self) -> bool:
-        """Contact with the wall the ball fell towards: a "contact" stop before the ball came
+    def unresolved_at_bottom(self) -> bool:
+        """Unresolved at the wall the ball fell towards: a stop before the ball came
         back up through the initial gap. A stop after that (the restitution measured) is the
         approach to the lid of a box, where the coarse top of the solid mesh cannot resolve
         the gap; the bottom's h_min and the restitution are measured by then."""
-        return self.status == "contact" and self.restitution is None
+        return self.status == "unresolved" and self.restitution is None
 
     @property
     def passed_minimum(self) -> bool:
         """The run went through h_min and rebounded from the bottom without touching it."""
-        return self.rebound and (self.status == "ok" or (self.status == "contact"
-                                                         and not self.bottom_contact))
+        return self.rebound and (self.status == "ok" or (self.status == "unresolved"
+                                                         and not self.unresolved_at_bottom))

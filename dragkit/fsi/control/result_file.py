@@ -5,8 +5,9 @@
 float arrays, sealed by their sha256); :func:`load_result` reads it back for given
 parameters. A file that fails the seal, or is not such a record, raises
 :class:`~dragkit.errors.IntegrityError` and is left in place. A ``.done`` file of an
-older dragkit (a pickle) is never unpickled: :func:`load_result` returns None with a
-:class:`LegacyResultWarning`, and the run is computed again.
+older dragkit (a pickle) is never unpickled, and one of an older layout is not used:
+:func:`load_result` returns None with a :class:`LegacyResultWarning`, and the run is
+computed again.
 """
 
 from __future__ import annotations
@@ -26,7 +27,7 @@ VERSION = 2  # 2: the samples' pressure_range column
 _WHAT = "finished full-model result"
 _ZIP_MAGIC = b"PK\x03\x04"  # every npz is a zip file
 _PICKLE_MAGIC = b"\x80"  # pickle protocols 2 and above begin with PROTO
-_SCALARS = ("status", "message", "h_min", "t_min", "rebound", "contact", "restitution",
+_SCALARS = ("status", "message", "h_min", "t_min", "rebound", "unresolved", "restitution",
             "energy_residual", "energy", "steps", "remeshes", "seconds", "cost",
             "geometry_tol")
 
@@ -59,9 +60,13 @@ def load_result(path: str | Path, parameters: FSIParameters) -> RunResult | None
             "is computed again"), stacklevel=2)
         return None
     meta, arrays = read_sealed(path, _WHAT)
+    if meta.get("version") != VERSION:  # sealed by dragkit, in an older layout: computed again
+        warnings.warn(LegacyResultWarning(
+            f"{path} was stored by an older dragkit (version {meta.get('version')!r}, this "
+            f"one reads {VERSION}); it is not used, and the run is computed again"),
+            stacklevel=2)
+        return None
     try:
-        if meta["version"] != VERSION:
-            raise ValueError(f"version {meta['version']!r} is not {VERSION}")
         if not same_parameters(meta["parameters"], parameters):
             return None
         nan = math.nan

@@ -58,7 +58,8 @@ def summary(result: RunResult) -> dict:
     return {"mu": p.mu, "dim": p.dim, "status": result.status, "message": result.message,
             "h_min": result.h_min, "t_min": result.t_min, "h_min_definition": H_MIN_DEFINITION,
             "rebound": result.rebound,
-            "contact": result.contact, "bottom_contact": result.bottom_contact,
+            "unresolved": result.unresolved,
+            "unresolved_at_bottom": result.unresolved_at_bottom,
             "restitution": result.restitution,
             "energy_residual": result.energy_residual,
             "energy": {k: result.energy.get(k) for k in ("kinetic", "elastic", "dissipated")}

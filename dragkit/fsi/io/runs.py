@@ -79,7 +79,7 @@ def _is_shipped(folder: Path) -> bool:
 
 def ended(scene: FSIScene, out_dir: str | Path) -> tuple:
     """The scene's parameters whose runs in ``out_dir`` have ended: a stored result, or a run
-    folder with its run.json (a run that stopped with a checkpoint, such as a contact stop,
+    folder with its run.json (a run that stopped with a checkpoint, such as an unresolved stop,
     has the latter; ``simulate(..., resume=True)`` takes it to its end again in a few steps)."""
     store = checkpoint_dir(scene, out_dir)
 

@@ -92,7 +92,7 @@ def _failed(params, message: str, seconds: float):
 
     nan = float("nan")
     return RunResult(parameters=params, status="failed", message=message, h_min=nan,
-                     t_min=nan, rebound=False, contact=False, restitution=None,
+                     t_min=nan, rebound=False, unresolved=False, restitution=None,
                      energy_residual=nan, energy={}, steps=0, remeshes=0, seconds=seconds,
                      geometry_tol=None)
 

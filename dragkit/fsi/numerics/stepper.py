@@ -57,7 +57,7 @@ from dataclasses import dataclass, field
 import numpy as np
 import scipy.sparse as sp
 
-from ...errors import InputError, SolverError
+from ...errors import InputError, SolverError, UnresolvedGapError
 from ...meshing import MeshSizing, symmetry_name
 from ...meshing.interface import MOVE_LIMIT, Container, fluid_mesh, moved_mesh
 from .coupled import Coupling, StepError, solve_step
@@ -74,10 +74,6 @@ NEWTON_CHECK = 0.1  # a geometric Newton step that moved the interface by less (
 # every step (h_min 2.17742e-5): 0.25, 0.1, 0.05 gave h_min +0.51 %, +0.19 %, +0.04 % with 363,
 # 642 and 1065 new meshes in ~2300 steps; the restitution agreed to 1e-6 throughout.
 CARRY_LIMIT = 0.05
-
-
-class ContactError(SolverError):
-    """The gap has closed below what the interface can resolve (or the body left the fluid)."""
 
 
 @dataclass
@@ -177,7 +173,7 @@ class CoupledStepper:
         return np.maximum(self.container.wall_distance(points[0], points[1]), 0.0)
 
     def step(self, state: State, dt: float, fresh: bool = True) -> tuple[State, StepInfo]:
-        """Advance ``state`` by dt; raise StepError (retry smaller) or ContactError.
+        """Advance ``state`` by dt; raise StepError (retry smaller) or UnresolvedGapError.
 
         ``fresh``: begin on a new gmsh mesh; else on the current chain's mesh moved to the
         predicted interface, if it can be (a new gmsh mesh if not), keeping its cells, its
@@ -347,12 +343,12 @@ class CoupledStepper:
 
     @staticmethod
     def _meshing(make):
-        """``make()``, its errors as the step's: contact, or a failed (retried) step."""
+        """``make()``, its errors as the step's: an unresolved gap, or a failed (retried) step."""
         try:
             return make()
+        except UnresolvedGapError:
+            raise
         except SolverError as error:
-            if "contact" in str(error):
-                raise ContactError(str(error)) from None
             raise StepError(f"meshing failed: {error}") from None
         except InputError as error:  # a predicted midpoint interface that is no valid curve
             # (e.g. a node pushed across the axis by the extrapolated guess near contact) is a
@@ -376,5 +372,5 @@ def initial_state(solid, lift: float, velocity: float) -> State:
     return State(t=0.0, y=y, v=v, a=np.zeros(n), dissipated=0.0)
 
 
-__all__ = ["ContactError", "CoupledStepper", "State", "StepError", "StepInfo",
+__all__ = ["UnresolvedGapError", "CoupledStepper", "State", "StepError", "StepInfo",
            "initial_state"]
