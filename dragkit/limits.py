@@ -290,6 +290,9 @@ BEM_FLOOR = {2: 5e-17, 3: 1e-17}  # the floor's coefficient per N
 BEM_FLOOR_EXPONENT = 2.0  # the floor grows like (R/h)^2 (measured 1.8-1.9 per decade)
 BEM_FLOOR_SAFETY = 3.0  # the estimate adds this many floors
 BEM_ROUNDOFF = 1e-13  # relative floor of the assembled and solved system far from the wall
+# Below, the floor grows faster than the model (N = 3, h/R = 1e-6: true error 2.9e-5 against
+# the model's 3e-5): the BEM is not used there (the FEM is)
+BEM_H_RATIO_MIN = 1e-5
 
 
 def bem_floor(h_ratio: float, dim: int) -> float:
@@ -298,12 +301,17 @@ def bem_floor(h_ratio: float, dim: int) -> float:
 
 
 def bem_reachable(rtol: float, h_ratio: float, dim: int) -> bool:
-    """True if the BEM's floor leaves at least half of ``rtol`` to its ladder."""
-    return bem_floor(h_ratio, dim) <= 0.5 * rtol
+    """True if h/R >= BEM_H_RATIO_MIN and the floor leaves at least half of ``rtol``."""
+    return h_ratio >= BEM_H_RATIO_MIN and bem_floor(h_ratio, dim) <= 0.5 * rtol
 
 
 def check_bem_reachable(rtol: float, h_ratio: float, dim: int) -> None:
     """Refuse an rtol below what the BEM can reach at this gap (then the FEM is the method)."""
+    if h_ratio < BEM_H_RATIO_MIN:
+        raise InputError(
+            f"h/R = {h_ratio:g} is below the BEM's range h/R >= {BEM_H_RATIO_MIN:g} (its "
+            "accuracy floor is not calibrated there); use method=\"fem\" (or \"auto\", "
+            "which picks it).")
     if not bem_reachable(rtol, h_ratio, dim):
         raise InputError(
             f"`rtol` = {rtol:g} at h/R = {h_ratio:g} is below what the BEM reaches there "

@@ -44,9 +44,14 @@ def test_auto_takes_the_fem_for_fem_options():
         choose_method(Sphere(), 0.01, 3, 1e-6, "bem", fem_only=True)
 
 
-def test_bem_below_its_floor_is_refused_naming_the_fem():
-    with pytest.raises(InputError, match='method="fem"'):
-        dragkit.drag("sphere", 1e-7, dim=3, rtol=1e-6, method="bem")
+@pytest.mark.parametrize("h, rtol, fragment", [
+    (1e-7, 1e-3, "below the BEM's range"),  # the floor is not calibrated below h/R = 1e-5
+    (1e-5, 1e-7, "below what the BEM reaches"),
+])
+def test_bem_below_its_floor_is_refused_naming_the_fem(h, rtol, fragment):
+    with pytest.raises(InputError, match=fragment) as refused:
+        dragkit.drag("sphere", h, dim=3, rtol=rtol, method="bem")
+    assert 'method="fem"' in str(refused.value)
 
 
 def test_unknown_method_is_refused():
