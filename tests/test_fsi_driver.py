@@ -165,19 +165,36 @@ def test_shape_fit_of_the_undeformed_ball():
 
 
 def test_bottom_wave_sees_a_node_to_node_wave_and_not_the_smooth_shape():
-    # a circle's bottom (graded nodes, as the ball mesh has them) is smooth: the degree-6
-    # fit leaves rounding; a wave alternating from vertex to vertex (the pattern the loose
-    # geometry iteration left, amplitude eps) comes out as its RMS, eps / sqrt(2) ... eps
+    # a circle's bottom (graded nodes, as the ball mesh has them) is smooth: the local
+    # quadratics leave their truncation, ~ the spacing cubed (2e-10 here, 1e-4 of the wave);
+    # a wave alternating from vertex to vertex (the pattern the loose geometry iteration
+    # left, amplitude eps) comes out as eps, to the grading of the nodes
     R = 0.2
     angle = -np.pi / 2 + np.geomspace(1e-3, np.pi, 600) - 1e-3
     nodes = np.vstack([R * np.cos(angle), 0.1 + R + R * np.sin(angle)])
-    assert bottom_wave(nodes, R) < 1e-12
     eps = 2e-6
+    assert bottom_wave(nodes, R) < 1e-3 * eps
     wavy = nodes.copy()
     wavy[1, 0::4] += eps
     wavy[1, 2::4] -= eps
-    assert 0.6 * eps < bottom_wave(wavy, R) < 0.8 * eps
+    assert bottom_wave(wavy, R) == pytest.approx(eps, rel=0.02)
     assert np.isnan(bottom_wave(nodes[:, ::40], R))  # too few nodes in the window
+
+
+def test_the_near_wall_window_takes_in_the_rim_of_a_flattened_bottom():
+    # the minima of the low viscosities lie at the rim of the flat, 0.24 ... 0.36 R from the
+    # axis: a wave there, outside the paper's |x| <= 0.3 R and the old 0.04 R, is seen
+    R = 0.2
+    x = np.linspace(0.0, R, 801)
+    flat = 0.35 * R
+    z = 0.01 + np.where(x < flat, 0.0, (x - flat) ** 2 / (2 * R))  # a flat of radius 0.35 R
+    nodes = np.vstack([np.concatenate([x, x[::-1][1:]]), np.concatenate([z, 0.5 + z[::-1][1:]])])
+    eps = 1e-6
+    rim = (nodes[0, 0::2] > 0.33 * R) & (nodes[0, 0::2] < 0.36 * R)
+    wavy = nodes.copy()
+    wavy[1, 0::2] += np.where(rim, eps * (-1.0) ** np.arange(rim.size), 0.0)
+    assert bottom_wave(nodes, R) < 1e-2 * eps  # the curvature's jump at the rim: 3.5e-9
+    assert bottom_wave(wavy, R) > 0.1 * eps
 
 
 def test_the_damped_rule_keeps_the_balance_and_resumes_bit_identically(tmp_path, monkeypatch):

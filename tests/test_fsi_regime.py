@@ -3,7 +3,6 @@ integrations of the dry impacts they describe and the paper's run."""
 
 import math
 
-import numpy as np
 import pytest
 from conftest import RHO, G, R, paper_run
 from scipy.integrate import solve_ivp
@@ -130,3 +129,23 @@ def test_a_quasi_static_run_above_re_1_is_noted_once_per_viscosity(capsys):
     lines = capsys.readouterr().err.splitlines()
     assert len(lines) == 4 and all("effects.fluid_inertia" in line for line in lines)
     assert "mu = 0.001: the bulk Reynolds number rho_f U R / mu is 100 > 1" in lines[-1]
+
+
+def test_the_minima_by_mechanism_and_their_error_keys(tmp_path):
+    # the axis gap and the rim minimum from the samples' h_axis and x_min (a synthetic
+    # dimple: the lowest point leaves the axis at t = 2, 3), each result with its _error
+    from dragkit.fsi.control.history import RIM_X, minima_by_mechanism
+    from dragkit.fsi.control.records import Sample
+
+    def sample(t, h, x_min, h_axis):
+        return Sample(t=t, h=h, z_c=0, w_c=0, kinetic=0, elastic=0, dissipated=0,
+                      energy_residual=0, shape_a=2, shape_d1=0, dt=1, unknowns=1,
+                      x_min=x_min, h_axis=h_axis)
+
+    samples = [sample(1.0, 3e-4, 0.0, 3e-4), sample(2.0, 2e-4, 0.07, 2.6e-4),
+               sample(3.0, 2.2e-4, 0.06, 2.5e-4), sample(4.0, 4e-4, 0.0, 4e-4)]
+    minima = minima_by_mechanism(samples, R)
+    assert minima == {"h_axis": 2.5e-4, "t_axis": 3.0, "h_rim": 2e-4, "t_rim": 2.0,
+                      "x_rim": 0.07, "x_min": 0.07}
+    assert RIM_X * R < 0.06
+    assert minima_by_mechanism(samples[:1], R)["h_rim"] is None  # never off the axis

@@ -26,7 +26,7 @@ from .history import History, samples_from
 from .records import LEGACY_GEOMETRY_TOL, Frame, FSIParameters, same_parameters
 
 VERSION = 4  # 3: a sealed record (its sha256) with the frame at the minimum so far;
-#              4: the samples' pressure_range column
+#              4: the samples' pressure_range, x_min and h_axis columns
 FRAME_ARRAYS = tuple(f.name for f in fields(Frame) if f.name not in ("t", "index"))
 
 

@@ -9,11 +9,18 @@ from __future__ import annotations
 import numpy as np
 from scipy.optimize import minimize_scalar
 
-SHAPE_WINDOW = 0.3  # the §4.2 fit uses the interface nodes with |x| <= SHAPE_WINDOW * R
+SHAPE_WINDOW = 0.3  # the §4.2 fit uses the interface nodes with |x| <= SHAPE_WINDOW * R ...
+# ... or, if it reaches further, the region near the wall: where the lower surface is less than
+# NEAR_RISE R above its lowest point (0.045 R: exactly 0.3 R on the undeformed ball, x^2/(2R);
+# on a flattened one it takes in the rim of the flat, where the low-viscosity minima lie)
+NEAR_RISE = 0.045
 SHAPE_BOUNDS = (1.0, 40.0)  # the exponent a is searched in this interval
 CURVE_SAMPLES = 8  # points per interface edge in the profile files (the P2 curve, not its nodes)
-WAVE_WINDOW = 0.04  # bottom_wave looks at the lower interface nodes with x <= WAVE_WINDOW * R
-WAVE_DEGREE = 6  # ... against their least-squares polynomial of this degree in x
+WAVE_POINTS = 5  # bottom_wave: each vertex against the quadratic through its WAVE_POINTS
+# ... whose residual at the middle of an alternating +-eps pattern is 48/35 eps (equal spacing:
+# the normal equations of the 5-point quadratic): the measure is divided by it
+WAVE_GAIN = 48.0 / 35.0
+RIM_X = 0.05  # a lowest point further than RIM_X R from the axis is at the rim (not the axis)
 
 
 def gap(interface: np.ndarray) -> float:
@@ -35,16 +42,35 @@ def gap(interface: np.ndarray) -> float:
     return lowest
 
 
+def lowest_point(interface: np.ndarray) -> tuple[float, float]:
+    """(h, x): the gap (:func:`gap`) and the distance from the axis of the vertex where the
+    lower surface is lowest (the P2 curve's minimum lies within an edge of it)."""
+    vertices = interface[:, 0::2]
+    k = int(np.argmin(vertices[1]))
+    return gap(interface), float(vertices[0, k])
+
+
+def near_wall(interface: np.ndarray, radius: float) -> np.ndarray:
+    """The mask of the lower surface's nodes near the wall: |x| <= SHAPE_WINDOW R, or less
+    than NEAR_RISE R above the lowest point (whichever reaches further)."""
+    x, z = interface
+    lower = np.arange(x.size) <= int(np.argmax(x))
+    low = lower & (z - z[lower].min() <= NEAR_RISE * radius)
+    reach = max(SHAPE_WINDOW * radius, float(x[low].max()))
+    return lower & (x <= reach)
+
+
 def shape_fit(interface: np.ndarray, radius: float) -> tuple[float, float]:
     """(a, d1) of the §4.2 fit z = d1 + d2 |x|^a with d2 = 1/(2R), least squares in z.
 
-    Fitted on the interface nodes of the lower surface with |x| <= SHAPE_WINDOW R (in the
-    scene's units, as the paper's fit is: d2 = 2.5 for R = 0.2). For the undeformed ball
-    this gives a = 2.00 (R = 0.2; the circle is not exactly a parabola); flattening raises a.
+    Fitted on the interface nodes of the lower surface near the wall (:func:`near_wall`:
+    |x| <= SHAPE_WINDOW R as in the paper, further where the ball has flattened, rim
+    included; in the scene's units, as the paper's fit is: d2 = 2.5 for R = 0.2). For the
+    undeformed ball this gives a = 2.00 (R = 0.2; the circle is not exactly a parabola);
+    flattening raises a.
     """
     x, z = interface
-    lower = np.arange(x.size) <= int(np.argmax(x))
-    mask = lower & (x <= SHAPE_WINDOW * radius)
+    mask = near_wall(interface, radius)
     x, z = x[mask], z[mask]
     d2 = 1.0 / (2.0 * radius)
 
@@ -62,22 +88,31 @@ def shape_fit(interface: np.ndarray, radius: float) -> tuple[float, float]:
 
 
 def bottom_wave(interface: np.ndarray, radius: float) -> float:
-    """RMS of the bottom's node-to-node roughness near the axis (length, the scene's units).
+    """The bottom's node-to-node roughness near the wall (length, the scene's units): the
+    amplitude of a wave alternating from vertex to vertex.
 
-    The lower interface nodes with x <= WAVE_WINDOW R minus their least-squares polynomial
-    of degree WAVE_DEGREE in x: what no smooth bottom has. For the paper's ball at h_min the
-    fit's own error is ~1e-8 m; a geometry iteration left at 1 % of the local gap put a wave
-    of ~1e-6 m there (0.3 % of h_min; dragkit.fsi.control.driver.GEOMETRY_TOL). Accepts a
-    :func:`profile` as well (the offset is fitted away). nan with fewer than
-    2 (WAVE_DEGREE + 1) nodes in the window (a coarse ball mesh).
+    The RMS over the vertices of the lower surface near the wall (:func:`near_wall`, rim
+    included) of each vertex minus the least-squares quadratic in x through it and its
+    WAVE_POINTS - 1 neighbours, over WAVE_GAIN: what no smooth bottom has (a smooth curve
+    leaves the quadratic's truncation, ~ the node spacing cubed; an alternating wave of
+    amplitude eps gives eps). A geometry iteration left
+    at 1 % of the local gap put such a wave on the paper's ball (0.3 % of h_min;
+    dragkit.fsi.control.driver.GEOMETRY_TOL). Accepts a :func:`profile` as well. nan with
+    fewer than 2 WAVE_POINTS vertices there (a coarse ball mesh).
     """
-    x, z = np.asarray(interface, dtype=float)
-    lower = np.arange(x.size) <= int(np.argmax(x))
-    mask = lower & (x <= WAVE_WINDOW * radius)
-    if mask.sum() < 2 * (WAVE_DEGREE + 1):
+    xz = np.asarray(interface, dtype=float)
+    mask = near_wall(xz, radius)[0::2]
+    x, z = xz[0, 0::2][mask], xz[1, 0::2][mask]
+    if x.size < 2 * WAVE_POINTS:
         return float("nan")
-    fit = np.polynomial.Polynomial.fit(x[mask], z[mask], WAVE_DEGREE)
-    return float(np.sqrt(np.mean((z[mask] - fit(x[mask])) ** 2)))
+    half = WAVE_POINTS // 2
+    residuals = []
+    for k in range(half, x.size - half):
+        window = slice(k - half, k + half + 1)
+        offset = x[window] - x[k]
+        coefficients = np.polyfit(offset, z[window], 2)
+        residuals.append(z[k] - coefficients[-1])
+    return float(np.sqrt(np.mean(np.square(residuals)))) / WAVE_GAIN
 
 
 def curve_points(interface: np.ndarray, per_edge: int = CURVE_SAMPLES) -> np.ndarray:

@@ -47,7 +47,7 @@ from ...stokes.solve import geometry_factor
 from ..numerics.fluid import nodal_pressure
 from ..numerics.stepper import CoupledStepper, State, StepError, initial_state
 from . import checkpoint as ckpt
-from .diagnostics import centre_of_mass, gap, profile, shape_fit
+from .diagnostics import centre_of_mass, lowest_point, profile, shape_fit
 from .history import History
 from .records import Frame, FSIParameters, RunResult, Sample
 from .validate import check_parameters
@@ -153,11 +153,13 @@ class Setup:
         a, d1 = shape_fit(interface, self.params.radius)
         total = e["kinetic"] + e["elastic"] + e["potential"] + e["dissipated"] \
             + e.get("numerical", 0.0) + e.get("damped", 0.0)
-        return Sample(t=state.t, h=gap(interface), z_c=z_c, w_c=w_c, kinetic=e["kinetic"],
+        h, x_min = lowest_point(interface)
+        return Sample(t=state.t, h=h, z_c=z_c, w_c=w_c, kinetic=e["kinetic"],
                       elastic=e["elastic"], dissipated=e["dissipated"],
                       energy_residual=abs(total - energy0) / max(abs(energy0), 1e-300),
                       shape_a=a, shape_d1=d1, dt=dt, unknowns=int(unknowns),
-                      pressure_range=pressure_range,
+                      pressure_range=pressure_range, x_min=x_min,
+                      h_axis=float(interface[1, 0]),  # the bottom wall is z = 0
                       damped=e.get("damped", 0.0))
 
     def frame(self, state: State, info) -> Frame:

@@ -90,6 +90,34 @@ class History:
         return samples_from(table)
 
 
+# the share of the radius beyond which a lowest point is at the rim, not on the axis
+RIM_X = 0.05
+
+
+def minima_by_mechanism(samples: list[Sample], radius: float) -> dict:
+    """The axis (dimple centre) gap and the rim minimum, each with its time (issue 29):
+
+    h_axis, t_axis   the lowest gap on the axis over the run (a sample)
+    h_rim, t_rim,    the lowest gap of the samples whose lowest point lies more than
+    x_rim            RIM_X R from the axis, with that distance (None: never off the axis)
+    x_min            the distance from the axis of the lowest point at the lowest sample
+    """
+    out = dict.fromkeys(("h_axis", "t_axis", "h_rim", "t_rim", "x_rim", "x_min"))
+    if not samples:
+        return out
+    lowest = min(samples, key=lambda s: s.h)
+    out["x_min"] = lowest.x_min
+    axis = [s for s in samples if np.isfinite(s.h_axis)]
+    if axis:
+        best = min(axis, key=lambda s: s.h_axis)
+        out |= {"h_axis": best.h_axis, "t_axis": best.t}
+    rim = [s for s in samples if s.x_min > RIM_X * radius]
+    if rim:
+        best = min(rim, key=lambda s: s.h)
+        out |= {"h_rim": best.h, "t_rim": best.t, "x_rim": best.x_min}
+    return out
+
+
 def samples_table(samples: list[Sample]) -> np.ndarray:
     """Samples as a (steps, fields) float array, columns in SAMPLE_FIELDS order."""
     return np.array([astuple(s) for s in samples], dtype=float).reshape(-1, len(SAMPLE_FIELDS))

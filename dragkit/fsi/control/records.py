@@ -100,6 +100,8 @@ class Sample:
     damped: float = 0.0
     # max - min of the fluid pressure over the step's fluid (the film's peak; 0 in vacuum)
     pressure_range: float = 0.0
+    x_min: float = 0.0  # distance from the axis of the lowest point (the rim of a dimple)
+    h_axis: float = float("nan")  # the gap on the axis (the dimple's centre)
 
 
 @dataclass(frozen=True)

@@ -23,7 +23,7 @@ from .records import FSIParameters, RunResult, parameters_record, same_parameter
 
 __all__ = ["LegacyResultWarning", "load_result", "save_result"]
 
-VERSION = 2  # 2: the samples' pressure_range column
+VERSION = 2  # 2: the samples' pressure_range, x_min and h_axis columns
 _WHAT = "finished full-model result"
 _ZIP_MAGIC = b"PK\x03\x04"  # every npz is a zip file
 _PICKLE_MAGIC = b"\x80"  # pickle protocols 2 and above begin with PROTO

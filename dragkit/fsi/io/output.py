@@ -35,7 +35,7 @@ import numpy as np
 from ...errors import InputError
 from ...fileio import atomic_path, write_csv_table, write_json, write_text
 from ..control.diagnostics import bottom_wave, curve_points
-from ..control.history import H_MIN_DEFINITION
+from ..control.history import H_MIN_DEFINITION, minima_by_mechanism
 from ..control.records import Frame, RunResult, Sample, parameters_digest
 from ..control.regime import measured, regime
 
@@ -44,7 +44,11 @@ __all__ = ["SERIES_COLUMNS", "FrameWriter", "summary", "write_profile", "write_p
 
 SERIES_COLUMNS = ["t", "h", "z_c", "w_c", "kinetic", "elastic", "dissipated",
                   "energy_residual", "shape_a", "shape_d1", "dt", "unknowns", "damped",
-                  "pressure_range"]
+                  "pressure_range", "x_min", "h_axis"]
+# the results that carry an estimate of their error beside them (``KEY_error``): None for a
+# single run (unknown), the ladder's estimate for a run of several resolutions
+ESTIMATED = ("h_min", "t_min", "x_min", "restitution", "energy_lost", "h_axis", "t_axis",
+             "h_rim", "t_rim", "x_rim")
 _SAME_TIME = 1e-12  # relative: two frames at the same time are one
 
 
@@ -70,7 +74,14 @@ def summary(result: RunResult) -> dict:
                                      bottom_wave(result.profile_at_h_min, p.radius)),
             "steps": result.steps, "remeshes": result.remeshes, "seconds": result.seconds,
             "cost": dict(result.cost), "geometry_tol": result.geometry_tol,
-            "regime": regime(p), "measured": measured(result)}
+            "regime": regime(p), "measured": measured(result)} | _with_errors(
+                minima_by_mechanism(samples, p.radius))
+
+
+def _with_errors(minima: dict) -> dict:
+    """The minima by mechanism, and a ``KEY_error`` (None: a single run) for every estimated
+    result (ESTIMATED)."""
+    return minima | {f"{key}_error": None for key in ESTIMATED}
 
 
 def write_series(path: str | Path, samples: list[Sample], meta: dict[str, str]) -> Path:
