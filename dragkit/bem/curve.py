@@ -21,7 +21,8 @@ __all__ = ["CurvePiece", "floor_length", "focus_points", "lubrication_radius", "
 
 JOINT_SCALE = 1e-2  # grading length at a joint of two pieces (curvature jumps), times scale
 # (1e-4 gave the same D to 12 digits for power bodies, with 1.9x the nodes)
-AXIS_SCALE = 1e-3  # grading length at the axis of a power body of non-integer alpha, times x_h
+AXIS_SCALE = 1e-2  # grading length at the axis of a power body of non-integer alpha, times x_h
+# (0.1 still gave D to 1e-12 at alpha = 1.5 and to 9e-11, within the estimate, at 0.25)
 
 
 @dataclass(frozen=True)
