@@ -108,3 +108,19 @@ def test_hard_thin_flat_edge_is_not_claimed_converged():
         assert abs(record["D"] / 4.717358765e15 - 1) <= record["error_estimate"] / record["D"]
     else:
         assert record["message"].startswith("not converged (BEM)")
+
+
+@pytest.mark.slow
+def test_dimpled_profile_bem_agrees_with_the_fem():
+    """A ring-shaped lowest point (x = 0.072): the panels are graded about the ring.
+
+    Measured: h = 1e-3 distance 5.7e-8, h = 1e-2 3.9e-6, against estimates ~3e-5 and 1e-5
+    (the profile's sampling error dominates both).
+    """
+    theta = np.linspace(0.0, np.pi, 801)
+    x = np.sin(theta)
+    z = 1.0 - np.cos(theta) + 0.01 * np.exp(-(np.sin(theta) / 0.05) ** 2)
+    x[-1] = 0.0
+    body = Profile(x=tuple(x), z=tuple(z), name="dimple")
+    assert body.lowest_x > 0.05
+    _agree(body, 1e-3, 3, rtol_fem=1e-4, rtol_bem=1e-4)
