@@ -10,7 +10,7 @@ from pathlib import Path
 
 import click
 
-from .common import JSON, OUTPUT_DIR, count, echo_explain, echo_json, echo_table
+from .common import JSON, OUTPUT_DIR, Number, count, echo_explain, echo_json, echo_table
 from .table import MAX_JOBS
 
 COLUMNS = [  # the text table: (row key, header, format)
@@ -43,11 +43,18 @@ LEGEND = ("outcome: done = reached t_end, stopped = ended by the stop_height eve
                    f"most {MAX_JOBS}).")
 @click.option("--scheduler", default=None, metavar="ADDRESS",
               help="Full model: run the viscosities on a Dask cluster, e.g. tcp://host:8786.")
+@click.option("--rtol", type=Number(0.0, 1.0, low_open=True), default=None,
+              help="Full model: estimate every result's error from a ladder of resolutions "
+                   "0, 1, 2 (three runs per viscosity, ~6x the cost of one at level 1); the "
+                   "JSON gives KEY_error beside h_min, t_min, restitution, ...")
+@click.option("--levels", default=None, metavar="K,K,...",
+              help="Full model: the ladder's resolutions, e.g. 0,1,2 (instead of --rtol).")
 @click.option("--force", is_flag=True,
               help="Full model: replace stored runs of other parameters under the same names "
                    "(without it such a rerun is refused).")
 def command(scene: Path, as_json: bool, out_dir: Path | None, explain: bool, resume: bool,
-            jobs: int | None, scheduler: str | None, force: bool) -> int:
+            jobs: int | None, scheduler: str | None, rtol: float | None, levels: str | None,
+            force: bool) -> int:
     """Run SCENE (one run per viscosity) and report each run.
 
     SCENE is a TOML file or the name of a shipped scene (paper-deformable,
@@ -71,12 +78,13 @@ def command(scene: Path, as_json: bool, out_dir: Path | None, explain: bool, res
 
         return run_fsi({"model": model, **data}, scene, as_json=as_json, out_dir=out_dir,
                        explain=explain, resume=resume, jobs=jobs or 1, scheduler=scheduler,
-                       force=force)
+                       force=force, rtol=rtol, levels=_levels(levels))
     if model != "reduced":
         raise SpecError(scene, "model", f"must be 'fsi' (the full model) or 'reduced' (the "
                         f"default); got {model!r}.")
     stray = [name for name, value in [("--resume", resume), ("--jobs", jobs),
-                                      ("--scheduler", scheduler), ("--force", force)] if value]
+                                      ("--scheduler", scheduler), ("--force", force),
+                                      ("--rtol", rtol), ("--levels", levels)] if value]
     if stray:
         raise click.UsageError(f"{', '.join(stray)} applies to full-model scenes "
                                "(model = \"fsi\") only.")
@@ -101,6 +109,17 @@ def command(scene: Path, as_json: bool, out_dir: Path | None, explain: bool, res
     if out_dir is not None:
         _write_outputs(loaded, results, out_dir, quiet=as_json)
     return 0 if all(result.success for result in results) else 1
+
+
+def _levels(text: str | None) -> tuple[int, ...] | None:
+    """--levels 0,1,2 as integers (a usage error otherwise)."""
+    if text is None:
+        return None
+    try:
+        return tuple(int(part) for part in text.split(","))
+    except ValueError:
+        raise click.BadParameter(f"expected resolutions separated by commas, e.g. 0,1,2; got "
+                                 f"{text!r}.", param_hint="'--levels'") from None
 
 
 def _write_outputs(scene, results, out_dir: Path, quiet: bool) -> None:

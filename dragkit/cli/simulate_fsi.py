@@ -17,8 +17,10 @@ from .common import ProgressBar, echo_explain, echo_json, echo_table
 
 COLUMNS = [  # the text table: (row key, header, format)
     ("mu", "mu", ".3g"), ("status", "status", "s"), ("h_min", "h_min", ".4e"),
+    ("h_min_error", "+-", ".1e"),
     ("t_min", "t_min", ".4f"), ("rebound", "rebound", ""), ("unresolved", "unresolved", ""),
-    ("restitution", "e", ".4f"), ("a_at_h_min", "a(h_min)", ".3f"),
+    ("restitution", "e", ".4f"), ("restitution_error", "+-", ".1e"),
+    ("a_at_h_min", "a(h_min)", ".3f"),
     ("energy_residual", "energy_res", ".1e"), ("steps", "steps", "d"),
     ("remeshes", "remeshes", "d"), ("seconds", "seconds", ".1f"),
 ]
@@ -27,13 +29,16 @@ DRIVER: str | None = None  # None: dragkit.fsi.io.worker.DRIVER, the real core
 
 def run_fsi(data: dict, scene_path: Path, *, as_json: bool, out_dir: Path | None,
             explain: bool, resume: bool, jobs: int, scheduler: str | None,
-            force: bool = False) -> int:
+            force: bool = False, rtol: float | None = None,
+            levels: tuple[int, ...] | None = None) -> int:
     """Validate, explain or run the full-model scene given as parsed TOML; return the exit code."""
+    from ..fsi.io.ladder import levels_for, run_ladder
     from ..fsi.io.runs import checkpoint_dir, simulate
     from ..fsi.io.scene import parse_scene
     from ..fsi.io.worker import DRIVER as REAL_DRIVER
 
     scene = parse_scene(data, scene_path)
+    ladder = levels_for(rtol, levels) if rtol is not None or levels is not None else None
     if explain:
         echo_explain(scene, as_json)
         return 0
@@ -41,14 +46,18 @@ def run_fsi(data: dict, scene_path: Path, *, as_json: bool, out_dir: Path | None
     store = checkpoint_dir(scene, out_dir)
     with closing(_Bars(enabled=not as_json)) as bars:
         try:
-            runs = simulate(scene, out_dir, jobs=jobs, scheduler=scheduler, resume=resume,
-                            driver=DRIVER or REAL_DRIVER, progress=bars, force=force)
+            options = dict(jobs=jobs, scheduler=scheduler, resume=resume,
+                           driver=DRIVER or REAL_DRIVER, progress=bars, force=force)
+            if ladder is None:
+                runs = simulate(scene, out_dir, **options)
+                rows = [{"label": run.label, **_summary(run)} for run in runs]
+            else:
+                runs, rows = run_ladder(scene, ladder, out_dir, **options)
         except KeyboardInterrupt:
             bars.close()
             click.echo(f"dragkit: interrupted; the finished runs and the last checkpoints are "
                        f"kept in {store}: rerun with --resume to continue.", err=True)
             raise
-    rows = [{"label": run.label, **_summary(run)} for run in runs]
     written = _write_outputs(scene, runs, rows, out_dir) if out_dir is not None else []
     if as_json:
         echo_json(rows)

@@ -55,9 +55,11 @@ class FSIRun:
         return self.result.success
 
 
-def run_label(scene: FSIScene, mu: float) -> str:
-    """The run's name in files: ``SCENE_muMU``."""
-    return f"{scene.name}_mu{mu:g}"
+def run_label(scene: FSIScene, params) -> str:
+    """The run's name in files: ``SCENE_muMU``; ``SCENE_muMU_rLEVEL`` for a run of a ladder
+    of resolutions (:mod:`.ladder`: each level is a run of its own)."""
+    label = f"{scene.name}_mu{params.mu:g}"
+    return f"{label}_r{params.resolution}" if scene.ladder else label
 
 
 def checkpoint_dir(scene: FSIScene, out_dir: str | Path | None) -> Path:
@@ -84,7 +86,7 @@ def ended(scene: FSIScene, out_dir: str | Path) -> tuple:
     store = checkpoint_dir(scene, out_dir)
 
     def has_ended(p) -> bool:
-        label = run_label(scene, p.mu)
+        label = run_label(scene, p)
         return (store / f"{label}.done").exists() or (Path(out_dir) / label / "run.json").exists()
 
     return tuple(p for p in scene.parameters if has_ended(p))
@@ -96,7 +98,7 @@ def make_tasks(scene: FSIScene, out_dir: str | Path | None = None, *, resume: bo
     store = checkpoint_dir(scene, out_dir)
     tasks = []
     for params in scene.parameters:
-        label = run_label(scene, params.mu)
+        label = run_label(scene, params)
         digest = hashlib.sha256(repr((sorted(asdict(params).items()), driver)).encode())
         tasks.append(RunTask(
             key=f"{label}-{digest.hexdigest()[:12]}", label=label, parameters=params,

@@ -189,6 +189,7 @@ class FSIScene:
     spec: SceneSpec
     parameters: tuple[FSIParameters, ...]
     declared: frozenset[str]  # dotted keys present in the file ("effects.body_force", ...)
+    ladder: bool = False  # the runs are the levels of a ladder of resolutions (.ladder)
 
     @property
     def label(self) -> str:

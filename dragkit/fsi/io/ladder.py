@@ -1,0 +1,156 @@
+"""An error estimate for the full model: a ladder of resolutions, as the drag solver has.
+
+``run_ladder(scene, levels)`` runs every viscosity of a scene at each resolution level
+(0 coarse ... 3 finest: a level halves the solid's mesh and the step rule's gap fraction,
+quarters the local error tolerance and refines the fluid mesh; :mod:`dragkit.fsi.control.
+driver`). Each level is a run of its own, labelled ``SCENE_muMU_rLEVEL``: the runs are
+independent tasks (``jobs``, ``scheduler``), each resumes after a kill, and the one-writer
+rule of :mod:`.runs` holds per level.
+
+For every estimated result q (:data:`dragkit.fsi.io.output.ESTIMATED`: h_min, t_min, the
+restitution, ...), the ladder's values q_0, q_1, q_2 (coarsest first) give
+
+* the observed order p = log2((q_1 - q_0) / (q_2 - q_1)) when the differences shrink
+  with one sign, clipped to [P_MIN, P_MAX] (the levels refine several things at once, and
+  no single nominal order applies), and the error of the finest value
+  SAFETY |q_2 - q_1| / (2^p - 1), the geometric tail of the remaining differences;
+* otherwise (differences of both signs or growing, or two levels only) the more
+  pessimistic SAFETY max |q_k - q_(k-1)|;
+
+plus the sampling uncertainty of the finest run (:func:`sampling_uncertainty`: where its
+samples fall decides h_min, t_min and the restitution to within a step). The value
+reported is the finest level's: no extrapolation, whose gain the noise would not carry.
+SAFETY is calibrated on runs finer than their ladders (``python -m benchmarks.bench_fsi_ladder``,
+results in benchmarks/results/fsi_ladder.json).
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+from collections.abc import Sequence
+
+from ...errors import InputError
+from .output import ESTIMATED, summary
+from .runs import FSIRun, simulate
+from .scene import FSIScene
+
+__all__ = ["DEFAULT_LEVELS", "MIN_RTOL", "SAFETY", "Estimate", "estimate", "ladder_scene",
+           "levels_for", "run_ladder", "sampling_uncertainty"]
+
+DEFAULT_LEVELS = (0, 1, 2)  # the ladder of --rtol: 3 levels, 6x the cost of level 1
+SAFETY = 2.0  # multiplies the ladder's error (calibrated: see the module docstring)
+P_MIN, P_MAX = 0.5, 3.0  # the observed order is clipped to this range
+# the smallest rtol a ladder of levels 0 ... 2 is known to reach on h_min: the paper's run
+# (benchmarks/results/fsi_convergence.json: |q2 - q1| = 4.6e-7 of h_min = 4.2e-4, 1.1e-3)
+MIN_RTOL = 2e-3
+
+
+@dataclasses.dataclass(frozen=True)
+class Estimate:
+    """One result of a ladder: the finest level's value, its estimated error, how."""
+
+    value: float | None
+    error: float | None
+    observed_order: float | None
+    method: str  # "ladder" (converging levels), "spread" (not converging), "unknown"
+
+
+def estimate(values: Sequence[float | None], noise: float = 0.0) -> Estimate:
+    """The error of the finest of ``values`` (coarsest first), as in the module docstring."""
+    if len(values) < 2 or any(v is None or not math.isfinite(v) for v in values):
+        last = values[-1] if values else None
+        return Estimate(last, None, None, "unknown")
+    finest = float(values[-1])
+    d = [b - a for a, b in zip(values[:-1], values[1:])]
+    if len(d) >= 2 and d[-2] * d[-1] > 0 and abs(d[-1]) < abs(d[-2]):
+        p = min(max(math.log2(d[-2] / d[-1]), P_MIN), P_MAX)
+        return Estimate(finest, SAFETY * abs(d[-1]) / (2.0**p - 1.0) + noise, p, "ladder")
+    return Estimate(finest, SAFETY * max(abs(x) for x in d) + noise, None, "spread")
+
+
+def sampling_uncertainty(result) -> dict:
+    """What the run's discrete samples leave open, per result (0 where nothing does):
+
+    h_min        the vertex of the parabola through the lowest samples against the lowest
+                 sample itself
+    t_min        half the step at the lowest sample
+    restitution  half the change of the centre's velocity over the step that crossed the
+                 initial gap, over the incoming speed
+    """
+    samples = result.samples
+    out = dict.fromkeys(ESTIMATED, 0.0)
+    if len(samples) < 2:
+        return out
+    k = min(range(len(samples)), key=lambda i: samples[i].h)
+    out["h_min"] = abs(result.h_min - samples[k].h) if math.isfinite(result.h_min) else 0.0
+    steps = [samples[i].dt for i in (k, k + 1) if 0 < i < len(samples)]
+    out["t_min"] = 0.5 * max(steps, default=0.0)
+    p = result.parameters
+    if result.restitution is not None and p.velocity0:
+        crossing = next((i for i in range(1, len(samples)) if samples[i].t > result.t_min
+                         and samples[i - 1].h < p.gap0 <= samples[i].h), None)
+        if crossing is not None:
+            jump = abs(samples[crossing].w_c - samples[crossing - 1].w_c)
+            out["restitution"] = 0.5 * jump / abs(p.velocity0)
+    return out
+
+
+def levels_for(rtol: float | None, levels: Sequence[int] | None) -> tuple[int, ...]:
+    """The levels to run: ``levels`` as given, else DEFAULT_LEVELS for ``rtol``; InputError
+    for an rtol below what the ladder reaches (MIN_RTOL) or levels that are no ladder."""
+    if levels is None:
+        if rtol is None:
+            raise InputError("give the ladder's levels or an rtol.")
+        if not (isinstance(rtol, int | float) and MIN_RTOL <= rtol < 1):
+            raise InputError(f"`rtol` = {rtol!r}: the full model's ladder of levels "
+                             f"{DEFAULT_LEVELS} reaches rtol >= {MIN_RTOL:g} on h_min (the "
+                             "paper's run, benchmarks/results/fsi_convergence.json); ask for "
+                             f"{MIN_RTOL:g} or more.")
+        return DEFAULT_LEVELS
+    levels = tuple(levels)
+    if len(levels) < 2 or list(levels) != sorted(set(levels)) or \
+            not all(isinstance(k, int) and 0 <= k <= 3 for k in levels):
+        raise InputError(f"`levels` must be two or more resolutions 0 ... 3 in increasing "
+                         f"order; got {list(levels)}.")
+    return levels
+
+
+def ladder_scene(scene: FSIScene, levels: Sequence[int]) -> FSIScene:
+    """The scene's runs at every level, each a run of its own (labelled by its level)."""
+    runs = tuple(dataclasses.replace(p, resolution=level) for p in scene.parameters
+                 for level in levels)
+    return dataclasses.replace(scene, parameters=runs, ladder=True)
+
+
+def run_ladder(scene: FSIScene, levels: Sequence[int], out_dir=None, **options
+               ) -> tuple[list[FSIRun], list[dict]]:
+    """Run the ladder (``options`` as :func:`.runs.simulate` takes them): its runs, and one
+    row per viscosity, the finest level's summary with every ESTIMATED result's error and
+    the levels' own summaries under ``levels``."""
+    runs = simulate(ladder_scene(scene, levels), out_dir, **options)
+    rows = []
+    for params in scene.parameters:
+        mine = [run for run in runs if run.result.parameters.mu == params.mu]
+        rows.append(ladder_row(sorted(mine, key=lambda r: r.result.parameters.resolution)))
+    return runs, rows
+
+
+def ladder_row(runs: Sequence[FSIRun]) -> dict:
+    """One viscosity's row from its runs (coarsest first)."""
+    summaries = [summary(run.result) for run in runs]
+    finest = runs[-1].result
+    noise = sampling_uncertainty(finest)
+    row = {"label": runs[-1].label, **summaries[-1], "levels": [
+        {"resolution": run.result.parameters.resolution, "label": run.label, **s}
+        for run, s in zip(runs, summaries)]}
+    complete = all(run.result.success for run in runs)
+    for key in ESTIMATED:
+        found = estimate([s[key] for s in summaries], noise[key]) if complete else \
+            Estimate(summaries[-1][key], None, None, "unknown")
+        row[f"{key}_error"] = found.error
+        row[f"{key}_order"] = found.observed_order
+    if not complete:
+        row["message"] = (f"{row['message']}; no estimate: a level did not finish (status "
+                          f"{', '.join(run.result.status for run in runs)})")
+    return row

@@ -1,0 +1,99 @@
+"""The full model's error estimate: a ladder of resolutions (dragkit.fsi.io.ladder)."""
+
+import json
+import math
+
+import fsi_fake
+import pytest
+
+from dragkit.cli import main
+from dragkit.errors import InputError
+from dragkit.fsi.io import ladder
+
+
+def test_converging_levels_give_the_geometric_tail_of_their_differences():
+    # q_k = q + c 2^(-p k): the finest value's true error is d2 / (2^p - 1) exactly; the
+    # estimate is SAFETY times that (plus the noise given)
+    for p in (0.7, 1.0, 2.0):
+        values = [1.0 + 0.3 * 2.0 ** (-p * k) for k in range(3)]
+        found = ladder.estimate(values, noise=1e-9)
+        true = abs(values[-1] - 1.0)
+        assert found.method == "ladder" and found.observed_order == pytest.approx(p)
+        assert found.error == pytest.approx(ladder.SAFETY * true + 1e-9, rel=1e-9)
+        assert found.value == values[-1]
+
+
+def test_levels_that_do_not_converge_are_bounded_by_their_spread():
+    # differences of both signs (the sampling noise of h_min at level 0 did this) or two
+    # levels only: SAFETY x the largest difference, no order
+    found = ladder.estimate([1.0, 1.01, 0.995])
+    assert found.method == "spread" and found.observed_order is None
+    assert found.error == pytest.approx(ladder.SAFETY * 0.015)
+    assert ladder.estimate([1.0, 1.002]).error == pytest.approx(ladder.SAFETY * 0.002)
+    assert ladder.estimate([1.0, None, 1.0]).error is None  # a level without the result
+
+
+def test_the_ladder_refuses_what_it_cannot_reach_before_any_work():
+    with pytest.raises(InputError, match="reaches rtol >= 0.002"):
+        ladder.levels_for(1e-5, None)
+    assert ladder.levels_for(0.01, None) == ladder.DEFAULT_LEVELS
+    for bad in ((1,), (2, 1), (0, 0, 1), (0, 4), (0, 1.0)):
+        with pytest.raises(InputError, match="`levels` must be"):
+            ladder.levels_for(None, bad)
+
+
+@pytest.fixture
+def fake(monkeypatch):
+    monkeypatch.setattr("dragkit.cli.simulate_fsi.DRIVER", "fsi_fake:run")
+    monkeypatch.setattr(fsi_fake, "FAIL_AT", None)
+    monkeypatch.setattr(fsi_fake, "CALLS", [])
+    return fsi_fake
+
+
+def _scene(tmp_path):
+    from test_cli_fsi import SCENE, SCENES  # the stand-in driver's scene
+
+    path = tmp_path / "fake.toml"
+    path.write_text(SCENE.format(reduced=SCENES / "paper-deformable.toml"))
+    return path, None
+
+
+def test_rtol_runs_each_level_as_a_run_of_its_own_with_errors_in_the_json(capsys, tmp_path,
+                                                                          fake):
+    scene, _ = _scene(tmp_path)
+    out = tmp_path / "out"
+    code = main(["simulate", str(scene), "--rtol", "0.01", "--out", str(out), "--json"])
+    captured = capsys.readouterr()
+    assert code == 0, captured.err
+    rows = json.loads(captured.out)
+    assert [row["mu"] for row in rows] == [0.1, 0.01]
+    for row in rows:
+        assert [level["resolution"] for level in row["levels"]] == [0, 1, 2]
+        assert row["label"].endswith("_r2")
+        for key in ("h_min", "t_min", "restitution", "energy_lost", "x_min"):
+            assert f"{key}_error" in row
+        assert row["h_min_error"] is not None and math.isfinite(row["h_min_error"])
+    # one folder and one lock per level: the one-writer rule holds per level
+    assert sorted(p.name for p in out.iterdir() if p.name.startswith("fake_mu0.1")) == [
+        "fake_mu0.1_r0", "fake_mu0.1_r1", "fake_mu0.1_r2"]
+    assert len(fake.CALLS) == 6
+    # resumed: every level reused, none run again
+    code = main(["simulate", str(scene), "--rtol", "0.01", "--out", str(out), "--json",
+                 "--resume"])
+    assert code == 0 and len(fake.CALLS) == 6
+
+
+def test_a_single_run_reports_its_errors_as_unknown(capsys, tmp_path, fake):
+    scene, _ = _scene(tmp_path)
+    assert main(["simulate", str(scene), "--json"]) == 0
+    (row, _) = json.loads(capsys.readouterr().out)
+    assert row["h_min_error"] is None and row["restitution_error"] is None
+
+
+def test_an_unreachable_rtol_is_a_usage_error_before_any_run(capsys, tmp_path, fake):
+    scene, _ = _scene(tmp_path)
+    code = main(["simulate", str(scene), "--rtol", "1e-6"])
+    err = capsys.readouterr().err
+    assert code == 2 and "reaches rtol >= 0.002" in err and fake.CALLS == []
+    code = main(["simulate", str(scene), "--levels", "0,x"])
+    assert code == 2 and "--levels" in capsys.readouterr().err
