@@ -64,6 +64,9 @@ DESCRIPTIONS = {
     "fsi_convergence": "The paper's full-model run at successive resolutions: h_min, its time "
                        "and the restitution per level.",
     "fsi_rigid": "The full model's fluid around a rigid ball against the exact drags.",
+    "fsi_ladder": "How honest the full model's error estimate is: the ladder of resolutions "
+                  "0, 1, 2 against the paper's run at level 3 and the exact rigid limit "
+                  "(ratio = distance / estimate, <= 1 when honest).",
     "fsi_sweep": "The full model's viscosity sweeps (N = 2 and N = 3) and the fit of h_min "
                  "against mu.",
     "solid": "The elastic solid alone: energy conservation in vacuum and its cost.",
