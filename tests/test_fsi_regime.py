@@ -149,3 +149,27 @@ def test_the_minima_by_mechanism_and_their_error_keys(tmp_path):
                       "x_rim": 0.07, "x_min": 0.07}
     assert RIM_X * R < 0.06
     assert minima_by_mechanism(samples[:1], R)["h_rim"] is None  # never off the axis
+
+
+def test_the_dissipation_check_sees_the_fluid_mesh_and_converges_with_it():
+    # the paper's disk translating at 0.5 towards the wall at h = 0.01 R: the rates on the
+    # run's fluid mesh (size factor c) and on one of c/2 differ by the fluid's
+    # discretisation error, which shrinks as c does and is large on a mesh far too coarse
+    # for the gap (a check that can fail, unlike the algebraic energy identity)
+    import dataclasses
+
+    from dragkit.fsi.control.driver import Setup
+    from dragkit.fsi.numerics.check import dissipation_check
+    from dragkit.fsi.numerics.stepper import initial_state
+
+    params = paper_run(gap0=0.01 * R)
+    setup = Setup(params)
+    state = initial_state(setup.solid, params.gap0 + R, params.velocity0)
+    differences = []
+    for c in (1.4, 0.7, 0.35):  # measured: 5.4e-3, 4.8e-4, 1.6e-4 (the rates 340.0 ... 337.95)
+        setup.stepper.sizing = dataclasses.replace(setup.stepper.sizing, c=c)
+        found = dissipation_check(setup.stepper, state.y, state.v)
+        assert found["rate"] > 0 and found["unknowns"][1] > found["unknowns"][0]
+        differences.append(found["relative_difference"])
+    assert differences[0] > differences[1] > differences[2]  # converging with the mesh
+    assert differences[0] > 10 * differences[2]

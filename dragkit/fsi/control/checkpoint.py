@@ -43,6 +43,7 @@ class Checkpoint:
     # the geometry iteration's tolerance the run uses (older checkpoints: the legacy one)
     geometry_tol: float = LEGACY_GEOMETRY_TOL
     frame_at_min: Frame | None = None  # the fields at the lowest sample so far (with frames)
+    state_at_min: tuple | None = None  # (y, v) at the lowest sample so far (the check's)
     version: int = VERSION
 
 
@@ -73,6 +74,8 @@ def save(path: str | Path, checkpoint: Checkpoint) -> None:
                    "fluid_velocity": state.fluid.velocity}
     for k, profile in enumerate(history.profiles.values()):
         arrays[f"profile_{k}"] = profile
+    if checkpoint.state_at_min is not None:
+        arrays |= dict(zip(("min_y", "min_v"), checkpoint.state_at_min))
     if checkpoint.frame_at_min is not None:
         arrays |= {f"frame_{name}": getattr(checkpoint.frame_at_min, name)
                    for name in FRAME_ARRAYS}
@@ -128,7 +131,9 @@ def _read(path, parameters: FSIParameters, meta: dict, data: dict) -> Checkpoint
     checkpoint = Checkpoint(parameters=parameters, state=state, dt=meta["dt"],
                             history=history, frames_done=meta["frames_done"],
                             ceiling=math.inf if meta["ceiling"] is None else meta["ceiling"],
-                            geometry_tol=meta["geometry_tol"], frame_at_min=frame)
+                            geometry_tol=meta["geometry_tol"], frame_at_min=frame,
+                            state_at_min=((data["min_y"], data["min_v"]) if "min_y" in data
+                                          else None))
     _check_state(path, checkpoint)
     return checkpoint
 

@@ -36,7 +36,7 @@ from pathlib import Path
 
 import numpy as np
 
-from ...errors import InputError, IntegrityError, UnresolvedGapError
+from ...errors import InputError, IntegrityError, SolverError, UnresolvedGapError
 from ...estimates import truncation_radius
 from ...geometry import Sphere
 from ...meshing import MeshSizing
@@ -44,6 +44,7 @@ from ...meshing.interface import Container
 from ...reference import reference_drag
 from ...solid import IncompressibleNeoHooke, NeoHooke, Solid, ball, modes
 from ...stokes.solve import geometry_factor
+from ..numerics.check import dissipation_check
 from ..numerics.fluid import nodal_pressure
 from ..numerics.stepper import CoupledStepper, State, StepError, initial_state
 from . import checkpoint as ckpt
@@ -231,6 +232,7 @@ def run(params: FSIParameters, *, checkpoint: Path | None = None, resume: bool =
         state, dt, history, frames_done = saved.state, saved.dt, saved.history, \
             saved.frames_done
         ceiling, frame_at_min = saved.ceiling, saved.frame_at_min
+        state_at_min = saved.state_at_min
         # continue with the tolerance the run began with (bit-identical resumption)
         setup.stepper.geometry_tol = saved.geometry_tol
     else:
@@ -241,9 +243,10 @@ def run(params: FSIParameters, *, checkpoint: Path | None = None, resume: bool =
         history.add(setup.sample(state, 0.0, 0, history.energy0),
                     profile(setup.stepper.interface(state.y)))
         dt, frames_done, ceiling, frame_at_min = setup.first_dt(), 0, math.inf, None
+        state_at_min = None
     loop = _Loop(setup, history, state, dt, frames_done, times, checkpoint, progress,
                  observer, start)
-    loop.ceiling, loop.frame_at_min = ceiling, frame_at_min
+    loop.ceiling, loop.frame_at_min, loop.state_at_min = ceiling, frame_at_min, state_at_min
     status, message = loop.march()
     return loop.result(status, message)
 
@@ -268,6 +271,7 @@ class _Loop:
         self.start, self.seconds0 = start, history.seconds
         self.info = None
         self.frame_at_min = None
+        self.state_at_min = None  # (y, v) of the lowest sample: the dissipation check's state
         self.ceiling = math.inf  # below a failed step size, rising by 2 % per success
 
     def march(self) -> tuple[str, str]:
@@ -336,6 +340,8 @@ class _Loop:
         lowest = history.add(setup.sample(new, dt, info.unknowns, history.energy0,
                                           pressure_range),
                              profile(interface))
+        if lowest:
+            self.state_at_min = (new.y, new.v)
         if lowest and self.observer is not None:
             self.frame_at_min = setup.frame(new, info)
         if self.frames_done < len(self.times) and \
@@ -352,7 +358,8 @@ class _Loop:
         ckpt.save(self.checkpoint, ckpt.Checkpoint(
             parameters=self.setup.params, state=self.state, dt=self.dt,
             history=self.history, frames_done=self.frames_done, ceiling=self.ceiling,
-            geometry_tol=self.setup.geometry_tol, frame_at_min=self.frame_at_min))
+            geometry_tol=self.setup.geometry_tol, frame_at_min=self.frame_at_min,
+            state_at_min=self.state_at_min))
 
     def result(self, status: str, message: str) -> RunResult:
         setup, history = self.setup, self.history
@@ -380,4 +387,15 @@ class _Loop:
             seconds=history.seconds, samples=list(history.samples),
             profile_at_h_min=history.profile_at_h_min, profiles=dict(history.profiles),
             cost={**history.cost, "rejected": history.rejected},
-            geometry_tol=setup.geometry_tol)
+            geometry_tol=setup.geometry_tol, checks=self._checks())
+
+    def _checks(self) -> dict:
+        """The dissipation check at the lowest sample (:mod:`..numerics.check`); a failure
+        to mesh or solve it is recorded, not raised (the run's own result stands)."""
+        if self.setup.params.mu == 0.0 or self.state_at_min is None:
+            return {}
+        try:
+            found = dissipation_check(self.setup.stepper, *self.state_at_min)
+        except (SolverError, InputError) as problem:
+            found = {"error": f"{type(problem).__name__}: {problem}"}
+        return {"dissipation_at_h_min": found}

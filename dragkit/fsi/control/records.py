@@ -152,6 +152,8 @@ class RunResult:
     # the geometry iteration's tolerance the run used (a resumed checkpoint keeps its own;
     # results stored before it was recorded had the legacy one; None: the run never started)
     geometry_tol: float | None = LEGACY_GEOMETRY_TOL
+    # checks that can fail by discretisation: "dissipation_at_h_min" (dragkit.fsi.numerics.check)
+    checks: dict = field(default_factory=dict)
 
     @property
     def success(self) -> bool:

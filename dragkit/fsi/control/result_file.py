@@ -29,7 +29,7 @@ _ZIP_MAGIC = b"PK\x03\x04"  # every npz is a zip file
 _PICKLE_MAGIC = b"\x80"  # pickle protocols 2 and above begin with PROTO
 _SCALARS = ("status", "message", "h_min", "t_min", "rebound", "unresolved", "restitution",
             "energy_residual", "energy", "steps", "remeshes", "seconds", "cost",
-            "geometry_tol")
+            "geometry_tol", "checks")
 
 
 class LegacyResultWarning(UserWarning):

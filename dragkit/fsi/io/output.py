@@ -74,6 +74,7 @@ def summary(result: RunResult) -> dict:
                                      bottom_wave(result.profile_at_h_min, p.radius)),
             "steps": result.steps, "remeshes": result.remeshes, "seconds": result.seconds,
             "cost": dict(result.cost), "geometry_tol": result.geometry_tol,
+            "dissipation_check": result.checks.get("dissipation_at_h_min"),
             "regime": regime(p), "measured": measured(result)} | _with_errors(
                 minima_by_mechanism(samples, p.radius))
 
