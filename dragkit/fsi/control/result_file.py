@@ -70,7 +70,9 @@ def load_result(path: str | Path, parameters: FSIParameters) -> RunResult | None
         if not same_parameters(meta["parameters"], parameters):
             return None
         nan = math.nan
-        values = {name: meta[name] for name in _SCALARS}
+        # a result stored before the run had its checks has none (the layout is the same)
+        values = {name: meta[name] for name in _SCALARS if name != "checks"}
+        values["checks"] = meta.get("checks") or {}
         for name in ("h_min", "t_min", "energy_residual", "seconds"):
             values[name] = nan if values[name] is None else float(values[name])
         return RunResult(
