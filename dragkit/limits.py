@@ -24,6 +24,9 @@ Supported ranges (measured; the numbers are in the README, "The accuracy contrac
   E(h) (c / 0.5)^5, a factor 2^5 per further level (order 4 plus the
   Richardson gain), and the level-0 size :func:`predicted_unknowns`; a
   request predicted to need more is refused.
+* the boundary-integral method (:mod:`dragkit.bem`) has its own model:
+  :func:`bem_floor`, the relative accuracy no panel density removes, and
+  :func:`bem_reachable` (h/R >= BEM_H_RATIO_MIN and the floor at most rtol / 2).
 * ``MIN_UNKNOWNS <= max_unknowns <= MAX_UNKNOWNS``: the upper bound keeps a
   direct solve within the memory of a workstation (~1 GB per 1e6 unknowns
   with PARDISO, measured 386 MB at 36 169 unknowns including the interpreter).
