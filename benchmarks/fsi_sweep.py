@@ -14,11 +14,13 @@ The fit takes, per viscosity, one run that passed h_min: that of the last scene 
 SCENES_OF_DIM (the finest rim) among those that did. Writes per run h_min,
 t_min, the restitution, the energy lost (dissipated over the initial energy), the exponent
 a of the bottom fit at h_min, whether the gap went unresolved at the bottom, steps, remeshes
-and seconds to
-benchmarks/results/fsi_sweep.csv, and the fit h_min ~ C mu^q per N (least squares in
-log-log over the runs that reached t_end, with the standard error of q) against the
-soft-EHL prediction q = 2/5 to benchmarks/results/fsi_sweep.json. q is a trend to report,
-not a target. The Fig. 2 comparison of each sweep with the reduced model is drawn as well.
+and seconds to benchmarks/results/fsi_sweep.csv, and per N how the minima scale with mu,
+mechanism by mechanism (h_min, the axis gap h_axis and the rim minimum h_rim: local slopes
+with their uncertainties, see ``scaling``) to benchmarks/results/fsi_sweep.json: trends to
+read against the theory of their regime (the run's ``regime``: Hertzian, isoviscous-elastic
+here), never a target. The Fig. 2 comparison of each sweep with the reduced model and the
+restitution against the Stokes number (fsi-restitution-stokes.png, with the experiments'
+correlation exp(-35/St)) are drawn as well.
 
 --finished-only reports the runs that have ended (a result or a run folder, in any process;
 an ended run with a checkpoint, such as an unresolved stop, is resumed to its end in a few steps)
@@ -47,6 +49,7 @@ from dragkit.fsi.control.records import LEGACY_GEOMETRY_TOL
 from dragkit.fsi.io.figures import write_figures
 from dragkit.fsi.io.runs import ended, simulate
 from dragkit.fsi.io.scene import load_scene
+from dragkit.plots.fsi_restitution import plot_restitution
 
 from . import harness
 from ._fsi import SCENES, parser, publish, quick_scene, results_dir, row
@@ -56,29 +59,45 @@ SCENES_OF_DIM = {2: ("fsi-sweep.toml", "fsi-sweep-low.toml", "fsi-sweep-lowest.t
                  3: ("fsi-sweep-3d.toml", "fsi-sweep-3d-rim.toml", "fsi-sweep-3d-rim-fine.toml",
                      "fsi-sweep-3d-finest.toml", "fsi-sweep-3d-lowest.toml",
                      "fsi-sweep-3d-deepest.toml")}
-SOFT_EHL_Q = 0.4
 COLUMNS = ["dim", "mu", "h_min", "t_min", "restitution", "energy_lost", "a_at_h_min",
            "unresolved", "unresolved_at_bottom", "rebound", "steps", "remeshes", "seconds",
            "seconds_per_step", "geometry_tol", "carried"]
 
 
 def scaling(rows: list[dict]) -> dict:
-    """Fit log h_min = log C + q log mu over the runs that passed h_min; q, its error, n."""
+    """How each minimum scales with mu, mechanism by mechanism (issue 29): for h_min, the
+    axis gap h_axis (the dimple's centre) and the rim minimum h_rim, the local slopes
+    d log h / d log mu between neighbouring viscosities with their uncertainty (from the
+    rows' KEY_error where a ladder gave one), and a power fit only as a summary of them.
+    No single exponent is a target: the axis and the rim follow different laws in this
+    Hertzian regime (dragkit.fsi.control.regime)."""
     # one run per viscosity: the rows come in SCENES_OF_DIM order, so the finest rim's wins
-    passed = {r["mu"]: r for r in rows if r["passed_minimum"] and r["mu"] > 0 and r["h_min"] > 0}
-    good = list(passed.values())
-    if len(good) < 3:
-        return {"q": None, "q_stderr": None, "n": len(good), "note": "fewer than 3 runs"}
-    x = np.log([r["mu"] for r in good])
-    y = np.log([r["h_min"] for r in good])
-    (q, log_c), cov = np.polyfit(x, y, 1, cov=True)
-    residual = y - (q * x + log_c)
-    return {"q": float(q), "q_stderr": float(math.sqrt(cov[0, 0])), "C": float(np.exp(log_c)),
-            "n": len(good), "max_log_residual": float(np.max(np.abs(residual))),
-            "q_minus_soft_ehl": float(q - SOFT_EHL_Q),
-            "runs": [{"mu": r["mu"], "scene": r["scene"], "h_min": r["h_min"],
-                      "geometry_tol": r["geometry_tol"], "carried": bool(r.get("carried"))}
-                     for r in good]}
+    passed = {r["mu"]: r for r in rows if r["passed_minimum"] and r["mu"] > 0}
+    return {key: _slopes(sorted(passed.values(), key=lambda r: r["mu"]), key)
+            for key in MECHANISMS}
+
+
+MECHANISMS = ("h_min", "h_axis", "h_rim")
+
+
+def _slopes(rows: list[dict], key: str) -> dict:
+    good = [r for r in rows if r.get(key) is not None and r[key] > 0]
+    slopes = []
+    for a, b in zip(good, good[1:]):
+        span = math.log(b["mu"] / a["mu"])
+        relative = [(r.get(f"{key}_error") or 0.0) / r[key] for r in (a, b)]
+        slopes.append({"mu": [a["mu"], b["mu"]], "slope": math.log(b[key] / a[key]) / span,
+                       "slope_error": math.hypot(*relative) / abs(span)
+                       if any(relative) else None})
+    out = {"n": len(good), "local_slopes": slopes,
+           "runs": [{"mu": r["mu"], "scene": r["scene"], key: r[key],
+                     "carried": bool(r.get("carried"))} for r in good]}
+    if len(good) >= 3:
+        x, y = np.log([r["mu"] for r in good]), np.log([r[key] for r in good])
+        (q, log_c), cov = np.polyfit(x, y, 1, cov=True)
+        out |= {"q": float(q), "q_stderr": float(math.sqrt(cov[0, 0])),
+                "max_log_residual": float(np.max(np.abs(y - (q * x + log_c))))}
+    return out
 
 
 def _previous_rows(path: Path) -> dict:
@@ -151,7 +170,11 @@ def run(args) -> dict:
                for name in COLUMNS}
     write_csv_table(results_dir(args) / "fsi_sweep.csv", columns, harness.provenance_lines())
     harness.write_result(results_dir(args) / "fsi_sweep.json", {
-        "runs": rows, "fits": {str(d): f for d, f in fits.items()}, "soft_ehl_q": SOFT_EHL_Q})
+        "runs": rows, "fits": {str(d): f for d, f in fits.items()}})
+    drawn = plot_restitution([{**r, "stokes": (r.get("regime") or {}).get("stokes")}
+                              for r in rows], results_dir(args) / "fsi-restitution-stokes.png")
+    if drawn is not None:
+        publish(args, drawn, "fsi-restitution-stokes.png")
     print(f"fsi_sweep: {harness.machine()}")
     print(f"{'N':>2}{'mu':>8}{'status':>9}{'h_min':>12}{'e':>8}{'lost':>8}{'a':>7}"
           f"{'bottom':>8}{'steps':>7}{'s/step':>8}{'geom tol':>9}  scene")
@@ -162,12 +185,11 @@ def run(args) -> dict:
               f"{r['energy_lost']:>8.3f}{a:>7}{str(r['unresolved_at_bottom']):>8}{r['steps']:>7}"
               f"{r['seconds_per_step']:>8.3f}{r['geometry_tol'] or math.nan:>9.0e}  "
               f"{r['scene']}{' (carried)' if r['carried'] else ''}")
-    for dim, fit in fits.items():
-        if fit["q"] is None:
-            print(f"N = {dim}: no fit ({fit['note']})")
-        else:
-            print(f"N = {dim}: h_min ~ mu^q, q = {fit['q']:.3f} +- {fit['q_stderr']:.3f} "
-                  f"({fit['n']} runs; soft EHL: {SOFT_EHL_Q})")
+    for dim, by_key in fits.items():
+        for key, fit in by_key.items():
+            slopes = ", ".join(f"{s['slope']:.2f}" for s in fit["local_slopes"]) or "none"
+            print(f"N = {dim}, {key}: local slopes d log h / d log mu {slopes} "
+                  f"({fit['n']} viscosities)")
     return {"benchmark": "fsi-sweep", "fits": fits,
             "failed": sum(not r["passed_minimum"] for r in rows),
             "ok": args.quick or all(r["passed_minimum"] for r in rows)}  # quick: no verdict

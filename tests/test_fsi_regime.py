@@ -173,3 +173,31 @@ def test_the_dissipation_check_sees_the_fluid_mesh_and_converges_with_it():
         differences.append(found["relative_difference"])
     assert differences[0] > differences[1] > differences[2]  # converging with the mesh
     assert differences[0] > 10 * differences[2]
+
+
+def test_the_impact_restitution_is_taken_near_the_wall(tmp_path):
+    # a synthetic bounce: in at 0.5, out at 0.3 near the wall, slower still at the initial
+    # gap (the bulk drag of the way back), so the two restitutions differ as they should
+    from dragkit.fsi.control.history import IMPACT_GAP, restitution_at
+    from dragkit.fsi.control.records import Sample
+
+    def sample(t, h, w):
+        return Sample(t=t, h=h, z_c=0, w_c=w, kinetic=0, elastic=0, dissipated=0,
+                      energy_residual=0, shape_a=2, shape_d1=0, dt=1, unknowns=1)
+
+    samples = [sample(0, 0.3, -0.5), sample(1, 0.01, -0.5), sample(2, 0.001, 0.3),
+               sample(3, 0.03, 0.3), sample(4, 0.3, 0.2)]
+    assert restitution_at(samples, IMPACT_GAP * R, 2.0) == pytest.approx(0.3 / 0.5)
+    assert restitution_at(samples, 0.3, 2.0) is None  # the crossing of h0 is not bracketed
+    assert restitution_at(samples[:3], IMPACT_GAP * R, 2.0) is None  # no way back yet
+
+
+def test_the_restitution_figure_draws_the_experiments_correlation(tmp_path):
+    from dragkit.plots.fsi_restitution import plot_restitution
+
+    assert rg.legendre_restitution(35.0) == pytest.approx(math.exp(-1.0))
+    rows = [{"stokes": 222.0, "impact_restitution": 0.66, "impact_restitution_error": 0.01,
+             "restitution": 0.56, "restitution_error": None},
+            {"stokes": 2222.0, "impact_restitution": 0.9, "restitution": 0.8}]
+    assert plot_restitution(rows, tmp_path / "e.png").stat().st_size > 0
+    assert plot_restitution([{"stokes": 1.0}], tmp_path / "none.png") is None

@@ -25,8 +25,9 @@ from ..numerics.transfer import FluidField
 from .history import History, samples_from
 from .records import LEGACY_GEOMETRY_TOL, Frame, FSIParameters, same_parameters
 
-VERSION = 4  # 3: a sealed record (its sha256) with the frame at the minimum so far;
-#              4: the samples' pressure_range, x_min and h_axis columns
+VERSION = 5  # 3: a sealed record (its sha256) with the frame at the minimum so far;
+#              4, 5: the samples' pressure_range, x_min and h_axis columns; the state at
+#              the minimum (the dissipation check's)
 FRAME_ARRAYS = tuple(f.name for f in fields(Frame) if f.name not in ("t", "index"))
 
 

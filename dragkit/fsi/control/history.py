@@ -118,6 +118,37 @@ def minima_by_mechanism(samples: list[Sample], radius: float) -> dict:
     return out
 
 
+IMPACT_GAP = 0.1  # the impact restitution is taken at this gap, in units of R
+
+
+def restitution_at(samples: list[Sample], gap: float, t_min: float) -> float | None:
+    """The centre of mass's outgoing over incoming speed where h crosses ``gap`` going up after
+    ``t_min`` and going down before it (linear between samples); None without both.
+
+    At the initial gap (the run's ``restitution``) it includes the bulk drag of both legs;
+    at a small gap (IMPACT_GAP R, :func:`impact_restitution`) it measures the impact itself,
+    as the experiments' restitution does (Joseph et al. 2001, Gondret et al. 2002).
+    """
+    def crossing(pairs, downward: bool):
+        for a, b in pairs:
+            if (a.h > gap >= b.h) if downward else (a.h < gap <= b.h):
+                weight = (gap - a.h) / (b.h - a.h)
+                return a.w_c + weight * (b.w_c - a.w_c)
+        return None
+
+    before = [(a, b) for a, b in zip(samples, samples[1:]) if b.t <= t_min]
+    after = [(a, b) for a, b in zip(samples, samples[1:]) if a.t >= t_min]
+    incoming, outgoing = crossing(before[::-1], True), crossing(after, False)
+    if incoming is None or outgoing is None or incoming >= 0:
+        return None
+    return float(outgoing / -incoming)
+
+
+def impact_restitution(samples: list[Sample], radius: float, t_min: float) -> float | None:
+    """:func:`restitution_at` the gap IMPACT_GAP R."""
+    return restitution_at(samples, IMPACT_GAP * radius, t_min)
+
+
 def samples_table(samples: list[Sample]) -> np.ndarray:
     """Samples as a (steps, fields) float array, columns in SAMPLE_FIELDS order."""
     return np.array([astuple(s) for s in samples], dtype=float).reshape(-1, len(SAMPLE_FIELDS))

@@ -25,7 +25,8 @@ from scipy.integrate import quad
 from scipy.optimize import brentq
 
 __all__ = ["contact_modulus", "davis_gap", "dsh_parameter", "hertz_line", "hertz_sphere",
-           "line_elastic_gap", "measured", "regime", "reynolds", "stokes_number"]
+           "legendre_restitution", "line_elastic_gap", "measured", "regime", "reynolds",
+           "stokes_number"]
 
 FLAT = 2.0  # the flat: where the gap is below FLAT x h_min (on the interface at h_min)
 
@@ -40,6 +41,14 @@ def stokes_number(rho_s: float, U: float, R: float, mu: float) -> float:
     Hunt & Rosenwinkel, J. Fluid Mech. 433, 2001; Gondret, Lance & Petit, Phys. Fluids 14,
     2002), the ratio of the ball's inertia to the viscous force on it."""
     return rho_s * U * 2.0 * R / (9.0 * mu) if mu > 0 else math.inf
+
+
+def legendre_restitution(St):
+    """e / e_dry = exp(-35 / St): the correlation of Legendre, Zenit, Daniel & Guiraud (Chem.
+    Eng. Sci. 61, 2006, eq. 7) through the experiments of Joseph et al. (2001) and Gondret et
+    al. (2002) on spheres bouncing off walls in liquids. Those balls touch the wall through
+    their roughness; this model's ball does not, so e_dry = 1 and the comparison is a trend."""
+    return np.exp(-35.0 / np.asarray(St, dtype=float))
 
 
 def contact_modulus(G: float, nu: float | None) -> float:

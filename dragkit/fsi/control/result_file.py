@@ -23,7 +23,8 @@ from .records import FSIParameters, RunResult, parameters_record, same_parameter
 
 __all__ = ["LegacyResultWarning", "load_result", "save_result"]
 
-VERSION = 2  # 2: the samples' pressure_range, x_min and h_axis columns
+VERSION = 3  # 2: the samples' pressure_range, x_min and h_axis columns; 3: unresolved, checks
+READABLE = (2, 3)  # a version-2 record with every key of this one reads (its checks: none)
 _WHAT = "finished full-model result"
 _ZIP_MAGIC = b"PK\x03\x04"  # every npz is a zip file
 _PICKLE_MAGIC = b"\x80"  # pickle protocols 2 and above begin with PROTO
@@ -60,7 +61,9 @@ def load_result(path: str | Path, parameters: FSIParameters) -> RunResult | None
             "is computed again"), stacklevel=2)
         return None
     meta, arrays = read_sealed(path, _WHAT)
-    if meta.get("version") != VERSION:  # sealed by dragkit, in an older layout: computed again
+    required = {"parameters", "profile_times", *_SCALARS} - {"checks"}
+    if meta.get("version") not in READABLE or not required <= set(meta):
+        # sealed by dragkit, in an older layout: computed again
         warnings.warn(LegacyResultWarning(
             f"{path} was stored by an older dragkit (version {meta.get('version')!r}, this "
             f"one reads {VERSION}); it is not used, and the run is computed again"),

@@ -35,7 +35,7 @@ import numpy as np
 from ...errors import InputError
 from ...fileio import atomic_path, write_csv_table, write_json, write_text
 from ..control.diagnostics import bottom_wave, curve_points
-from ..control.history import H_MIN_DEFINITION, minima_by_mechanism
+from ..control.history import H_MIN_DEFINITION, impact_restitution, minima_by_mechanism
 from ..control.records import Frame, RunResult, Sample, parameters_digest
 from ..control.regime import measured, regime
 
@@ -47,8 +47,8 @@ SERIES_COLUMNS = ["t", "h", "z_c", "w_c", "kinetic", "elastic", "dissipated",
                   "pressure_range", "x_min", "h_axis"]
 # the results that carry an estimate of their error beside them (``KEY_error``): None for a
 # single run (unknown), the ladder's estimate for a run of several resolutions
-ESTIMATED = ("h_min", "t_min", "x_min", "restitution", "energy_lost", "h_axis", "t_axis",
-             "h_rim", "t_rim", "x_rim")
+ESTIMATED = ("h_min", "t_min", "x_min", "restitution", "impact_restitution", "energy_lost",
+             "h_axis", "t_axis", "h_rim", "t_rim", "x_rim")
 _SAME_TIME = 1e-12  # relative: two frames at the same time are one
 
 
@@ -75,6 +75,8 @@ def summary(result: RunResult) -> dict:
             "steps": result.steps, "remeshes": result.remeshes, "seconds": result.seconds,
             "cost": dict(result.cost), "geometry_tol": result.geometry_tol,
             "dissipation_check": result.checks.get("dissipation_at_h_min"),
+            "impact_restitution": impact_restitution(samples, p.radius, result.t_min)
+            if samples and math.isfinite(result.t_min) else None,
             "regime": regime(p), "measured": measured(result)} | _with_errors(
                 minima_by_mechanism(samples, p.radius))
 
