@@ -247,3 +247,16 @@ def test_the_reduced_table_names_the_turn_not_a_rebound(capsys):
     header = out.splitlines()[1].split()
     assert "t_turn" in header and "t_rebound" not in header
     assert "t_turn: the first resolved minimum of h" in out
+
+
+@pytest.mark.parametrize("scale", [5e307, 1e-320])
+def test_a_profile_of_no_representable_size_is_refused(capsys, tmp_path, scale):
+    # before: "`dydx` must contain only finite values" / "data must be finite" from the spline
+    import numpy as np
+
+    theta = np.linspace(-np.pi / 2, np.pi / 2, 200)
+    points = tmp_path / "p.csv"
+    rows = "".join(f"{scale * np.cos(t):.17g},{scale * (1 + np.sin(t)):.17g}\n" for t in theta)
+    points.write_text("x,z\n" + rows)
+    assert "a profile must span" in refused(capsys, "drag", "--dim", "3", "--body", "profile",
+                                            "--file", points, "--h", "0.01")

@@ -45,6 +45,9 @@ MIN_POINTS = 4  # a cubic spline with its two end conditions needs at least four
 MAX_POINTS = 100_000  # memory and time grow with the points: 3e5 took 1.6 GB, 80 s
 _MAX_BYTES = 64 * 2**20  # a file larger than this holds more than MAX_POINTS points of ~40 B
 AXIS_TOL = 1e-12  # |x| below this (relative to the body size) counts as on the axis
+# the profile's extent: coordinates whose squares (the spline's arc lengths) are normal
+# doubles; the drag solver's own size limits (dragkit.limits.check_size) are narrower
+SCALE_RANGE = (1e-150, 1e150)
 _TURN_SLOPE = 1.0  # the lower surface must turn back only where it rises at least this steeply
 
 
@@ -107,6 +110,11 @@ def check_points(x, z) -> tuple[np.ndarray, np.ndarray, int]:
     if bad.size:
         raise InputError(f"{_where(bad[0], x, z)} is not finite; every x and z must be a number.")
     size = max(np.ptp(x), np.ptp(z))
+    if not SCALE_RANGE[0] <= size <= SCALE_RANGE[1]:
+        raise InputError(f"the profile spans {size:.3g} (its larger extent in x or z); a "
+                         f"profile must span {SCALE_RANGE[0]:g} ... {SCALE_RANGE[1]:g} in its "
+                         "units, so that the spline's squared lengths stay finite doubles: "
+                         "give the points in a unit that brings its size nearer 1.")
     tol = AXIS_TOL * size
     _check_ends(x, z, tol)
     negative = np.flatnonzero(x < -tol)
