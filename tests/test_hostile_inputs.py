@@ -260,3 +260,24 @@ def test_a_profile_of_no_representable_size_is_refused(capsys, tmp_path, scale):
     points.write_text("x,z\n" + rows)
     assert "a profile must span" in refused(capsys, "drag", "--dim", "3", "--body", "profile",
                                             "--file", points, "--h", "0.01")
+
+
+def test_drag_streams_each_row_as_its_h_finishes(capsys, monkeypatch):
+    # before: nothing was printed until every h was done; here the second h fails, and the
+    # first one's row is out already
+    import dragkit.controller
+    from dragkit.errors import SolverError
+
+    real, calls = dragkit.controller.drag, []
+
+    def second_fails(*args, **kwargs):
+        calls.append(args)
+        if len(calls) == 2:
+            raise SolverError("the second h fails")
+        return real(*args, **kwargs)
+
+    monkeypatch.setattr(dragkit.controller, "drag", second_fails)
+    code, out, err = run(capsys, "drag", "--dim", "3", "--h", "1", "--h", "0.5")
+    assert code == 1 and "the second h fails" in err
+    header, first = out.splitlines()[1:3]
+    assert header.split()[0] == "h" and first.split()[0] == "1"

@@ -235,6 +235,29 @@ def echo_table(rows: Sequence[dict], columns: Sequence[tuple[str, str, str]]) ->
         click.echo("  ".join(c.rjust(w) for c, w in zip(row, widths)))
 
 
+class TableStream:
+    """A table printed a row at a time, as each row is computed (columns as echo_table's).
+
+    The header goes out with the first row; each column is as wide as its header, that first
+    row's cell, and SPARE more characters, so that later rows usually line up.
+    """
+
+    SPARE = 2
+
+    def __init__(self, columns: Sequence[tuple[str, str, str]]):
+        self.columns, self.widths = columns, None
+
+    def __call__(self, row: dict) -> None:
+        cells = [format(row[key], spec) if row.get(key) is not None else "-"
+                 for key, _, spec in self.columns]
+        if self.widths is None:
+            headers = [header for _, header, _ in self.columns]
+            self.widths = [max(len(h), len(c)) + self.SPARE for h, c in zip(headers, cells)]
+            click.echo("  ".join(h.rjust(w) for h, w in zip(headers, self.widths)))
+        click.echo("  ".join(c.rjust(w) for c, w in zip(cells, self.widths)))
+        sys.stdout.flush()
+
+
 class ProgressBar:
     """progress(done, total) -> a tqdm bar on stderr, only when stderr is a terminal (a log
     file or a pipe gets no bar); off when ``quiet``."""

@@ -15,6 +15,7 @@ from .common import (
     RTOL,
     RTOL_RANGE_HELP,
     UNKNOWNS_HELP,
+    TableStream,
     body_options,
     echo_json,
     echo_table,
@@ -105,21 +106,23 @@ def command(dim, body, hs, rtol, method, check, solver, max_unknowns, as_json,
     options = dict(dim=int(dim), rtol=rtol, solver=solver, max_unknowns=max_unknowns,
                    keep_solution=vtu is not None or mesh_out is not None, method=method)
     rows, failed = [], 0
+    stream = None if as_json else TableStream(COLUMNS)  # a row as soon as its h is done
+    if stream is not None:
+        click.echo(f"# {shape.kind} {shape.label()}, N={dim}; D per unit length" if dim == "2"
+                   else f"# {shape.kind} {shape.label()}, N={dim}")
     for h in hs:
         result = drag(shape, h, **options)
         if result.solution is not None:
             _write_outputs(result, _numbered(vtu, h, len(hs) > 1),
                            _numbered(mesh_out, h, len(hs) > 1))
         rows.append(_row(result))
+        if stream is not None:
+            stream(rows[-1])
         if not result.converged:
             failed += 1
             click.echo(f"dragkit: h={h:g}: {result.message}", err=True)
     if as_json:
         echo_json(rows)
-    else:
-        click.echo(f"# {shape.kind} {shape.label()}, N={dim}; D per unit length" if dim == "2"
-                   else f"# {shape.kind} {shape.label()}, N={dim}")
-        echo_table(rows, COLUMNS)
     return 1 if failed else 0
 
 
