@@ -30,11 +30,10 @@ configuration X + (u_n + u_(n+1))/2 (second order in dt, like the rule itself):
    patterns; a new gmsh mesh if the move is too large or inverts a cell) and repeat, ending
    always with a plain pass within the tolerance. A step after one that needed the Newton
    step begins with it, from that step's film pressure (``State.surface_pressure``).
-   Until 2026-12-21 the update was the fixed point relaxed by Aitken's method (Irons &
-   Tuck 1969): near contact its map had eigenvalues down to -2.9 in the entrapped film at
-   the axis (N = 3, mu = 1e-3, dt = 3.6e-6, ~5 passes per step and a failed step every ~10,
-   which held dt at a twentieth of the step rules'); the Newton step converges in one or
-   two (mismatch 1.7e-2, 8e-6, 1e-9 of the gap). The mismatch left is a force error from
+   Why Newton and not the fixed point relaxed by Aitken's method (Irons & Tuck 1969): near
+   contact that map has eigenvalues well below -1 in the film trapped at the axis (the
+   pressure on a moving surface), so relaxation needs many passes and small steps, where
+   the Newton step converges in one or two. The mismatch left is a force error from
    node to node, which the undamped stiff modes of the surface carry on: the tolerance must
    be tight (driver.GEOMETRY_TOL).
 
