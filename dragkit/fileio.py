@@ -138,6 +138,33 @@ def read_sealed(path: str | os.PathLike, what: str, *, limit: int = SEALED_LIMIT
     return meta, arrays
 
 
+def _json_digest(data) -> str:
+    text = json.dumps(jsonable(data), sort_keys=True, separators=(",", ":"), allow_nan=False)
+    return hashlib.sha256(text.encode("utf-8")).hexdigest()
+
+
+def write_sealed_json(path: str | os.PathLike, data) -> None:
+    """Write ``{"data": data, "sha256": ...}`` as indented JSON, atomically: a small index
+    that dragkit reads back, sealed by the sha256 of the canonical JSON of ``data``."""
+    write_json(path, {"data": data, "sha256": _json_digest(data)})
+
+
+def read_sealed_json(path: str | os.PathLike, what: str, *, limit: int = 64 * 2**20):
+    """The ``data`` of :func:`write_sealed_json`'s file; IntegrityError naming the file when
+    it is not one or fails its seal (the file is kept); OSError as ``open`` raises it."""
+    keep = "it is kept as it is and not used: delete it, or run without --resume"
+    try:
+        record = json.loads(read_limited(path, limit, what).decode("utf-8"))
+        data, stored = record["data"], record["sha256"]
+    except (ValueError, KeyError, TypeError) as problem:  # UnicodeDecodeError included
+        raise IntegrityError(f"{path}: not a {what} written by dragkit ({problem}); "
+                             f"{keep}.") from None
+    if _json_digest(data) != stored:
+        raise IntegrityError(f"{path}: the {what} fails its sha256 check: it was changed "
+                             f"after dragkit wrote it; {keep}.")
+    return data
+
+
 def _umask() -> int:
     mask = os.umask(0)
     os.umask(mask)

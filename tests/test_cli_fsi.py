@@ -143,7 +143,7 @@ def test_out_writes_series_frames_profiles_and_figures(capsys, tmp_path, fake):
     with open(run_dir / "series.csv") as handle:
         rows = [line for line in handle if not line.startswith("#")]
     assert next(csv.reader(rows[:1])) == SERIES_COLUMNS and len(rows) == fsi_fake.STEPS + 2
-    index = json.loads((run_dir / "frames.json").read_text())
+    index = json.loads((run_dir / "frames.json").read_text())["data"]
     assert [e["t"] for e in index] == pytest.approx([0.3, 0.5, 0.6, 0.9, 1.2])  # + t_min, end
     fluid = meshio.read(run_dir / index[0]["fluid"])
     assert fluid.cells[0].type == "triangle6" and {"velocity", "pressure"} <= set(
@@ -184,6 +184,7 @@ def test_numerical_failure_exits_1_keeps_the_checkpoint_and_resume_continues(
     checkpoint = out_dir / "checkpoints" / "fake_mu0.1.ckpt"
     assert json.loads(checkpoint.read_text()) == {"step": 20}  # the last one, t = 0.4
     frames_before = json.loads((out_dir / "fake_mu0.1" / "frames.json").read_text())
+    frames_before = frames_before["data"]
     assert [e["t"] for e in frames_before] == [0.3, 0.5]
     fake.FAIL_AT = None
     code, out, err = run(capsys, scene, "--out", out_dir, "--resume", "--json")
@@ -191,7 +192,7 @@ def test_numerical_failure_exits_1_keeps_the_checkpoint_and_resume_continues(
     assert [(c["resume"], c["first"]) for c in fake.CALLS] == [(False, 0), (True, 20)]
     rows = json.loads(out)
     assert all(row["resumed"] and row["steps"] == fsi_fake.STEPS for row in rows)
-    index = json.loads((out_dir / "fake_mu0.1" / "frames.json").read_text())
+    index = json.loads((out_dir / "fake_mu0.1" / "frames.json").read_text())["data"]
     assert [e["t"] for e in index] == pytest.approx([0.3, 0.5, 0.6, 0.9, 1.2])  # no repeats
     files = sorted(p.name for p in (out_dir / "fake_mu0.1" / "frames").glob("fluid_*.vtu"))
     assert len(files) == len(index)  # the stale frame past the checkpoint was replaced
@@ -208,7 +209,7 @@ def test_a_damaged_frame_index_is_bad_input_on_resume(tmp_path):
     from dragkit.fsi.io.output import FrameWriter
 
     (tmp_path / "frames.json").write_bytes(b"\x80 not json")
-    with pytest.raises(InputError, match="frame index of the run is damaged"):
+    with pytest.raises(InputError, match="not a frame index of the run written by dragkit"):
         FrameWriter(tmp_path, "run", resume=True)
     assert (tmp_path / "frames.json").read_bytes() == b"\x80 not json"  # kept
 
@@ -296,7 +297,7 @@ def test_coarse_real_run_writes_everything(capsys, tmp_path):
     assert JSON_KEYS <= set(row) and row["status"] == "ok" and row["steps"] > 0
     assert row["h_min"] < 0.3 and row["energy_residual"] < 1e-6  # still falling at t = 0.1
     run_dir = tmp_path / "fsi-coarse_mu0.1"
-    index = json.loads((run_dir / "frames.json").read_text())
+    index = json.loads((run_dir / "frames.json").read_text())["data"]
     assert [e["t"] for e in index] == pytest.approx([0.05, 0.1])  # t_min = t_end here
     fluid = meshio.read(run_dir / index[0]["fluid"])
     assert fluid.point_data["velocity"].shape == (len(fluid.points), 3)

@@ -97,7 +97,8 @@ def test_a_run_killed_three_times_and_resumed_writes_the_uninterrupted_runs_file
     assert resumed.resumed and resumed.result.steps == whole.result.steps
     main(["simulate", str(scene.path), "--out", str(tmp_path / "a"), "--resume", "--json"])
     main(["simulate", str(scene.path), "--out", str(tmp_path / "b"), "--resume", "--json"])
-    frames = json.loads((tmp_path / "b" / "bounce_mu0.1" / "frames.json").read_text())
+    index = tmp_path / "b" / "bounce_mu0.1" / "frames.json"
+    frames = json.loads(index.read_text())["data"]
     assert any(e["t"] == pytest.approx(whole.result.samples[
         int(np.argmin([s.h for s in whole.result.samples]))].t) for e in frames)
     assert_same_outputs(tmp_path / "a", tmp_path / "b")
@@ -310,9 +311,13 @@ def test_a_frame_index_never_names_the_files_it_deletes(tmp_path):
     victim.write_text("keep me")
     run_dir = tmp_path / "run"
     run_dir.mkdir()
-    (run_dir / "frames.json").write_text(json.dumps(
-        [{"t": 0.5, "index": 0, "fluid": "../precious.txt", "solid": "../precious.txt",
-          "interface": "../precious.txt"}]))
+    # sealed as dragkit would (a deliberate forger can recompute a sha256): the names in it
+    # are still never used
+    from dragkit.fileio import write_sealed_json
+
+    write_sealed_json(run_dir / "frames.json",
+                      [{"t": 0.5, "index": 0, "fluid": "../precious.txt",
+                        "solid": "../precious.txt", "interface": "../precious.txt"}])
     writer = FrameWriter(run_dir, "run", resume=True)
     assert writer.entries[0]["fluid"] == "frames/fluid_0000.vtu"
     # one P2 triangle for the fluid and the solid: frame 0 again replaces the stale entry
@@ -337,3 +342,16 @@ def test_a_run_result_says_success_for_ok_only():
     failed = _failed(PAPER_RUN, "why", 0.0)
     assert not failed.success and replace(failed, status="ok").success
     assert not replace(failed, status="unresolved").success
+
+
+def test_an_edited_frame_index_fails_its_seal_and_is_kept(tmp_path):
+    from dragkit.fileio import write_sealed_json
+    from dragkit.fsi.io.output import FrameWriter
+
+    index = tmp_path / "frames.json"
+    write_sealed_json(index, [{"t": 0.5, "index": 0}])
+    edited = index.read_text().replace("0.5", "0.25")
+    index.write_text(edited)
+    with pytest.raises(IntegrityError, match="fails its sha256 check"):
+        FrameWriter(tmp_path, "run", resume=True)
+    assert index.read_text() == edited

@@ -7,13 +7,12 @@ meridian half mirrored about the axis, as the paper's pictures show the whole ba
 
 from __future__ import annotations
 
-import json
 from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
 
-from ..fileio import read_csv_table
+from ..fileio import read_csv_table, read_sealed_json
 
 # the 4 linear triangles of a 6-node triangle (vertices 0 1 2, midpoints 01 12 20)
 _SPLIT = np.array([[0, 3, 5], [3, 1, 4], [5, 4, 2], [3, 4, 5]])
@@ -40,7 +39,9 @@ def read_series(run_dir: str | Path) -> dict[str, np.ndarray]:
 def read_frames(run_dir: str | Path) -> list[dict]:
     """The frame index RUN/frames.json ({t, fluid, solid, interface}), sorted by t."""
     path = Path(run_dir) / "frames.json"
-    return sorted(json.loads(path.read_text()), key=lambda e: e["t"]) if path.is_file() else []
+    if not path.is_file():
+        return []
+    return sorted(read_sealed_json(path, "frame index of the run"), key=lambda e: e["t"])
 
 
 def read_field(path: str | Path) -> Field:

@@ -7,7 +7,7 @@ One folder per run (one viscosity), every file written atomically
     RUN/frames/fluid_0003.vtu    fluid mesh (current configuration, meridian half), P2
     RUN/frames/solid_0003.vtu    solid mesh (current configuration) with its displacement
     RUN/frames/interface_0003.csv  the interface x, z at that frame (absolute coordinates)
-    RUN/frames.json              index of the frames: t and file names
+    RUN/frames.json              index of the frames: t and file names (sealed: its sha256)
     RUN/RUN.pvd                  ParaView collection: part 0 fluid, part 1 solid, per time
     RUN/profile_h_min.csv        the interface at h_min in the ``profile`` format: the P2
                                  curve at 8 points per edge (diagnostics.curve_points)
@@ -24,7 +24,6 @@ the frames of a run that fails later are kept; the .pvd is rewritten after each.
 
 from __future__ import annotations
 
-import json
 import math
 from dataclasses import asdict
 from pathlib import Path
@@ -33,7 +32,14 @@ from xml.sax.saxutils import quoteattr
 import numpy as np
 
 from ...errors import InputError
-from ...fileio import atomic_path, write_csv_table, write_json, write_text
+from ...fileio import (
+    atomic_path,
+    read_sealed_json,
+    write_csv_table,
+    write_json,
+    write_sealed_json,
+    write_text,
+)
 from ..control.diagnostics import bottom_wave, curve_points
 from ..control.history import H_MIN_DEFINITION, impact_restitution, minima_by_mechanism
 from ..control.records import Frame, RunResult, Sample, parameters_digest
@@ -201,7 +207,7 @@ class FrameWriter:
         x, z = np.asarray(frame.interface, dtype=float)
         write_csv_table(self.run_dir / entry["interface"], {"x": x, "z": z}, {"t": repr(t)})
         self.entries = sorted([*self.entries, entry], key=lambda e: e["t"])
-        write_json(self.index_path, self.entries)
+        write_sealed_json(self.index_path, self.entries)
         write_pvd(self.pvd_path, self.entries)
 
 
@@ -238,8 +244,8 @@ def _frame_entries(path: Path) -> list[dict]:
     Only each entry's time and number are read: the file names follow from the number
     (a name in the file is never trusted: the writer deletes the files of stale frames).
     """
+    entries = read_sealed_json(path, "frame index of the run")
     try:
-        entries = json.loads(path.read_bytes().decode("utf-8"))
         if not isinstance(entries, list):
             raise ValueError("expected a list of frames")
         for e in entries:
@@ -247,7 +253,7 @@ def _frame_entries(path: Path) -> list[dict]:
                     and not isinstance(e["index"], bool) and 0 <= e["index"] < 10**6
                     and isinstance(e.get("t"), int | float) and math.isfinite(e["t"])):
                 raise ValueError(f"expected frames with their number and time; got {e!r:.80}")
-    except (OSError, ValueError) as problem:  # UnicodeDecodeError and JSON errors included
+    except ValueError as problem:
         raise InputError(f"{path}: the frame index of the run is damaged ({problem}); delete "
                          "the run's folder, or run without --resume to start afresh.") from None
     return [_entry(float(e["t"]), e["index"], e.get("fluid") is not None) for e in entries]

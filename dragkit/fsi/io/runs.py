@@ -30,7 +30,7 @@ from dataclasses import asdict, dataclass
 from pathlib import Path
 
 from ...errors import InputError
-from ...fileio import write_json
+from ...fileio import read_sealed_json, write_sealed_json
 from ..control.records import RunResult, parameters_digest
 from .scene import FSIScene
 from .worker import DRIVER, RunTask, run_task
@@ -161,7 +161,8 @@ def _claim(task: RunTask, force: bool) -> None:
 
     owner = Path(task.checkpoint).with_suffix(".owner.json")
     digest = parameters_digest(task.parameters)
-    stored = _stored_digest(owner, "parameters_sha256")
+    stored = (read_sealed_json(owner, "record of the run's parameters").get("parameters_sha256")
+              if owner.is_file() else None)
     if stored is None and task.run_dir is not None:  # a run written before owner files
         stored = _stored_digest(Path(task.run_dir) / "run.json", "parameters_sha256")
     if stored not in (None, digest):
@@ -175,7 +176,7 @@ def _claim(task: RunTask, force: bool) -> None:
         if task.run_dir is not None:
             shutil.rmtree(task.run_dir, ignore_errors=True)
     if stored != digest:
-        write_json(owner, {"run": task.label, "parameters_sha256": digest})
+        write_sealed_json(owner, {"run": task.label, "parameters_sha256": digest})
 
 
 def _stored_digest(path: Path, key: str) -> str | None:
