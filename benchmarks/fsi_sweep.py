@@ -61,7 +61,13 @@ SCENES_OF_DIM = {2: ("fsi-sweep.toml", "fsi-sweep-low.toml", "fsi-sweep-lowest.t
                      "fsi-sweep-3d-deepest.toml")}
 COLUMNS = ["dim", "mu", "h_min", "t_min", "restitution", "energy_lost", "a_at_h_min",
            "unresolved", "unresolved_at_bottom", "rebound", "steps", "remeshes", "seconds",
-           "seconds_per_step", "geometry_tol", "carried"]
+           "seconds_per_step", "geometry_tol", "carried",
+           # the minima by mechanism and the impact restitution (None in older rows)
+           "x_min", "h_axis", "t_axis", "h_rim", "t_rim", "x_rim", "impact_restitution",
+           # the run's regime (its "regime") and its own counterparts (its "measured")
+           "reynolds", "stokes", "elastic_gap", "hertz_indentation", "hertz_contact_radius",
+           "hertz_contact_time", "hertz_peak_pressure", "flat_radius", "time_near_wall",
+           "peak_film_pressure"]
 
 
 def scaling(rows: list[dict]) -> dict:
@@ -115,6 +121,15 @@ def _previous_rows(path: Path) -> dict:
 LEGACY_KEYS = {"contact": "unresolved", "bottom_contact": "unresolved_at_bottom"}
 
 
+def _cell(row: dict, name: str) -> float:
+    """The row's value of a column: its own, or its regime's or measured's; nan if none."""
+    value = row.get(name)
+    for nested in ("regime", "measured"):
+        if value is None:
+            value = (row.get(nested) or {}).get(name)
+    return np.nan if value is None else float(value)
+
+
 def _renamed(row: dict) -> dict:
     return {LEGACY_KEYS.get(key, key): value for key, value in row.items()}
 
@@ -166,8 +181,7 @@ def run(args) -> dict:
         fits[dim] = scaling(dim_rows)
         rows += dim_rows
     rows = [{"carried": False} | r for r in rows]
-    columns = {name: np.array([np.nan if r[name] is None else float(r[name]) for r in rows])
-               for name in COLUMNS}
+    columns = {name: np.array([_cell(r, name) for r in rows]) for name in COLUMNS}
     write_csv_table(results_dir(args) / "fsi_sweep.csv", columns, harness.provenance_lines())
     harness.write_result(results_dir(args) / "fsi_sweep.json", {
         "runs": rows, "fits": {str(d): f for d, f in fits.items()}})
