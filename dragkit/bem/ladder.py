@@ -10,9 +10,11 @@ observed contraction is rho = |d_k / d_(k-1)|, and the finest level's error is
 the geometric tail of the remaining changes with a safety factor (and never
 below RHO_MIN of the last change: a ladder that seems to stop is not trusted
 to have stopped). Changes that do not shrink (rho >= 1) give SAFETY times the
-larger of the two and no convergence. Calibrated on the sphere and the
-cylinder, 1e-4 <= h/R <= 10 (tests/test_bem_sphere.py): estimate / true error
-between 1.5 and 1e4 where the floor does not dominate.
+larger of the two and no convergence. Measured with the floor added, on the
+sphere and the cylinder (1e-5 <= h/R <= 1e3, rtol 1e-4 ... 1e-10, 55 cases,
+tests/test_bem_sphere.py): true error / estimate <= 0.22; on the prolate
+spheroid b/a = 20 at h = 1e-3 (against the BEM's own rtol-1e-9 value) 0.84.
+RHO_MIN = 0.1 had let the sphere at h/R = 0.1 reach 0.98.
 """
 
 from __future__ import annotations
