@@ -46,6 +46,7 @@ import numpy as np
 
 from dragkit.fileio import write_csv_table
 from dragkit.fsi.control.records import LEGACY_GEOMETRY_TOL
+from dragkit.fsi.control.regime import legendre_restitution
 from dragkit.fsi.io.figures import write_figures
 from dragkit.fsi.io.runs import ended, simulate
 from dragkit.fsi.io.scene import load_scene
@@ -186,7 +187,8 @@ def run(args) -> dict:
     harness.write_result(results_dir(args) / "fsi_sweep.json", {
         "runs": rows, "fits": {str(d): f for d, f in fits.items()}})
     drawn = plot_restitution([{**r, "stokes": (r.get("regime") or {}).get("stokes")}
-                              for r in rows], results_dir(args) / "fsi-restitution-stokes.png")
+                              for r in rows], results_dir(args) / "fsi-restitution-stokes.png",
+                             correlation=legendre_restitution)
     if drawn is not None:
         publish(args, drawn, "fsi-restitution-stokes.png")
     print(f"fsi_sweep: {harness.machine()}")

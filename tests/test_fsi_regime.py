@@ -199,5 +199,6 @@ def test_the_restitution_figure_draws_the_experiments_correlation(tmp_path):
     rows = [{"stokes": 222.0, "impact_restitution": 0.66, "impact_restitution_error": 0.01,
              "restitution": 0.56, "restitution_error": None},
             {"stokes": 2222.0, "impact_restitution": 0.9, "restitution": 0.8}]
-    assert plot_restitution(rows, tmp_path / "e.png").stat().st_size > 0
+    drawn = plot_restitution(rows, tmp_path / "e.png", correlation=rg.legendre_restitution)
+    assert drawn.stat().st_size > 0
     assert plot_restitution([{"stokes": 1.0}], tmp_path / "none.png") is None

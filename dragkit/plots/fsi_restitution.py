@@ -19,10 +19,14 @@ from ._base import new_figure, save_png
 __all__ = ["plot_restitution"]
 
 
-def plot_restitution(rows: list[dict], png_path: str | Path, title: str = "") -> Path | None:
-    """e(St) of the rows that have a Stokes number and a restitution; None if none does."""
-    from ..fsi.control.regime import legendre_restitution
+def plot_restitution(rows: list[dict], png_path: str | Path, correlation=None,
+                     title: str = "") -> Path | None:
+    """e(St) of the rows that have a Stokes number and a restitution; None if none does.
 
+    ``correlation``: e(St) of the experiments, drawn as a curve
+    (:func:`dragkit.fsi.control.regime.legendre_restitution`; the plotting layer imports no
+    model code).
+    """
     rows = [r for r in rows if r.get("stokes") and (r.get("impact_restitution") is not None
                                                     or r.get("restitution") is not None)]
     if not rows:
@@ -40,9 +44,10 @@ def plot_restitution(rows: list[dict], png_path: str | Path, title: str = "") ->
                            for r in rows], float)
         ax.errorbar(St, values, yerr=np.where(np.isnan(errors), 0.0, errors), fmt=marker,
                     ms=5, capsize=3, label=label)
-    grid = np.geomspace(min(St.min(), 10.0), max(St.max(), 1e4), 200)
-    ax.plot(grid, legendre_restitution(grid), "k--", lw=1.0,
-            label="experiments: exp(-35/St) (Legendre et al. 2006)")
+    if correlation is not None:
+        grid = np.geomspace(min(St.min(), 10.0), max(St.max(), 1e4), 200)
+        ax.plot(grid, correlation(grid), "k--", lw=1.0,
+                label="experiments: exp(-35/St) (Legendre et al. 2006)")
     ax.set_xscale("log")
     ax.set_xlabel(r"Stokes number $St = \rho_s U (2R) / (9 \mu)$ (dimensionless)")
     ax.set_ylabel("restitution $e$ (dimensionless)")
