@@ -34,9 +34,9 @@ def test_levels_that_do_not_converge_are_bounded_by_their_spread():
 
 
 def test_the_ladder_refuses_what_it_cannot_reach_before_any_work():
-    with pytest.raises(InputError, match="reaches rtol >= 0.002"):
-        ladder.levels_for(1e-5, None)
-    assert ladder.levels_for(0.01, None) == ladder.DEFAULT_LEVELS
+    with pytest.raises(InputError, match="reaches rtol >= 0.01"):
+        ladder.levels_for(1e-3, None)
+    assert ladder.levels_for(0.02, None) == ladder.DEFAULT_LEVELS
     for bad in ((1,), (2, 1), (0, 0, 1), (0, 4), (0, 1.0)):
         with pytest.raises(InputError, match="`levels` must be"):
             ladder.levels_for(None, bad)
@@ -62,7 +62,7 @@ def test_rtol_runs_each_level_as_a_run_of_its_own_with_errors_in_the_json(capsys
                                                                           fake):
     scene, _ = _scene(tmp_path)
     out = tmp_path / "out"
-    code = main(["simulate", str(scene), "--rtol", "0.01", "--out", str(out), "--json"])
+    code = main(["simulate", str(scene), "--rtol", "0.05", "--out", str(out), "--json"])
     captured = capsys.readouterr()
     assert code == 0, captured.err
     rows = json.loads(captured.out)
@@ -78,7 +78,7 @@ def test_rtol_runs_each_level_as_a_run_of_its_own_with_errors_in_the_json(capsys
         "fake_mu0.1_r0", "fake_mu0.1_r1", "fake_mu0.1_r2"]
     assert len(fake.CALLS) == 6
     # resumed: every level reused, none run again
-    code = main(["simulate", str(scene), "--rtol", "0.01", "--out", str(out), "--json",
+    code = main(["simulate", str(scene), "--rtol", "0.05", "--out", str(out), "--json",
                  "--resume"])
     assert code == 0 and len(fake.CALLS) == 6
 
@@ -94,6 +94,12 @@ def test_an_unreachable_rtol_is_a_usage_error_before_any_run(capsys, tmp_path, f
     scene, _ = _scene(tmp_path)
     code = main(["simulate", str(scene), "--rtol", "1e-6"])
     err = capsys.readouterr().err
-    assert code == 2 and "reaches rtol >= 0.002" in err and fake.CALLS == []
+    assert code == 2 and "reaches rtol >= 0.01" in err and fake.CALLS == []
     code = main(["simulate", str(scene), "--levels", "0,x"])
     assert code == 2 and "--levels" in capsys.readouterr().err
+
+
+def test_a_row_meets_rtol_only_with_an_estimate_within_it():
+    assert ladder.meets({"h_min": 4e-4, "h_min_error": 3.9e-6}, 0.01)
+    assert not ladder.meets({"h_min": 4e-4, "h_min_error": 4.1e-6}, 0.01)
+    assert not ladder.meets({"h_min": 4e-4, "h_min_error": None}, 0.5)  # no estimate

@@ -32,7 +32,7 @@ def run_fsi(data: dict, scene_path: Path, *, as_json: bool, out_dir: Path | None
             force: bool = False, rtol: float | None = None,
             levels: tuple[int, ...] | None = None) -> int:
     """Validate, explain or run the full-model scene given as parsed TOML; return the exit code."""
-    from ..fsi.io.ladder import levels_for, run_ladder
+    from ..fsi.io.ladder import levels_for, meets, run_ladder
     from ..fsi.io.runs import checkpoint_dir, simulate
     from ..fsi.io.scene import parse_scene
     from ..fsi.io.worker import DRIVER as REAL_DRIVER
@@ -67,13 +67,18 @@ def run_fsi(data: dict, scene_path: Path, *, as_json: bool, out_dir: Path | None
         for path in written:
             click.echo(f"wrote {path}")
     _note_old_tolerances(runs)
+    missed = [row for row in rows if rtol is not None and not meets(row, rtol)]
+    for row in missed:
+        click.echo(f"dragkit: {row['label']}: the estimate of h_min is "
+                   f"{row.get('h_min_error')!r}, more than rtol = {rtol:g} of h_min; a finer "
+                   "ladder (--levels 1,2,3) costs about 8x more", err=True)
     failed = [run for run in runs if not run.ok]
     for run in failed:
         status = run.result.status
         message = " ".join(run.result.message.split()).removeprefix(f"{status}: ")
         click.echo(f"dragkit: {run.label}: {status}: {message}; the last checkpoint is kept "
                    f"in {store}: rerun with --resume to continue", err=True)
-    return 1 if failed else 0
+    return 1 if failed or missed else 0
 
 
 def _note_inertia(scene) -> None:

@@ -36,14 +36,19 @@ from .runs import FSIRun, simulate
 from .scene import FSIScene
 
 __all__ = ["DEFAULT_LEVELS", "MIN_RTOL", "SAFETY", "Estimate", "estimate", "ladder_scene",
-           "levels_for", "run_ladder", "sampling_uncertainty"]
+           "levels_for", "meets", "run_ladder", "sampling_uncertainty"]
 
 DEFAULT_LEVELS = (0, 1, 2)  # the ladder of --rtol: 3 levels, 6x the cost of level 1
-SAFETY = 2.0  # multiplies the ladder's error (calibrated: see the module docstring)
+# multiplies the ladder's error. Calibrated (benchmarks/results/fsi_ladder.json): the
+# distance to the better answer over the estimate was at most 0.41 (the rigid limit's h, with
+# its observed order 1.3) and 0.13 on the paper's run against level 3 (h_min, t_min, the
+# restitution, the energy lost, h_axis, t_axis): without it the worst would be 0.82
+SAFETY = 2.0
 P_MIN, P_MAX = 0.5, 3.0  # the observed order is clipped to this range
-# the smallest rtol a ladder of levels 0 ... 2 is known to reach on h_min: the paper's run
-# (benchmarks/results/fsi_convergence.json: |q2 - q1| = 4.6e-7 of h_min = 4.2e-4, 1.1e-3)
-MIN_RTOL = 2e-3
+# the smallest rtol a ladder of levels 0 ... 2 is known to reach on h_min: the paper's run,
+# whose level 0 lies off the trend (the spread bound: 4.0e-6 of h_min = 4.2e-4, 0.94 %;
+# benchmarks/results/fsi_ladder.json)
+MIN_RTOL = 1e-2
 
 
 @dataclasses.dataclass(frozen=True)
@@ -134,6 +139,12 @@ def run_ladder(scene: FSIScene, levels: Sequence[int], out_dir=None, **options
         mine = [run for run in runs if run.result.parameters.mu == params.mu]
         rows.append(ladder_row(sorted(mine, key=lambda r: r.result.parameters.resolution)))
     return runs, rows
+
+
+def meets(row: dict, rtol: float) -> bool:
+    """Whether a ladder row's h_min is estimated within ``rtol`` (the contract's measure)."""
+    error, value = row.get("h_min_error"), row.get("h_min")
+    return error is not None and value is not None and error <= rtol * abs(value)
 
 
 def ladder_row(runs: Sequence[FSIRun]) -> dict:
