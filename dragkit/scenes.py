@@ -37,7 +37,7 @@ from collections.abc import Callable
 from dataclasses import dataclass
 from importlib import import_module
 from pathlib import Path
-from typing import Annotated, Literal, Protocol, Union
+from typing import Annotated, ClassVar, Literal, Protocol, Union
 
 from pydantic import BaseModel, ConfigDict, Field, StrictBool, create_model, field_validator
 
@@ -195,8 +195,16 @@ class SceneRecord(Protocol):
         detail}: what each run contains, and what not."""
 
 
+class TitledScene:
+    """What every scene record shares: its label, the title or else the file's stem."""
+
+    @property
+    def label(self) -> str:
+        return self.spec.title or self.name
+
+
 @dataclass(frozen=True)
-class Scene:
+class Scene(TitledScene):
     """A validated scene: its spec and one Problem per viscosity (a :class:`SceneRecord`).
 
     ``name`` is the file's stem (it names output files); ``label`` is what a reader
@@ -208,17 +216,11 @@ class Scene:
     spec: SceneSpec
     problems: tuple[Problem, ...]
 
-    @property
-    def label(self) -> str:
-        return self.spec.title or self.name
+    model: ClassVar[str] = "reduced"
 
     @property
     def runs(self) -> tuple[Problem, ...]:
         return self.problems
-
-    @property
-    def model(self) -> str:
-        return "reduced"
 
     def explain(self) -> list[dict]:
         """Rows {term, state, detail, declared}: what runs, what is off and what was declared."""

@@ -54,7 +54,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass, replace
 from pathlib import Path
-from typing import Annotated, Literal
+from typing import Annotated, ClassVar, Literal
 
 from pydantic import Field, StrictBool, field_validator
 
@@ -67,6 +67,7 @@ from ...limits import (
     ball_size_max,
     ball_surface_edges,
 )
+from ...scenes import TitledScene
 from ...specfile import NonNegative, Number, Positive, Section, number_list, read_toml, validate
 from ..control.records import FSIParameters
 from ..control.regime import regime
@@ -180,7 +181,7 @@ class SceneSpec(_Section):
 
 
 @dataclass(frozen=True)
-class FSIScene:
+class FSIScene(TitledScene):
     """A validated FSI scene: its spec, one FSIParameters per viscosity, what was declared
     (a :class:`dragkit.scenes.SceneRecord`, as the reduced model's scenes are)."""
 
@@ -191,17 +192,11 @@ class FSIScene:
     declared: frozenset[str]  # dotted keys present in the file ("effects.body_force", ...)
     ladder: bool = False  # the runs are the levels of a ladder of resolutions (.ladder)
 
-    @property
-    def label(self) -> str:
-        return self.spec.title or self.name
+    model: ClassVar[str] = "fsi"
 
     @property
     def runs(self) -> tuple[FSIParameters, ...]:
         return self.parameters
-
-    @property
-    def model(self) -> str:
-        return "fsi"
 
     @property
     def reduced_scene(self) -> Path | None:
