@@ -85,10 +85,6 @@ class History:
         """The samples as a (steps, fields) array (for checkpoints)."""
         return samples_table(self.samples)
 
-    @staticmethod
-    def samples_from(table: np.ndarray) -> list[Sample]:
-        return samples_from(table)
-
 
 # the share of the radius beyond which a lowest point is at the rim, not on the axis
 RIM_X = 0.05
