@@ -165,7 +165,7 @@ def test_a_ball_mesh_too_fine_to_build_is_refused_before_meshing():
 
 
 def test_the_predicted_surface_edges_bound_the_meshes():
-    from dragkit.limits import ball_surface_edges
+    from dragkit.full_model_limits import ball_surface_edges
     from dragkit.meshing.ball import ball_mesh
 
     # the deepest shipped scene and the default: 799 and 58 edges, predicted 1 076 and 75

@@ -15,7 +15,7 @@ import pytest
 from conftest import RHO, G, R  # the paper's §4.2 ball
 
 from dragkit.errors import InputError
-from dragkit.limits import MAX_DAMPING
+from dragkit.full_model_limits import MAX_DAMPING
 from dragkit.solid import IncompressibleNeoHooke, Solid, ball, modes, satisfy_constraint
 from dragkit.solid.stepping import integrate
 

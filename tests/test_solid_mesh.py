@@ -7,7 +7,7 @@ import pytest
 from skfem.quadrature import get_quadrature
 
 from dragkit.errors import InputError
-from dragkit.limits import BALL_GROWTH, BALL_SIZE_BOTTOM, BALL_SIZE_MAX
+from dragkit.full_model_limits import BALL_GROWTH, BALL_SIZE_BOTTOM, BALL_SIZE_MAX
 from dragkit.meshing.ball import ball_mesh
 from dragkit.solid import IncompressibleNeoHooke, Solid, ball, beam
 

@@ -29,19 +29,19 @@ import math
 import numpy as np
 
 from ..errors import InputError
-from ..geometry import Arc
-from ..limits import (
+from ..full_model_limits import (
     BALL_GROWTH,
     BALL_SIZE_BOTTOM,
     MAX_BALL_EDGES,
     ball_size_max,
     ball_surface_edges,
 )
+from ..geometry import Arc
 from . import symmetry_name
 from ._gmsh import _gmsh_session, generate_p2
 from .types import RawMesh
 
-# the surface's defaults, BALL_SIZE_BOTTOM and BALL_GROWTH, are in dragkit.limits (scene
+# the surface's defaults, BALL_SIZE_BOTTOM and BALL_GROWTH, are in dragkit.full_model_limits (scene
 # validation predicts the mesh from them without gmsh)
 DEPTH_GROWTH = 0.4  # extra growth with the depth below the surface (interior coarsens faster)
 

@@ -46,7 +46,7 @@ import numpy as np
 import scipy.sparse as sp
 
 from ..errors import InputError
-from ..limits import MAX_DAMPING
+from ..full_model_limits import MAX_DAMPING
 from . import assembly
 from .materials import (
     deformation,

@@ -16,7 +16,7 @@ import math
 import numbers
 
 from ...errors import InputError, check_interval, check_nonnegative, check_positive
-from ...limits import MAX_DAMPING, MAX_GAP_FRACTION, MAX_GEOMETRY_TOL, check_fsi_time
+from ...full_model_limits import MAX_DAMPING, MAX_GAP_FRACTION, MAX_GEOMETRY_TOL, check_fsi_time
 from .records import FSIParameters
 
 __all__ = ["MIN_VISCOSITY", "NU_INCOMPRESSIBLE", "RESOLUTION_LEVELS", "SCENE_KEYS",

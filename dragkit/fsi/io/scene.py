@@ -59,7 +59,7 @@ from typing import Annotated, ClassVar, Literal
 from pydantic import Field, StrictBool, field_validator
 
 from ...errors import SpecError
-from ...limits import (
+from ...full_model_limits import (
     MAX_BALL_EDGES,
     MAX_DAMPING,
     MAX_GAP_FRACTION,
