@@ -18,10 +18,12 @@ Step size. After every accepted step the next dt is the smallest of
 * t_end / 50 (the first step is also at most 1/20 of the lowest elastic period from
   ``dragkit.solid.modes``);
 
-a step that exceeds twice a rule is retried with the dt the rules give; a step whose
-Newton, mesh or geometry iteration fails is retried with dt / 2, and dt then stays below
-0.8 times the failed step, a ceiling that rises by 2 % per accepted step (without it,
-the growth by 2 after each success met the same failure every other step near contact);
+a step that exceeds twice a rule (growth < REJECT_BELOW) is retried with the dt the rules
+give (but at least MIN_CUT dt); a step whose gap went unresolved is retried with
+dt / UNRESOLVED_CUT, and one whose Newton, mesh or geometry iteration fails with
+dt / FAILED_CUT, and dt then stays below CEILING_BELOW times the failed step, a ceiling
+that rises by 2 % per accepted step (without it, the growth by 2 after each success met
+the same failure every other step near contact);
 below DT_MIN t_end the run stops with status "failed" (or "unresolved" when the meshes
 could not resolve the gap: a resolution failure, never contact, whose message says what
 would resolve it) and the reason. Steps also land exactly on the frame times.
@@ -73,6 +75,11 @@ DT_MIN = 1e-10  # relative to t_end
 # came back to the failed size within ~8 steps and failed again (paper run, resolution 1: 99 of
 # 687 steps rejected, 331 s of CPU, against 34 of 785 and 265 s at 2 %; h_min within 0.35 %).
 CEILING_BELOW, CEILING_RISE = 0.8, 1.02
+UNRESOLVED_CUT = 4  # an unresolved gap: the step is retried four times shorter
+FAILED_CUT = 2  # a failed Newton, mesh or geometry iteration: twice shorter
+REJECT_BELOW = 0.5  # the rules' growth below which an accepted-looking step is retried ...
+MIN_CUT = 0.1  # ... with the rules' dt, but at least this fraction of the step
+MAX_GROWTH, GROWTH_MARGIN = 2.0, 0.9  # the next dt: at most 2x, and 0.9 of the rules' own
 # A checkpoint every CHECKPOINT_STEPS accepted steps, and the step after it begins on a new
 # gmsh mesh; the steps between begin on that mesh moved (CoupledStepper.step(fresh=False)),
 # with its sparsity pattern and PARDISO's analysis, unless it cannot be moved there. The
@@ -285,30 +292,30 @@ class _Loop:
             try:
                 new, info = setup.stepper.step(self.state, dt, fresh=fresh)
             except UnresolvedGapError as error:
-                if dt / 4 < DT_MIN * t_end:
+                if dt / UNRESOLVED_CUT < DT_MIN * t_end:
                     return "unresolved", str(error)
-                self._reject(dt / 4)
+                self._reject(dt / UNRESOLVED_CUT)
                 continue
             except StepError as error:
-                if dt / 2 < DT_MIN * t_end:
+                if dt / FAILED_CUT < DT_MIN * t_end:
                     return "failed", f"the step fell below {DT_MIN * t_end:.1e}: {error}"
                 self.ceiling = CEILING_BELOW * dt
-                self._reject(dt / 2)
+                self._reject(dt / FAILED_CUT)
                 continue
             moved = self._gap_ratio(self.state, new)
             growth = min(self.setup.gap_fraction / max(moved, 1e-300),
                          (setup.shape_tol / max(info.predictor_shape, 1e-300)) ** (1 / 3))
             self.history.remeshes += info.meshes
-            if growth < 0.5:
-                if dt * growth / 2 < DT_MIN * t_end:
+            if growth < REJECT_BELOW:
+                if dt * growth / FAILED_CUT < DT_MIN * t_end:
                     return "failed", f"the step fell below {DT_MIN * t_end:.1e}"
-                self._reject(dt * max(growth, 0.1))
+                self._reject(dt * max(growth, MIN_CUT))
                 continue
             self._accept(new, info, dt)
             if p.stop_after_restitution and self.history.restitution is not None:
                 return "ok", "back at the initial gap moving up (the restitution is measured)"
             self.ceiling *= CEILING_RISE
-            self.dt = min(dt * min(2.0, 0.9 * growth), self.ceiling)
+            self.dt = min(dt * min(MAX_GROWTH, GROWTH_MARGIN * growth), self.ceiling)
             if self.checkpoint is not None and self.history.steps % CHECKPOINT_STEPS == 0:
                 self._save()
         return "ok", "reached t_end"

@@ -24,9 +24,9 @@ the declared effect fluid_inertia R_f gains rho_f M (v - v_n) / dt (backward Eul
 :meth:`Coupling.fluid_residual`) and the identity gains the change of the fluid's kinetic
 energy and backward Euler's own loss, both accounted by the stepper.
 
-The solid's residual must be a force (its rows are tested with displacements; see
-``REACTION_SCALE``); its nonlinearity is solved by Newton's method with the exact
-Jacobian and a sparse direct solve of the whole coupled system.
+The solid's residual must be a force (its rows are tested with displacements), so that
+the fluid's reaction adds to it as it is; its nonlinearity is solved by Newton's method
+with the exact Jacobian and a sparse direct solve of the whole coupled system.
 """
 
 from __future__ import annotations
@@ -119,10 +119,9 @@ class Coupling:
             St = S.T.tocsr()[:, keep]  # d v / d y (times dt)
             Sk = S[keep]
             A_free, B_kept = A[free], B[kept]
-            s = REACTION_SCALE
             self._blocks.update(  # the free rows over sigma, the pressure unknown p / sigma
-                solid=(s * (Sk @ A @ St)).tocsr(), solid_free=s * (Sk @ A[:, free]),
-                solid_pressure=(s * sigma) * (Sk @ B_kept.T),
+                solid=(Sk @ A @ St).tocsr(), solid_free=Sk @ A[:, free],
+                solid_pressure=sigma * (Sk @ B_kept.T),
                 free_solid=(A_free @ St) / sigma, free_free=A_free[:, free] / sigma,
                 free_pressure=B_kept[:, free].T, pressure_solid=B_kept @ St,
                 pressure_free=B_kept[:, free])
@@ -139,9 +138,8 @@ class NewtonResult:
 
 
 def solve_step(solid, coupling: Coupling, u_n: np.ndarray, v_n: np.ndarray, y0: np.ndarray,
-               dt: float, scale: float, fluid0: np.ndarray | None = None,
-               reuse_analysis: bool = False, lag: np.ndarray | None = None,
-               follower: tuple[sp.spmatrix, np.ndarray] | None = None) -> NewtonResult:
+               dt: float, scale: float, reuse_analysis: bool = False,
+               lag: np.ndarray | None = None, follower: tuple[sp.spmatrix, np.ndarray] | None = None) -> NewtonResult:
     """Newton's method on the coupled system of one step, from the guess ``y0``.
 
     A chord method: the factors of the Jacobian are reused while the increments shrink by
@@ -149,8 +147,8 @@ def solve_step(solid, coupling: Coupling, u_n: np.ndarray, v_n: np.ndarray, y0: 
     little within a step; the fluid is linear). A renewal keeps PARDISO's analysis of the
     first factorization (one mesh, one sparsity pattern; :func:`.linear.factorize`), and
     with ``reuse_analysis`` the first one may keep the last solve's (the coupling's mesh is
-    the last solve's, moved). ``fluid0``: a guess of the fluid's [v_free, p_kept / sigma]
-    (default zero). ``lag``: the damped rule's last velocity increment, scaled
+    the last solve's, moved). The fluid's unknowns start at zero (they enter linearly).
+    ``lag``: the damped rule's last velocity increment, scaled
     (:meth:`dragkit.solid.Solid.step_system`). ``follower``: (K, g), the pressure's follower
     stiffness K = K_G / 2 in the solid's numbering
     (:mod:`.follower`) and the guess g (the solid's unknowns) the mesh was made for: the
@@ -167,8 +165,7 @@ def solve_step(solid, coupling: Coupling, u_n: np.ndarray, v_n: np.ndarray, y0: 
     else:
         n_f = fluid.unknowns
         S = coupling.scatter(n_s)
-    z = np.concatenate([np.asarray(y0, dtype=float)[keep],
-                        np.zeros(n_f) if fluid0 is None or fluid0.size != n_f else fluid0])
+    z = np.concatenate([np.asarray(y0, dtype=float)[keep], np.zeros(n_f)])
     y = np.asarray(y0, dtype=float).copy()
     moving = np.flatnonzero(keep < solid.n_displacement)  # displacements among the unknowns
     iteration, previous, factored = 0, math.inf, reuse_analysis
@@ -237,7 +234,8 @@ def _system(solid, coupling: Coupling, S, u_n, v_n, y, zf, dt, keep, jacobian=Tr
         return r_s[keep], (sp.csr_matrix(J_s)[keep][:, keep].tocsc() if jacobian else None)
     v, p = _fluid_fields(coupling, u_n, y, zf, dt)
     R_f = coupling.fluid_residual(v, p)
-    residual = np.concatenate([(r_s + REACTION_SCALE * (S @ R_f))[keep],
+    # the solid's residual rows are forces, so the fluid's reaction adds to them as it is
+    residual = np.concatenate([(r_s + S @ R_f)[keep],
                                R_f[fluid.free] / coupling.row_scale,
                                (fluid.B @ v)[fluid.pressures]])
     if not jacobian:
@@ -265,4 +263,3 @@ def _sum_keeping_pattern(A: sp.spmatrix, B: sp.spmatrix) -> sp.coo_matrix:
                          shape=A.shape)
 
 
-REACTION_SCALE = 1.0  # the solid's residual rows are forces: the fluid's reaction adds as is

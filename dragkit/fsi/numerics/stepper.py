@@ -135,7 +135,6 @@ class StepInfo:
     newton: int
     passes: int
     meshes: int  # fluid meshes gmsh generated (the other passes moved the last one)
-    predictor_gap: float  # max |u_(n+1) - u_pred| / local gap on the interface
     predictor_shape: float  # mass-weighted RMS of u_(n+1) - u_pred over the solid, / R
     seconds: dict[str, float] = field(default_factory=dict)
     fluid: FluidBlocks | None = None
@@ -229,12 +228,10 @@ class CoupledStepper:
         u_new = y[: self.n]
         v_new = self.solid.velocity_after(u_n, state.v, u_new, dt, lag)
         error = u_new - predicted
-        gap = self.local_gap(self.interface(0.5 * (u_n + u_new)))
         info = StepInfo(
             unknowns=self.solid.n_unknowns - len(self.solid.fixed_dofs)
             + (coupling.fluid.unknowns if coupling.fluid else 0),
             newton=result.iterations, passes=passes, meshes=meshes,
-            predictor_gap=float(np.max(np.abs(error[self.iface]).max(axis=0) / gap)),
             predictor_shape=self.rms(error) / self.radius, seconds=seconds,
             fluid=coupling.fluid, velocity=result.velocity, pressure=result.pressure)
         new = state.advanced(dt, y, v_new, dt * result.dissipation,
