@@ -139,7 +139,8 @@ class NewtonResult:
 
 def solve_step(solid, coupling: Coupling, u_n: np.ndarray, v_n: np.ndarray, y0: np.ndarray,
                dt: float, scale: float, reuse_analysis: bool = False,
-               lag: np.ndarray | None = None, follower: tuple[sp.spmatrix, np.ndarray] | None = None) -> NewtonResult:
+               lag: np.ndarray | None = None,
+               follower: tuple[sp.spmatrix, np.ndarray] | None = None) -> NewtonResult:
     """Newton's method on the coupled system of one step, from the guess ``y0``.
 
     A chord method: the factors of the Jacobian are reused while the increments shrink by
