@@ -37,7 +37,8 @@ __all__ = ["CACHE_DIR", "ResultStore", "code_version", "point_key", "point_reque
 CACHE_DIR = ".dragkit-cache"  # under the table directory; git-ignored by the project
 STORE_FORMAT = 2  # bump when the layout of a stored record changes (2: the record's sha256)
 # the modules (name.py) or packages (name/) under dragkit/ whose edits change D
-_NUMERICAL_SOURCES = ("controller", "geometry", "meshing", "reference", "stokes", "estimates")
+_NUMERICAL_SOURCES = ("controller", "geometry", "meshing", "reference", "stokes", "estimates",
+                      "bem")
 
 
 @functools.cache
