@@ -14,7 +14,6 @@ truncated domain), ``solver`` names the dense LU and the null-vector treatment.
 
 from __future__ import annotations
 
-import math
 import time
 
 from ..limits import bem_floor
