@@ -236,26 +236,26 @@ def run(params: FSIParameters, *, checkpoint: Path | None = None, resume: bool =
     if resume and checkpoint is not None and Path(checkpoint).exists():
         saved = ckpt.load(checkpoint, params)
         _check_sizes(checkpoint, saved.state, setup.solid)
-        state, dt, history, frames_done = saved.state, saved.dt, saved.history, \
-            saved.frames_done
-        ceiling, frame_at_min = saved.ceiling, saved.frame_at_min
-        state_at_min = saved.state_at_min
         # continue with the tolerance the run began with (bit-identical resumption)
         setup.stepper.geometry_tol = saved.geometry_tol
     else:
-        state = initial_state(setup.solid, params.gap0 + params.radius, params.velocity0)
-        e = setup.energy(state)
-        history = History(gap0=params.gap0, speed0=abs(params.velocity0),
-                          energy0=e["kinetic"] + e["elastic"] + e["potential"])
-        history.add(setup.sample(state, 0.0, 0, history.energy0),
-                    profile(setup.stepper.interface(state.y)))
-        dt, frames_done, ceiling, frame_at_min = setup.first_dt(), 0, math.inf, None
-        state_at_min = None
-    loop = _Loop(setup, history, state, dt, frames_done, times, checkpoint, progress,
-                 observer, start)
-    loop.ceiling, loop.frame_at_min, loop.state_at_min = ceiling, frame_at_min, state_at_min
+        saved = _start(setup)
+    loop = _Loop(setup, saved, times, checkpoint, progress, observer, start)
     status, message = loop.march()
     return loop.result(status, message)
+
+
+def _start(setup: Setup) -> ckpt.Checkpoint:
+    """The run's state at t = 0, as a checkpoint would hold it."""
+    p = setup.params
+    state = initial_state(setup.solid, p.gap0 + p.radius, p.velocity0)
+    e = setup.energy(state)
+    history = History(gap0=p.gap0, speed0=abs(p.velocity0),
+                      energy0=e["kinetic"] + e["elastic"] + e["potential"])
+    history.add(setup.sample(state, 0.0, 0, history.energy0),
+                profile(setup.stepper.interface(state.y)))
+    return ckpt.Checkpoint(parameters=p, state=state, dt=setup.first_dt(), history=history,
+                           frames_done=0, geometry_tol=setup.geometry_tol)
 
 
 def _check_sizes(path, state: State, solid: Solid) -> None:
@@ -270,16 +270,18 @@ def _check_sizes(path, state: State, solid: Solid) -> None:
 class _Loop:
     """The accepted/rejected-step loop and its side effects (frames, checkpoints)."""
 
-    def __init__(self, setup, history, state, dt, frames_done, times, checkpoint, progress,
-                 observer, start):
-        self.setup, self.history, self.state, self.dt = setup, history, state, dt
-        self.frames_done, self.times = frames_done, times
+    def __init__(self, setup: Setup, saved: ckpt.Checkpoint, times: list[float],
+                 checkpoint: Path | None, progress, observer, start: float):
+        """Continue from ``saved`` (a checkpoint, or :func:`_start`'s state at t = 0)."""
+        self.setup, self.history, self.state, self.dt = setup, saved.history, saved.state, \
+            saved.dt
+        self.frames_done, self.times = saved.frames_done, times
         self.checkpoint, self.progress, self.observer = checkpoint, progress, observer
-        self.start, self.seconds0 = start, history.seconds
+        self.start, self.seconds0 = start, saved.history.seconds
         self.info = None
-        self.frame_at_min = None
-        self.state_at_min = None  # (y, v) of the lowest sample: the dissipation check's state
-        self.ceiling = math.inf  # below a failed step size, rising by 2 % per success
+        self.frame_at_min = saved.frame_at_min
+        self.state_at_min = saved.state_at_min  # (y, v) of the lowest sample (the check's)
+        self.ceiling = saved.ceiling  # below a failed step size, rising by 2 % per success
 
     def march(self) -> tuple[str, str]:
         setup, p = self.setup, self.setup.params
