@@ -10,7 +10,7 @@ import dragkit
 from dragkit.cli import main
 from dragkit.controller import choose_method
 from dragkit.errors import InputError
-from dragkit.geometry import Sphere, Spheroid
+from dragkit.geometry import FlatBody, Sphere, Spheroid
 from dragkit.reference import brenner_drag
 
 
@@ -31,6 +31,8 @@ def test_auto_is_the_default_and_the_result_names_the_method_used():
     (Sphere(), 0.01, 3, 1e-6, "bem"),
     (Spheroid(a=1.0, b=0.5), 0.01, 3, 1e-6, "bem"),
     (Spheroid(a=1.0, b=0.05), 0.01, 3, 1e-6, "fem"),  # aspect beyond the verified range
+    (Spheroid(a=0.05, b=1.0), 0.01, 3, 1e-6, "fem"),  # aspect 20
+    (FlatBody(a=1.0, r_edge=0.01), 1e-5, 3, 1e-3, "fem"),  # the flat edge of the issue
     (Sphere(), 1e-7, 3, 1e-5, "fem"),  # below the BEM's floor there
     (Sphere(), 1e-5, 2, 1e-6, "fem"),
 ])
