@@ -40,7 +40,7 @@ __version__ = "0.1.0"
 # module -> the public names it defines; imported on first use so that `import dragkit`
 # (and `dragkit --help`) does not load the FEM stack.
 _EXPORTS = {
-    "dragkit.controller": ("drag", "DragResult"),  # the FEM drag
+    "dragkit.drag_solver": ("drag", "DragResult"),  # the drag (FEM or BEM, one entry point)
     "dragkit.geometry": ("Sphere", "PowerBody", "Spheroid", "FlatBody", "Profile", "make_body",
                          "read_profile"),  # bodies
     # exact references and lubrication theory (no FEM)

@@ -21,7 +21,7 @@ from pathlib import Path
 
 import numpy as np
 
-from dragkit.controller import drag
+from dragkit.drag_solver import drag
 from dragkit.fileio import write_csv_table
 from dragkit.geometry import FlatBody, PowerBody, Profile, Spheroid
 from dragkit.lubrication import body_lubrication_drag, near_contact_drag

@@ -2,7 +2,7 @@
 
 Prints, for the sphere (N = 3) and the cylinder (N = 2) at several gaps, the
 relative error estimate of a three-level ladder at base sizes c, its observed
-order, and the true error against the exact drag. dragkit.controller.base_size is
+order, and the true error against the exact drag. dragkit.drag_solver.base_size is
 fitted to these numbers. Run: python -m studies.calibrate_levels [--quick]
 """
 

@@ -23,7 +23,7 @@ import time
 import numpy as np
 from skfem import Basis, ElementTriP2, ElementTriP3, asm, bmat
 
-from dragkit.controller import TRUNCATION_SHARE, drag_guess
+from dragkit.drag_solver import TRUNCATION_SHARE, drag_guess
 from dragkit.estimates import extrapolate, truncation_radius
 from dragkit.geometry import Sphere
 from dragkit.meshing import MeshSizing, RawMesh, build_meshes

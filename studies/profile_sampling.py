@@ -16,7 +16,7 @@ from pathlib import Path
 
 import numpy as np
 
-from dragkit.controller import drag
+from dragkit.drag_solver import drag
 from dragkit.fileio import write_csv_table
 from dragkit.geometry import Profile
 from dragkit.reference import brenner_drag

@@ -42,7 +42,7 @@ def _reached_fem(*args, **kwargs):
 @pytest.fixture
 def no_fem(monkeypatch):
     """Stub the meshing and the table sweep: a test that gets this far passed validation."""
-    for target in ("dragkit.controller.build_meshes", "dragkit.studies.convergence.build_meshes",
+    for target in ("dragkit.drag_solver.build_meshes", "dragkit.studies.convergence.build_meshes",
                    "dragkit.tables.sweep.build_table"):
         monkeypatch.setattr(target, _reached_fem)
 

@@ -8,7 +8,7 @@ import pytest
 
 import dragkit
 from dragkit.cli import main
-from dragkit.controller import choose_method
+from dragkit.drag_solver import choose_method
 from dragkit.errors import InputError
 from dragkit.geometry import FlatBody, Sphere, Spheroid
 from dragkit.reference import brenner_drag

@@ -2,7 +2,7 @@
 
 Sources: Oberbeck's spheroid drag and Brenner's (1962) wall correction
 (dragkit.reference.oberbeck_drag, brenner_wall_correction); elsewhere the
-FEM (dragkit.controller.compute_drag), a method sharing no code with the BEM
+FEM (dragkit.drag_solver.compute_drag), a method sharing no code with the BEM
 below the geometry: the two must agree within the sum of their estimates.
 """
 
@@ -12,7 +12,7 @@ import numpy as np
 import pytest
 
 from dragkit.bem import bem_drag_record
-from dragkit.controller import compute_drag
+from dragkit.drag_solver import compute_drag
 from dragkit.geometry import FlatBody, PowerBody, Profile, Sphere, Spheroid
 from dragkit.reference import brenner_wall_correction, oberbeck_drag
 

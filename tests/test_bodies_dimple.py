@@ -12,7 +12,7 @@ import numpy as np
 import pytest
 
 from dragkit.cli import main
-from dragkit.controller import drag
+from dragkit.drag_solver import drag
 from dragkit.errors import InputError
 from dragkit.geometry import Profile, make_body
 from dragkit.lubrication import (

@@ -13,7 +13,7 @@ import numpy as np
 import pytest
 from numpy.testing import assert_allclose
 
-from dragkit.controller import drag
+from dragkit.drag_solver import drag
 from dragkit.geometry import FlatBody, PowerBody, Profile, Sphere, Spheroid
 from dragkit.lubrication import body_lubrication_drag, stefan_drag
 from dragkit.reference import brenner_drag, oberbeck_drag

@@ -104,6 +104,6 @@ def test_help_is_fast_and_lazy():
 
     # `dragkit --help` must not import the FEM stack (scikit-fem, gmsh) nor the solver.
     code = ("import sys; from dragkit.cli import main; main(['--help']); "
-            "heavy = [m for m in ('skfem', 'gmsh', 'dragkit.controller') if m in sys.modules]; "
+            "heavy = [m for m in ('skfem', 'gmsh', 'dragkit.drag_solver') if m in sys.modules]; "
             "assert not heavy, heavy")
     subprocess.run([sys.executable, "-c", code], check=True, capture_output=True)

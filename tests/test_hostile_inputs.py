@@ -121,7 +121,7 @@ def test_stdout_on_a_full_device_is_one_line_and_exit_1():
 
 def test_an_unwritable_vtu_is_refused_before_the_solve(capsys, monkeypatch):
     # /sys refuses new files even to root; the error came after the solve before
-    monkeypatch.setattr("dragkit.controller.drag", None)
+    monkeypatch.setattr("dragkit.drag_solver.drag", None)
     assert "cannot write into '/sys'" in refused(capsys, "drag", "--dim", "3", "--h", "0.01",
                                                  "--vtu", "/sys/x.vtu")
 
@@ -265,10 +265,10 @@ def test_a_profile_of_no_representable_size_is_refused(capsys, tmp_path, scale):
 def test_drag_streams_each_row_as_its_h_finishes(capsys, monkeypatch):
     # before: nothing was printed until every h was done; here the second h fails, and the
     # first one's row is out already
-    import dragkit.controller
+    import dragkit.drag_solver
     from dragkit.errors import SolverError
 
-    real, calls = dragkit.controller.drag, []
+    real, calls = dragkit.drag_solver.drag, []
 
     def second_fails(*args, **kwargs):
         calls.append(args)
@@ -276,7 +276,7 @@ def test_drag_streams_each_row_as_its_h_finishes(capsys, monkeypatch):
             raise SolverError("the second h fails")
         return real(*args, **kwargs)
 
-    monkeypatch.setattr(dragkit.controller, "drag", second_fails)
+    monkeypatch.setattr(dragkit.drag_solver, "drag", second_fails)
     code, out, err = run(capsys, "drag", "--dim", "3", "--h", "1", "--h", "0.5")
     assert code == 1 and "the second h fails" in err
     header, first = out.splitlines()[1:3]

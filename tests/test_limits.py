@@ -102,7 +102,7 @@ def test_predicted_unknowns_match_real_meshes(ratio, c, monkeypatch):
     # the prediction (from SIZE_U, measured on these meshes) guards memory before meshing:
     # within a factor 2.1 of the real level-0 mesh, here and in between the measured points
     monkeypatch.undo()
-    from dragkit.controller import _unknowns, drag_guess
+    from dragkit.drag_solver import _unknowns, drag_guess
     from dragkit.estimates import truncation_radius
     from dragkit.meshing import MeshSizing, build_meshes
 
@@ -146,7 +146,7 @@ def test_refinement_ladder_refuses_before_meshing(kwargs, fragment):
 
 def test_near_contact_guess_is_cheap_and_close():
     # the domain-sizing guess used Brenner's series, ~(h/R)^(-1/2) terms: at 1e-300 it hung
-    from dragkit.controller import NEAR_CONTACT, drag_guess
+    from dragkit.drag_solver import NEAR_CONTACT, drag_guess
     from dragkit.reference import brenner_drag, jeffrey_onishi_drag
 
     body = make_body("sphere")

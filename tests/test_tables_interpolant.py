@@ -290,7 +290,7 @@ def test_the_interpolant_loads_no_fem_stack():
 
     code = ("import sys; from dragkit.tables import load_table, load_spec; "
             "import dragkit.tables.fit, dragkit.tables.interpolant; "
-            "print(sorted(m for m in ('skfem', 'gmsh', 'dragkit.controller', 'dragkit.stokes', "
+            "print(sorted(m for m in ('skfem', 'gmsh', 'dragkit.drag_solver', 'dragkit.stokes', "
             "'pypardiso') if m in sys.modules))")
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
                          check=True).stdout

@@ -5,7 +5,7 @@ estimate -- the ladder's tail, plus the floor of :func:`dragkit.limits.bem_floor
 plus a profile's sampling error -- is below rtol |D|, at least MIN_LEVELS
 levels, or the next level would exceed MAX_NODES (then ``converged`` is False and
 the message says why). The fields returned are those of
-:class:`dragkit.controller.DragResult`, with the BEM's meanings: ``dofs`` counts
+:class:`dragkit.drag_solver.DragResult`, with the BEM's meanings: ``dofs`` counts
 the unknowns of the finest level (2 per node), ``D_check`` is the previous
 level's D (so ``check_gap`` is the last step of the ladder), ``levels`` is empty
 (the BEM's are in ``bem_levels``: nodes, panels, D, seconds), ``L`` is None (no

@@ -86,7 +86,7 @@ def command(dim, body, hs, rtol, method, check, solver, max_unknowns, as_json,
     shape = body
     rtol = DEFAULT_RTOL if rtol is None else rtol
     max_unknowns = DEFAULT_MAX_UNKNOWNS if max_unknowns is None else max_unknowns
-    from ..controller import choose_method, drag
+    from ..drag_solver import choose_method, drag
 
     fem_only = (solver != "auto" or max_unknowns != DEFAULT_MAX_UNKNOWNS or vtu is not None
                 or mesh_out is not None)
@@ -128,7 +128,7 @@ def command(dim, body, hs, rtol, method, check, solver, max_unknowns, as_json,
 
 def _check(shape, hs, dim: int, rtol: float, as_json: bool) -> int:
     """Both methods at every h: |D_fem - D_bem| against e_fem + e_bem."""
-    from ..controller import drag
+    from ..drag_solver import drag
 
     rows, failed = [], 0
     for h in hs:

@@ -23,7 +23,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..controller import drag
+from ..drag_solver import drag
 from ..errors import InputError, check_interval, check_positive
 from ..geometry import Body
 from ..limits import DEFAULT_MAX_UNKNOWNS, DEFAULT_RTOL, check_request

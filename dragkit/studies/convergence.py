@@ -20,7 +20,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..controller import drag, drag_guess
+from ..drag_solver import drag, drag_guess
 from ..errors import InputError, check_interval
 from ..estimates import extrapolate, truncation_radius
 from ..geometry import Body, Sphere

@@ -18,7 +18,7 @@ treats it as absent, so it is recomputed, and lists its key in
 :attr:`ResultStore.damaged` for the sweep's report.
 
 The code version is dragkit's version plus a digest of the source files that
-determine D (controller, stokes, meshing, estimates, geometry, reference): an
+determine D (drag_solver, stokes, meshing, estimates, geometry, reference, bem): an
 edit there invalidates the cache instead of silently reusing old numbers.
 """
 
@@ -37,7 +37,7 @@ __all__ = ["CACHE_DIR", "ResultStore", "code_version", "point_key", "point_reque
 CACHE_DIR = ".dragkit-cache"  # under the table directory; git-ignored by the project
 STORE_FORMAT = 2  # bump when the layout of a stored record changes (2: the record's sha256)
 # the modules (name.py) or packages (name/) under dragkit/ whose edits change D
-_NUMERICAL_SOURCES = ("controller", "geometry", "meshing", "reference", "stokes", "estimates",
+_NUMERICAL_SOURCES = ("drag_solver", "geometry", "meshing", "reference", "stokes", "estimates",
                       "bem")
 
 

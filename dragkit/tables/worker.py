@@ -50,7 +50,7 @@ def compute_point(task: PointTask) -> PointRecord:
     as a record with D = NaN and the message, so that a sweep never crashes on one
     point. Anything else (a bug, MemoryError) propagates.
     """
-    from ..controller import drag
+    from ..drag_solver import drag
     from ..errors import DragkitError
     from ..geometry import make_body
 

@@ -1,4 +1,4 @@
-"""The drag D(h) of a body to a requested relative accuracy: the refinement controller.
+"""The drag D(h) of a body to a requested relative accuracy: the drag solver's driver.
 
 For a request (body, h, N, rtol), checked first against the supported ranges
 (:func:`dragkit.limits.check_request`: h/R, rtol, N, max_unknowns, and the
