@@ -133,3 +133,15 @@ def smallest_jacobian_ratio(mesh) -> float:
     points, _ = get_quadrature(mesh.refdom, 6)
     det = mesh._mapping().detDF(points)
     return float((det.min(axis=1) / det.max(axis=1)).min())
+
+
+def modules_loaded_by(code: str, names) -> list[str]:
+    """Which of the modules ``names`` a fresh interpreter has loaded after running ``code``."""
+    import ast
+    import subprocess
+    import sys
+
+    probe = f"{code}\nimport sys\nprint(sorted(m for m in {tuple(names)!r} if m in sys.modules))"
+    out = subprocess.run([sys.executable, "-c", probe], capture_output=True, text=True,
+                         check=True).stdout
+    return ast.literal_eval(out.strip())

@@ -1,8 +1,6 @@
 """The BEM through the one entry point: drag(method=...), `dragkit drag --method/--check`."""
 
 import json
-import subprocess
-import sys
 
 import pytest
 
@@ -91,10 +89,8 @@ def test_cli_bem_with_a_fem_option_exits_2(capsys):
 
 def test_bem_path_imports_neither_gmsh_nor_skfem():
     """The BEM (and the geometry it reads) stand on numpy and scipy alone."""
-    code = ("import sys; import dragkit.bem; from dragkit.geometry import Sphere; "
-            "from dragkit.bem import bem_drag_record; bem_drag_record(Sphere(), 0.1, 3, 1e-4); "
-            "print(sorted(m for m in ('gmsh', 'skfem', 'dragkit.stokes', 'dragkit.meshing') "
-            "if m in sys.modules))")
-    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
-                         check=True).stdout
-    assert out.strip() == "[]"
+    from conftest import modules_loaded_by
+
+    code = ("import dragkit.bem; from dragkit.geometry import Sphere; "
+            "from dragkit.bem import bem_drag_record; bem_drag_record(Sphere(), 0.1, 3, 1e-4)")
+    assert modules_loaded_by(code, ("gmsh", "skfem", "dragkit.stokes", "dragkit.meshing")) == []

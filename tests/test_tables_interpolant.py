@@ -285,16 +285,12 @@ def test_a_single_gap_cannot_be_interpolated(tmp_path):
 
 def test_the_interpolant_loads_no_fem_stack():
     # the reduced ODE model imports load_table: it must not pull in skfem, gmsh or the solver
-    import subprocess
-    import sys
+    from conftest import modules_loaded_by
 
-    code = ("import sys; from dragkit.tables import load_table, load_spec; "
-            "import dragkit.tables.fit, dragkit.tables.interpolant; "
-            "print(sorted(m for m in ('skfem', 'gmsh', 'dragkit.drag_solver', 'dragkit.stokes', "
-            "'pypardiso') if m in sys.modules))")
-    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
-                         check=True).stdout
-    assert out.strip() == "[]"
+    code = ("from dragkit.tables import load_table, load_spec; "
+            "import dragkit.tables.fit, dragkit.tables.interpolant")
+    heavy = ("skfem", "gmsh", "dragkit.drag_solver", "dragkit.stokes", "pypardiso")
+    assert modules_loaded_by(code, heavy) == []
 
 
 @pytest.mark.parametrize("n_xi, n_h", [(2, 9), (3, 9), (9, 2), (9, 3), (2, 2)])
