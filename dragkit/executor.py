@@ -139,6 +139,10 @@ def _terminate(executor: ProcessPoolExecutor, before: set) -> None:
         process.terminate()
     for process in workers:
         process.join(_TERMINATE_WAIT)
+    # join the pool's manager thread now that its workers are gone: left running, it was
+    # still registered at interpreter exit, whose wakeup then wrote to a closed pipe (EBADF,
+    # a traceback on stderr after Ctrl-C, one run in four with fast points)
+    executor.shutdown(wait=True)
 
 
 # --- Dask -------------------------------------------------------------------------------
