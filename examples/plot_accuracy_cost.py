@@ -76,7 +76,7 @@ plt.show()
 # seconds of a warm call at each tolerance, and the solver used.
 speed = json.loads((ROOT / "benchmarks" / "results" / "speed.json").read_text())
 print("speed.json:", speed.get("machine", "machine not recorded"))
-for name, row in speed.get("new", {}).items():
+for row in speed.get("new", {}).values():
     if "rtol" in row:
         print(f"  rtol {row['rtol']:.0e}: {row['unknowns']} unknowns, true error "
               f"{row['rel_error']:.1e}, {row['warm_wall']:.2f} s warm ({row['solver']})")

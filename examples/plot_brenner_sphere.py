@@ -20,9 +20,10 @@ gaps = np.logspace(-4, 0, 5)  # h / R
 rtol = 1e-5  # requested relative accuracy of D
 
 # %%
-# One FEM solve per gap. Each result carries the drag, its absolute error estimate and the
+# One FEM solve per gap (``method="fem"``: the default "auto" gives a sphere to the boundary
+# integrals, :func:`dragkit.drag`). Each result carries the drag, its absolute error estimate and the
 # number of unknowns of the finest mesh.
-results = [dragkit.drag("sphere", h, dim=3, rtol=rtol) for h in gaps]
+results = [dragkit.drag("sphere", h, dim=3, rtol=rtol, method="fem") for h in gaps]
 exact = np.array([dragkit.brenner_drag(h) for h in gaps])
 D = np.array([r.D for r in results])
 estimate = np.array([r.error_estimate for r in results]) / D

@@ -61,7 +61,7 @@ for name, r in (("this run", run), ("stored, resolution 1", stored)):
 
 # The solid's rule conserves energy, so the balance closes to Newton's tolerance; the
 # paper's ball comes back up without touching the wall.
-assert run["energy_residual"] < 1e-8 and not run["contact"]
+assert run["energy_residual"] < 1e-8 and not run["unresolved"]
 assert FAST or run["rebound"]
 
 # %%
