@@ -21,8 +21,8 @@ rtol = 1e-5  # requested relative accuracy of D
 
 # %%
 # One FEM solve per gap (``method="fem"``: the default "auto" gives a sphere to the boundary
-# integrals, :func:`dragkit.drag`). Each result carries the drag, its absolute error estimate and the
-# number of unknowns of the finest mesh.
+# integrals, :func:`dragkit.drag`). Each result carries the drag, its absolute error estimate
+# and the number of unknowns of the finest mesh.
 results = [dragkit.drag("sphere", h, dim=3, rtol=rtol, method="fem") for h in gaps]
 exact = np.array([dragkit.brenner_drag(h) for h in gaps])
 D = np.array([r.D for r in results])
