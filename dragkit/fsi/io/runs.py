@@ -26,7 +26,7 @@ from __future__ import annotations
 
 import hashlib
 from collections.abc import Callable
-from dataclasses import asdict, dataclass
+from dataclasses import dataclass
 from pathlib import Path
 
 from ...errors import InputError
@@ -99,7 +99,8 @@ def make_tasks(scene: FSIScene, out_dir: str | Path | None = None, *, resume: bo
     tasks = []
     for params in scene.parameters:
         label = run_label(scene, params)
-        digest = hashlib.sha256(repr((sorted(asdict(params).items()), driver)).encode())
+        # the run's identity: its parameters' canonical digest, and the driver that runs it
+        digest = hashlib.sha256(f"{parameters_digest(params)}:{driver}".encode())
         tasks.append(RunTask(
             key=f"{label}-{digest.hexdigest()[:12]}", label=label, parameters=params,
             driver=driver, resume=resume,
