@@ -138,7 +138,9 @@ def read_sealed(path: str | os.PathLike, what: str, *, limit: int = SEALED_LIMIT
     return meta, arrays
 
 
-def _json_digest(data) -> str:
+def json_digest(data) -> str:
+    """sha256 of the canonical JSON of ``data`` (sorted keys, no spaces, see :func:`jsonable`):
+    the content hash of dragkit's JSON records (the sweep cache's keys and records too)."""
     text = json.dumps(jsonable(data), sort_keys=True, separators=(",", ":"), allow_nan=False)
     return hashlib.sha256(text.encode("utf-8")).hexdigest()
 
@@ -146,7 +148,7 @@ def _json_digest(data) -> str:
 def write_sealed_json(path: str | os.PathLike, data) -> None:
     """Write ``{"data": data, "sha256": ...}`` as indented JSON, atomically: a small index
     that dragkit reads back, sealed by the sha256 of the canonical JSON of ``data``."""
-    write_json(path, {"data": data, "sha256": _json_digest(data)})
+    write_json(path, {"data": data, "sha256": json_digest(data)})
 
 
 def read_sealed_json(path: str | os.PathLike, what: str, *, limit: int = 64 * 2**20):
@@ -159,7 +161,7 @@ def read_sealed_json(path: str | os.PathLike, what: str, *, limit: int = 64 * 2*
     except (ValueError, KeyError, TypeError) as problem:  # UnicodeDecodeError included
         raise IntegrityError(f"{path}: not a {what} written by dragkit ({problem}); "
                              f"{keep}.") from None
-    if _json_digest(data) != stored:
+    if json_digest(data) != stored:
         raise IntegrityError(f"{path}: the {what} fails its sha256 check: it was changed "
                              f"after dragkit wrote it; {keep}.")
     return data

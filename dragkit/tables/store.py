@@ -29,7 +29,7 @@ import hashlib
 import json
 from pathlib import Path
 
-from ..fileio import jsonable, write_json
+from ..fileio import json_digest, jsonable, write_json
 
 __all__ = ["CACHE_DIR", "ResultStore", "code_version", "point_key", "point_request",
            "record_digest"]
@@ -67,17 +67,12 @@ def point_request(body: dict, *, dim: int, h: float, rtol: float, solver: str,
 
 def point_key(request: dict) -> str:
     """sha256 of the canonical JSON of a request (floats in their round-trip repr)."""
-    return _digest(request)
+    return json_digest(request)
 
 
 def record_digest(record: dict) -> str:
     """sha256 of a record's canonical JSON without its own ``sha256`` field."""
-    return _digest(jsonable({k: v for k, v in record.items() if k != "sha256"}))
-
-
-def _digest(data) -> str:
-    text = json.dumps(data, sort_keys=True, separators=(",", ":"), allow_nan=False)
-    return hashlib.sha256(text.encode()).hexdigest()
+    return json_digest({k: v for k, v in record.items() if k != "sha256"})
 
 
 class ResultStore:
