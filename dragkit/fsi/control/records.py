@@ -9,13 +9,11 @@ N = 3, both halves for N = 2, per unit length).
 
 from __future__ import annotations
 
-import hashlib
-import json
 from dataclasses import MISSING, asdict, dataclass, field, fields
 
 import numpy as np
 
-from ...fileio import jsonable
+from ...fileio import json_digest, jsonable
 
 # The geometry iteration's tolerance of every run made before the driver had a rule for it
 # (dragkit.fsi.control.driver.GEOMETRY_TOL): the value of a result or checkpoint that records none.
@@ -68,8 +66,7 @@ def parameters_record(params: FSIParameters) -> dict:
 
 def parameters_digest(params: FSIParameters) -> str:
     """sha256 of the parameters' canonical JSON: the identity of a run's physics and numerics."""
-    text = json.dumps(parameters_record(params), sort_keys=True, separators=(",", ":"))
-    return hashlib.sha256(text.encode()).hexdigest()
+    return json_digest(parameters_record(params))
 
 
 def same_parameters(stored: dict, params: FSIParameters) -> bool:
