@@ -107,41 +107,47 @@ def _trapezoid(delta2, b, orders) -> dict:
     return H
 
 
-def ring_kernel(r, zt, s, zs, wall: bool = True, h: float = 0.0) -> np.ndarray:
+def ring_kernel(r, zt, s, zs, part: str = "both", h: float = 0.0) -> np.ndarray:
     """M[alpha, beta] (alpha, beta in (radial, axial)): velocity at (r, zt) per ring force.
 
     u_alpha(target) = (1/(8 pi)) int M_alpha_beta f_beta s dl over the meridian, with f
     the force density (per area) on the ring at (s, zs). Shape (2, 2, n). Heights are
     above the plane z = h (absolute: zt + h, zs + h): their difference keeps its digits.
+    ``part``: "both" (the wall-bounded kernel), "free" (the free-space Stokeslet's ring
+    S(x - y)) or "image" (the wall's image system, -S(X) + 2 h T(X)); "free" plus "image"
+    is "both" to rounding. Each part is reciprocal on its own.
     """
     r, zt, s, zs = np.broadcast_arrays(*(np.asarray(v, dtype=float) for v in (r, zt, s, zs)))
     if r.size <= BLOCK:
-        return _ring_kernel(r, zt, s, zs, wall, h)
+        return _ring_kernel(r, zt, s, zs, part, h)
     shape = r.shape
     r, zt, s, zs = (v.ravel() for v in (r, zt, s, zs))
     M = np.empty((2, 2, r.size))
     for start in range(0, r.size, BLOCK):  # blocks: the temporaries stay in the cache
-        part = slice(start, start + BLOCK)
-        M[:, :, part] = _ring_kernel(r[part], zt[part], s[part], zs[part], wall, h)
+        block = slice(start, start + BLOCK)
+        M[:, :, block] = _ring_kernel(r[block], zt[block], s[block], zs[block], part, h)
     return M.reshape(2, 2, *shape)
 
 
-def _ring_kernel(r, zt, s, zs, wall, h):
-    """The ring kernel with the polynomials in e of :func:`ring_kernel` multiplied out:
-    e_x.d = dr + s e, e_phi.d = dr - r e, e_x.e_phi = 1 - e, and their product
-    dr^2 (1 - e) - r s e^2."""
+def _ring_kernel(r, zt, s, zs, part, h):
+    """The ring kernel's ``part`` with the polynomials in e of :func:`ring_kernel`
+    multiplied out: e_x.d = dr + s e, e_phi.d = dr - r e, e_x.e_phi = 1 - e, and their
+    product dr^2 (1 - e) - r s e^2."""
     dr, b = r - s, 2.0 * r * s
-    d3 = zt - zs
-    floor = (COINCIDENT * (r + s + np.abs(zt) + np.abs(zs))) ** 2  # a quadrature point at t
-    H = ring_integrals(np.maximum(dr * dr + d3 * d3, floor), b, 3)
     dr2, rs = dr * dr, 0.5 * b
-    M = np.empty((2, 2) + r.shape)
-    M[0, 0] = (H[1][0] - H[1][1]) + dr2 * (H[3][0] - H[3][1]) - rs * H[3][2]
-    M[0, 1] = d3 * (dr * H[3][0] + s * H[3][1])
-    M[1, 0] = d3 * (dr * H[3][0] - r * H[3][1])
-    M[1, 1] = H[1][0] + d3 * d3 * H[3][0]
-    if not wall:
-        return M
+    if part == "image":
+        M = np.zeros((2, 2) + r.shape)
+    else:
+        d3 = zt - zs
+        floor = (COINCIDENT * (r + s + np.abs(zt) + np.abs(zs))) ** 2  # a point at t
+        H = ring_integrals(np.maximum(dr2 + d3 * d3, floor), b, 3)
+        M = np.empty((2, 2) + r.shape)
+        M[0, 0] = (H[1][0] - H[1][1]) + dr2 * (H[3][0] - H[3][1]) - rs * H[3][2]
+        M[0, 1] = d3 * (dr * H[3][0] + s * H[3][1])
+        M[1, 0] = d3 * (dr * H[3][0] - r * H[3][1])
+        M[1, 1] = H[1][0] + d3 * d3 * H[3][0]
+        if part == "free":
+            return M
     Z = zt + zs + 2.0 * h
     zt, zs = zt + h, zs + h  # absolute heights from here on
     H = ring_integrals(dr2 + Z * Z, b)

@@ -25,15 +25,21 @@ from .quadrature import near_pairs, near_rules
 __all__ = ["assemble", "assemble_levels", "source_kernel"]
 
 _BLOCK = 4096  # points per block of the Lagrange basis
+# the parts of the kernel integrated each by its own rule (a near pair's block is their sum,
+# each part adaptive where its own copies of the target are near, else the far field's
+# entries): N = 3 the ring kernel's free and image parts; N = 2 the whole kernel, whose
+# point form cancels its free and image terms by hand across a thin gap
+KERNEL_PARTS = {2: ("both",), 3: ("free", "image")}
 
 
-def source_kernel(dim: int, xt, zt, xs, zs, h: float = 0.0) -> np.ndarray:
+def source_kernel(dim: int, xt, zt, xs, zs, h: float = 0.0, part: str = "both") -> np.ndarray:
     """The velocity at targets per unit force density and unit arc length at sources (2, 2, n).
 
-    Heights zt, zs are above the plane z = h (absolute heights zt + h, zs + h).
+    Heights zt, zs are above the plane z = h (absolute heights zt + h, zs + h). ``part``
+    (N = 3 only): the ring kernel's free or image part (:func:`ring_kernel`), or both.
     """
     if dim == 3:
-        return ring_kernel(xt, zt, xs, zs, h=h) * (xs / (8.0 * math.pi))
+        return ring_kernel(xt, zt, xs, zs, part, h) * (xs / (8.0 * math.pi))
     xt, zt, xs, zs = np.broadcast_arrays(xt, zt, xs, zs)
     shape = xt.shape
     t = np.array([xt.ravel(), zt.ravel()])
@@ -52,14 +58,22 @@ def assemble_levels(levels, dim: int) -> list[np.ndarray]:
     """:func:`assemble` for several panel sets of one body and gap (a ladder's levels) in
     one pass: the near field's quadrature, its kernel and the dense kernel each in one
     evaluation for all of them (the per-call costs of numpy, ~1/2 of a coarse level's
-    time, shared). The matrices are those of :func:`assemble` level by level."""
+    time, shared). The matrices are those of :func:`assemble` level by level.
+
+    A near pair's block is the sum over the parts of the kernel (KERNEL_PARTS), each by
+    the adaptive rule where its own copies of the target are near
+    (:func:`dragkit.bem.quadrature.near_pairs`), else by the panel's nodes."""
     panels = merge_panels(levels) if len(levels) > 1 else levels[0]
     nodes = panels.node_data
     x, z, wj = nodes["x"], nodes["z"], nodes["wj"]
-    target, panel = near_pairs(panels, x, z + panels.h)
-    far = np.ones((len(x), panels.count), dtype=bool)  # (target, panel): the far field's
-    far[target, panel] = False
-    blocks = _near_blocks(panels, dim, x, z, target, panel)
+    adaptive = near_pairs(panels, x, z + panels.h, KERNEL_PARTS[dim])
+    near = np.logical_or.reduce(list(adaptive.values()))  # (target, panel)
+    target, panel = np.nonzero(near)
+    far = ~near  # every part takes the far field's entries
+    blocks = 0.0
+    for part, mask in adaptive.items():
+        blocks = blocks + _near_blocks(panels, dim, x, z, target, panel, part,
+                                       mask[target, panel])
     sizes = [level.count * level.nodes for level in levels]
     starts = np.concatenate([[0], np.cumsum(sizes)])
     panel_starts = np.concatenate([[0], np.cumsum([level.count for level in levels])])
@@ -111,18 +125,38 @@ def _dense_kernels(dim: int, x, z, h: float, far, starts) -> list[np.ndarray]:
     return out
 
 
-def _near_blocks(panels, dim, x, z, target, panel) -> np.ndarray:
-    """(pairs, 2, 2, m): the kernel integrated against each node's Lagrange basis."""
+def _near_blocks(panels, dim, x, z, target, panel, part, adaptive) -> np.ndarray:
+    """(pairs, 2, 2, m): the kernel's ``part`` integrated against each node's Lagrange
+    basis, by the adaptive rule where ``adaptive``, else by the panel's Gauss nodes."""
+    m = panels.nodes
+    blocks = np.empty((len(target), 2, 2, m))
+    plain = np.flatnonzero(~adaptive)
+    if plain.size:  # the far field's entries: the kernel at the nodes times their weights
+        columns = (panel[plain, None] * m + np.arange(m)[None, :]).ravel()
+        rows = np.repeat(target[plain], m)
+        K = source_kernel(dim, x[rows], z[rows], x[columns], z[columns], panels.h, part)
+        K *= panels.node_data["wj"][columns]
+        blocks[plain] = np.moveaxis(K.reshape(2, 2, plain.size, m), 2, 0)
+    chosen = np.flatnonzero(adaptive)
+    if chosen.size:
+        blocks[chosen] = _adaptive_blocks(panels, dim, x, z, target[chosen], panel[chosen],
+                                          part)
+    return blocks
+
+
+def _adaptive_blocks(panels, dim, x, z, target, panel, part) -> np.ndarray:
+    """(pairs, 2, 2, m): the kernel's ``part`` integrated against each node's Lagrange
+    basis by the adaptive rule of :mod:`dragkit.bem.quadrature`."""
     m = panels.nodes
     own = panels.node_data["panel"][target] == panel
     self_sigma = np.where(own, panels.node_data["sigma"][target], np.nan)
-    pair, sigma, weight, log, log_pair, log_length, log_sign = near_rules(
-        panels, x, z + panels.h, target, panel, self_sigma)
+    pair, sigma, weight, log, log_pair, log_length, log_sign, patterns = near_rules(
+        panels, x, z + panels.h, target, panel, self_sigma, part)
     jac_t = panels.node_data["jac"][target]
     order = np.argsort(pair, kind="stable")  # points grouped by pair, for the sparse sum
     pair, sigma, weight, log = pair[order], sigma[order], weight[order], log[order]
     xs, zs, dx, dz = panels.evaluate(panel[pair], sigma)
-    K = source_kernel(dim, x[target[pair]], z[target[pair]], xs, zs, panels.h)
+    K = source_kernel(dim, x[target[pair]], z[target[pair]], xs, zs, panels.h, part)
     # the innermost intervals: the logarithm subtracted (added back exactly below)
     inner = np.flatnonzero(log)
     with np.errstate(divide="ignore"):
@@ -133,7 +167,8 @@ def _near_blocks(panels, dim, x, z, target, panel) -> np.ndarray:
     K *= weight * np.hypot(dx, dz)
     nodes_sigma = panels.rule[0]
     bary = _barycentric_weights(nodes_sigma)
-    L = _lagrange(nodes_sigma, bary, sigma)  # (points, m)
+    table, rows = _pattern_lagrange(nodes_sigma, bary, patterns)
+    L = table[rows[order]]  # (points, m), as the points
     # one sparse matrix for the four components: rows (component, pair), columns points
     pairs, points = len(target), len(pair)
     indptr = np.searchsorted(pair, np.arange(pairs + 1))
@@ -185,6 +220,25 @@ def _barycentric_weights(nodes: np.ndarray) -> np.ndarray:
     diff = nodes[:, None] - nodes[None, :]
     np.fill_diagonal(diff, 1.0)
     return 1.0 / np.prod(diff, axis=1)
+
+
+def _pattern_lagrange(nodes, bary, patterns):
+    """L_j at the points of ``patterns`` (:func:`dragkit.bem.quadrature._points`: per group
+    of intervals, sigma = centre + scale * template) as a table of distinct rows and each
+    point's row in it: formed once per distinct (centre, scale) (the intervals of the
+    halving and of the self panels' rules recur over the targets of a panel and over the
+    panels: on the table's levels 15 times each), the table small enough to gather from
+    the cache."""
+    tables, rows, offset = [], [], 0
+    for centre, scale, template in patterns:
+        key = centre + 1j * scale  # exact: the real part is centre, the imaginary scale
+        distinct, inverse = np.unique(key, return_inverse=True)
+        s = (distinct.real[:, None] + distinct.imag[:, None] * template[None, :]).ravel()
+        tables.append(_lagrange(nodes, bary, s))
+        rows.append((offset + inverse[:, None] * template.size
+                     + np.arange(template.size)[None, :]).ravel())
+        offset += s.size
+    return np.concatenate(tables), np.concatenate(rows)
 
 
 def _lagrange(nodes, bary, s) -> np.ndarray:

@@ -12,7 +12,7 @@ adaptively, in its local coordinate sigma in [-1, 1]:
   ACCEPT * L from its midpoint: a QUAD_NODES-point Gauss rule then integrates
   a singularity at that distance to ~ (2 + sqrt 3)^(-2 QUAD_NODES) ~ 1e-14;
 * an interval that ends at t itself (the self panel is split at t), at least
-  LOG_MIN long and with t's three other copies at least LOG_ACCEPT * L from
+  LOG_MIN long if t's image is near, and with t's other copies at least LOG_ACCEPT * L from
   its midpoint (a panel away from the wall and the axis: most of them), takes
   the one-sided rule of :mod:`dragkit.bem.log_rule` (32 nodes, exact for
   p(x) + q(x) ln x with p, q of degree < 16, x the distance from t). On a power
@@ -33,6 +33,18 @@ adaptively, in its local coordinate sigma in [-1, 1]:
 
 The result is the matrix of the integrals of the kernel against each
 Lagrange basis function of the panel's nodes (product integration).
+
+For N = 3 the ring kernel is integrated in two parts, each with its own rule
+(``part``, PART_COPIES): the free-space part, singular at t and near-singular at
+its axis mirror only, and the wall image's part, near-singular at the image and
+its mirror only and bounded at t (regular halving from the two sides of t on a
+self panel, no log rule; accepted at PART_ACCEPT). A panel away from the wall
+then takes the image part, two thirds of the kernel's cost, on a few intervals
+however near t is, and a gap panel resolves its image without refining the free
+part. On the 60 table points of bench_bem the free part took 1.8e6 points and
+the image part 1.1e6, where the whole kernel took 2.9e6. ``part="both"`` (N = 2,
+whose point kernel cancels its free and image terms by hand) tests all four
+copies at once.
 """
 
 from __future__ import annotations
@@ -48,6 +60,12 @@ __all__ = ["near_pairs", "near_rules"]
 
 NEAR_FACTOR = 1.5  # target copies within this many panel lengths of the centre are near
 ACCEPT = 1.0  # accepted interval: all target copies at least this many lengths from its midpoint
+PART_ACCEPT = {"image": NEAR_FACTOR}  # ACCEPT for the image part alone: a whole panel (or
+# a self panel's side) accepted at ACCEPT integrated the image times a basis function of
+# degree QUAD_NODES - 1 to ~1e-7 only (the whole kernel's rule had cut it at t); at
+# NEAR_FACTOR, the far field's distance, the D of the coarsest levels of the table's ladders
+# (h = 1e-3, 1.4e-3) are within 3.3e-11 of a rule at ACCEPT = 2.5 (the whole kernel's rule:
+# 2.7e-11; the image part at ACCEPT: 1.8e-10)
 QUAD_NODES = 12  # Gauss nodes per accepted interval
 LOG_NODES = 8  # Gauss nodes of the innermost interval at a self target (the bounded rest)
 LOG_FRACTION = 1e-7  # the innermost interval, as a fraction of the panel's parameter length
@@ -59,61 +77,101 @@ MAX_DEPTH = 60  # splits per interval before it is accepted regardless (a guard)
 LOOKAHEAD = 512  # intervals tested at once by one pass of the halving (:func:`_halve`)
 
 
-def target_copies(x, z):
-    """The four copies of targets (x, z): (4, 2, n)."""
-    return np.array([[x, z], [x, -z], [-x, z], [-x, -z]])
+PART_COPIES = {  # the copies (in target_copies' order) where each part of the kernel is
+    "both": (0, 1, 2, 3),  # singular: the whole kernel,
+    "free": (0, 2),  # the free-space Stokeslet's ring: t and its axis mirror,
+    "image": (1, 3),  # the wall image's: the image of t and the image's mirror
+}
 
 
-def near_pairs(panels, x, z) -> tuple[np.ndarray, np.ndarray]:
-    """(target, panel) index pairs that need the adaptive rule (z: absolute heights)."""
-    cx, cz = panels.centres
-    cz = cz + panels.h
+def target_copies(x, z, part: str = "both"):
+    """The copies of targets (x, z) where ``part`` is singular (PART_COPIES): (copies, 2, n).
+
+    The target itself, when present, is the first.
+    """
+    copies = np.array([[x, z], [x, -z], [-x, z], [-x, -z]])
+    return copies[list(PART_COPIES[part])]
+
+
+def near_pairs(panels, x, z, parts=("both",)) -> dict:
+    """Per part of the kernel (PART_COPIES): a (targets, panels) boolean array, True where
+    that part needs the adaptive rule for the pair (z: absolute heights).
+
+    A copy of the target within NEAR_FACTOR panel lengths of the centre makes the pair
+    near, unless the whole panel passes :func:`_accepted`'s test (the pair then takes the
+    panel's own Gauss rule, the far field's entries: a third of the pairs, 14 % of the
+    near points, skipped; never a self pair). Distances are formed once for all parts.
+    """
+    cx, cz, length = _whole_panels(panels)
     copies = target_copies(x, z)
-    reach = NEAR_FACTOR * panels.lengths
-    near = np.zeros((len(x), panels.count), dtype=bool)
-    for tx, tz in copies:
-        near |= np.hypot(tx[:, None] - cx[None, :], tz[:, None] - cz[None, :]) < reach[None, :]
+    distance = np.hypot(copies[:, 0, :, None] - cx, copies[:, 1, :, None] - cz)  # (4, t, p)
+    within = distance < (NEAR_FACTOR * panels.lengths)[None, None, :]
+    same = np.ones((len(x), panels.count), dtype=bool)
     if panels.level is not None:  # merged sets: a target sees its own set's panels only
         level = panels.level
-        near &= level[panels.node_data["panel"]][:, None] == level[None, :]
-    target, panel = np.nonzero(near)
-    if QUAD_NODES != panels.nodes:
-        return target, panel
-    # a pair whose whole panel passes the test takes the panel's own Gauss rule: its block
-    # is the far field's (a third of the pairs, 14 % of the near points, skipped)
-    other = panels.node_data["panel"][target] != panel
-    whole = np.ones(len(target))
-    plain = other & _accepted(panels, panel, -whole, whole, 0.0 * whole,
-                              copies[:, :, target])[0]
-    return target[~plain], panel[~plain]
+        same = level[panels.node_data["panel"]][:, None] == level[None, :]
+    other = panels.node_data["panel"][:, None] != np.arange(panels.count)[None, :]
+    out = {}
+    for part in parts:
+        chosen = list(PART_COPIES[part])
+        near = np.any(within[chosen], axis=0) & same
+        if QUAD_NODES == panels.nodes:
+            accept = PART_ACCEPT.get(part, ACCEPT)
+            near &= ~(other & (np.min(distance[chosen], axis=0) >= accept * length))
+        out[part] = near
+    return out
 
 
-def near_rules(panels, x, z, target, panel, self_sigma):
-    """Quadrature points of the adaptive rule for each pair (see :func:`_points`).
+def _whole_panels(panels):
+    """The midpoints (x, absolute z) and the lengths of :func:`_accepted` of the panels'
+    whole intervals [-1, 1] (panels.centres' points)."""
+    count = panels.count
+    every = np.arange(count)
+    x, z, dx, dz = panels.evaluate(np.tile(every, 3), np.repeat([-1.0, 1.0, 0.0], count))
+    xa, xb, xm = x[:count], x[count:2 * count], x[2 * count:]
+    za, zb, zm = z[:count], z[count:2 * count], z[2 * count:] + panels.h
+    length = np.maximum(np.hypot(xb - xa, zb - za), np.hypot(dx[2 * count:], dz[2 * count:]))
+    return xm, zm, length
+
+
+def near_rules(panels, x, z, target, panel, self_sigma, part: str = "both"):
+    """Quadrature points of the adaptive rule for each pair (see :func:`_points`) for the
+    ``part`` of the kernel (PART_COPIES).
 
     ``self_sigma`` is the target's own local coordinate where the pair is a self pair
-    (its node lies on the panel), else nan; z are absolute heights.
+    (its node lies on the panel), else nan; z are absolute heights. A self panel is split
+    at its target: for the image part (bounded there) into two regular intervals (one
+    Gauss rule over the whole panel would integrate the image times a basis function of
+    degree m - 1 to ~1e-7 only, where the image is a panel length away).
     """
-    copies = target_copies(x[target], z[target])  # (4, 2, pairs)
+    copies = target_copies(x[target], z[target], part)  # (copies, 2, pairs)
     own = np.flatnonzero(np.isfinite(self_sigma))
     ones = np.ones(own.size)
     # the self panels: an interval from the target to each end, cut down to the target first
     ruled, logs = [], []
-    pair, a, b = _singular_chains(
-        panels, panel, copies, np.concatenate([own, own]),
-        np.concatenate([-ones, self_sigma[own]]), np.concatenate([self_sigma[own], ones]),
-        np.concatenate([ones, -ones]), ruled, logs)  # end +1: singular at b, -1: at a
+    if 0 in PART_COPIES[part]:
+        pair, a, b = _singular_chains(
+            panels, panel, copies, np.concatenate([own, own]),
+            np.concatenate([-ones, self_sigma[own]]), np.concatenate([self_sigma[own], ones]),
+            np.concatenate([ones, -ones]), ruled, logs, part)  # end +1: singular at b, -1: a
+    else:
+        pair = np.concatenate([own, own])
+        a = np.concatenate([-ones, self_sigma[own]])
+        b = np.concatenate([self_sigma[own], ones])
+        none = (np.empty(0, dtype=int), np.empty(0), np.empty(0), np.empty(0))
+        ruled.append(none)
+        logs.append(none)
     free = np.flatnonzero(~np.isfinite(self_sigma))
     pair = np.concatenate([free, pair])
     a = np.concatenate([np.full(free.size, -1.0), a])
     b = np.concatenate([np.full(free.size, 1.0), b])
     regular, depth = [], 0
     while pair.size:  # the regular intervals: halved until accepted
-        pair, a, b, depth = _halve(panels, panel, copies, pair, a, b, depth, regular)
+        pair, a, b, depth = _halve(panels, panel, copies, pair, a, b, depth, regular, part)
     return _points(regular, ruled, logs)
 
 
-def _halve(panels, panel, copies, pair, a, b, depth, regular):
+def _halve(panels, panel, copies, pair, a, b, depth, regular, part):
     """One pass of the halving: the intervals and their descendants ``levels`` halvings down
     (as many as fit in LOOKAHEAD intervals: the last passes hold a few intervals near a
     singularity each, and one evaluation then does the work of several passes). Appends
@@ -129,7 +187,7 @@ def _halve(panels, panel, copies, pair, a, b, depth, regular):
         tree.append((np.concatenate([p, p]), np.concatenate([lo, mid]),
                      np.concatenate([mid, hi])))
     P, A, B = (np.concatenate(column) for column in zip(*tree, strict=True))
-    ok = _accepted(panels, panel[P], A, B, np.zeros(P.size), copies[:, :, P])[0]
+    ok = _accepted(panels, panel[P], A, B, np.zeros(P.size), copies[:, :, P], part)[0]
     start, blocked, accepted = 0, np.zeros(pair.size, dtype=bool), None
     for j, (p, lo, hi) in enumerate(tree):
         if j:  # a child is blocked when its parent was accepted or blocked
@@ -147,13 +205,13 @@ def _halve(panels, panel, copies, pair, a, b, depth, regular):
             np.concatenate([mid, hi[go]]), depth + levels + 1)
 
 
-def _singular_chains(panels, panel, copies, pair, a, b, end, ruled, logs):
+def _singular_chains(panels, panel, copies, pair, a, b, end, ruled, logs, part):
     """Cut each interval that ends at its target a third of the way from the target until
     it takes the log rule or is LOG_FRACTION short, every depth of
     the chain in one evaluation. Appends the last intervals to ``ruled`` (the log rule) or
     ``logs`` (the subtracted logarithm); returns the regular intervals cut off on the way.
     """
-    ok, small = _accepted(panels, panel[pair], a, b, end, copies[:, :, pair])
+    ok, small = _accepted(panels, panel[pair], a, b, end, copies[:, :, pair], part)
     ruled.append((pair[ok], a[ok], b[ok], end[ok]))
     logs.append((pair[small & ~ok], a[small & ~ok], b[small & ~ok], end[small & ~ok]))
     go = ~(ok | small)
@@ -168,7 +226,8 @@ def _singular_chains(panels, panel, copies, pair, a, b, end, ruled, logs):
         empty = np.empty(0)
         return empty.astype(int), empty, empty
     ok, small = _accepted(panels, np.tile(panel[pair], depth - 1), A.ravel(), B.ravel(),
-                          np.tile(end, depth - 1), np.tile(copies[:, :, pair], depth - 1))
+                          np.tile(end, depth - 1), np.tile(copies[:, :, pair], depth - 1),
+                          part)
     ok, small = ok.reshape(A.shape), small.reshape(A.shape)
     done = ok | small
     done[-1] = True  # the guard (MAX_DEPTH cuts), or every interval is short by now
@@ -186,19 +245,24 @@ def _singular_chains(panels, panel, copies, pair, a, b, end, ruled, logs):
     return np.broadcast_to(pair, A.shape)[cut], reg_a, reg_b
 
 
-def _accepted(panels, panel, a, b, end, copies):
+def _accepted(panels, panel, a, b, end, copies, part):
+    """(ok, small) per interval: accepted (its rule integrates ``part`` of the kernel), and
+    an interval ending at its target that is LOG_FRACTION short (module docstring)."""
     n = len(a)  # the ends and the midpoint in one evaluation
     x, z, dx, dz = panels.evaluate(np.tile(panel, 3), np.concatenate([a, b, 0.5 * (a + b)]))
     xa, xb, xm = x[:n], x[n:2 * n], x[2 * n:]
     za, zb, zm = z[:n], z[n:2 * n], z[2 * n:] + panels.h
     dxm, dzm = dx[2 * n:], dz[2 * n:]
     length = np.maximum(np.hypot(xb - xa, zb - za), 0.5 * (b - a) * np.hypot(dxm, dzm))
-    distance = np.hypot(copies[:, 0] - xm, copies[:, 1] - zm)  # (4, intervals)
+    distance = np.hypot(copies[:, 0] - xm, copies[:, 1] - zm)  # (copies, intervals)
     regular = end == 0
-    wall = np.min(distance[1::2], axis=0) < panels.lengths[panel]  # the image is near
-    ok = np.where(regular, np.min(distance, axis=0) >= ACCEPT * length,
-                  (np.min(distance[1:], axis=0) >= LOG_ACCEPT * length)
-                  & ((b - a >= LOG_MIN) | ~wall))
+    if part == "both":  # LOG_MIN guards the log rule against a near image in its integrand
+        wall = np.min(distance[1::2], axis=0) < panels.lengths[panel]  # the image is near
+        guard = (b - a >= LOG_MIN) | ~wall
+    else:  # the free part has no image; the image part no interval ending at its target
+        guard = True
+    ok = np.where(regular, np.min(distance, axis=0) >= PART_ACCEPT.get(part, ACCEPT) * length,
+                  (np.min(distance[1:], axis=0) >= LOG_ACCEPT * length) & guard)
     small = ~regular & ((b - a) <= 2.0 * LOG_FRACTION)
     return ok, small
 
@@ -206,15 +270,20 @@ def _accepted(panels, panel, a, b, end, copies):
 def _points(regular, ruled, logs):
     """(pair, sigma, weight, log) of every point; ``log`` marks the innermost intervals,
     returned also as (pair, length) per interval for the exact logarithm. ``ruled``:
-    intervals from the target that take the log rule."""
+    intervals from the target that take the log rule. Last, the points' sigma as
+    (centre, scale, template) per group of intervals, sigma = centre + scale * template
+    interval by interval in the order of the points (the Lagrange basis is formed once
+    per distinct interval, :func:`dragkit.bem.operator._pattern_lagrange`)."""
     sigma_q, weight_q = gauss_rule(QUAD_NODES)
     v, wv = gauss_rule(LOG_NODES)
     v, wv = 0.5 * (v + 1.0), 0.5 * wv  # on [0, 1]
     pairs, sigmas, weights, flags, log_pairs, log_lengths, log_signs = [], [], [], [], [], [], []
+    patterns = []
     for pair, a, b in regular:
         half = 0.5 * (b - a)
         pairs.append(np.repeat(pair, QUAD_NODES))
         sigmas.append((0.5 * (a + b) + half * sigma_q[:, None]).T.ravel())
+        patterns.append((0.5 * (a + b), half, sigma_q))
         weights.append((half * weight_q[:, None]).T.ravel())
         flags.append(np.zeros(pair.size * QUAD_NODES, dtype=bool))
     for pair, a, b, end in ruled:
@@ -222,6 +291,7 @@ def _points(regular, ruled, logs):
         sign = np.where(end == -1, 1.0, -1.0)  # the direction away from it
         pairs.append(np.repeat(pair, log_rule.NODES))
         sigmas.append((start + sign * (b - a) * log_rule.X[:, None]).T.ravel())
+        patterns.append((start, sign * (b - a), log_rule.X))
         weights.append(((b - a) * log_rule.WEIGHTS[:, None]).T.ravel())
         flags.append(np.zeros(pair.size * log_rule.NODES, dtype=bool))
     for pair, a, b, end in logs:
@@ -234,7 +304,8 @@ def _points(regular, ruled, logs):
         flags.append(np.ones(pair.size * LOG_NODES, dtype=bool))
         pairs.append(np.repeat(pair, LOG_NODES))
         sigmas.append((start + sign * length * v[:, None]).T.ravel())
+        patterns.append((start, sign * length, v))
         weights.append((length * wv[:, None]).T.ravel())
     return (np.concatenate(pairs), np.concatenate(sigmas), np.concatenate(weights),
             np.concatenate(flags), np.concatenate(log_pairs), np.concatenate(log_lengths),
-            np.concatenate(log_signs))
+            np.concatenate(log_signs), patterns)
