@@ -19,8 +19,8 @@ import numpy as np
 import scipy.sparse
 
 from .kernels import point_kernel_2d, ring_kernel
-from .panels import merge_panels
-from .quadrature import near_pairs, near_rules
+from .panels import gauss_rule, merge_panels
+from .quadrature import ADAPTIVE, FAR_FIELD, PANEL_NODES, PANEL_RULE, near_pairs, near_rules
 
 __all__ = ["assemble", "assemble_levels", "source_kernel"]
 
@@ -66,14 +66,14 @@ def assemble_levels(levels, dim: int) -> list[np.ndarray]:
     panels = merge_panels(levels) if len(levels) > 1 else levels[0]
     nodes = panels.node_data
     x, z, wj = nodes["x"], nodes["z"], nodes["wj"]
-    adaptive = near_pairs(panels, x, z + panels.h, KERNEL_PARTS[dim])
-    near = np.logical_or.reduce(list(adaptive.values()))  # (target, panel)
-    target, panel = np.nonzero(near)
+    rules = near_pairs(panels, x, z + panels.h, KERNEL_PARTS[dim])
+    near = np.logical_or.reduce([rule != FAR_FIELD for rule in rules.values()])
+    target, panel = np.nonzero(near)  # (target, panel) pairs
     far = ~near  # every part takes the far field's entries
     blocks = 0.0
-    for part, mask in adaptive.items():
+    for part, rule in rules.items():
         blocks = blocks + _near_blocks(panels, dim, x, z, target, panel, part,
-                                       mask[target, panel])
+                                       rule[target, panel])
     sizes = [level.count * level.nodes for level in levels]
     starts = np.concatenate([[0], np.cumsum(sizes)])
     panel_starts = np.concatenate([[0], np.cumsum([level.count for level in levels])])
@@ -125,23 +125,48 @@ def _dense_kernels(dim: int, x, z, h: float, far, starts) -> list[np.ndarray]:
     return out
 
 
-def _near_blocks(panels, dim, x, z, target, panel, part, adaptive) -> np.ndarray:
+def _near_blocks(panels, dim, x, z, target, panel, part, rule) -> np.ndarray:
     """(pairs, 2, 2, m): the kernel's ``part`` integrated against each node's Lagrange
-    basis, by the adaptive rule where ``adaptive``, else by the panel's Gauss nodes."""
+    basis, by each pair's ``rule`` (:func:`dragkit.bem.quadrature.near_pairs`): the panel's
+    Gauss nodes (the far field's entries), the panel rule or the adaptive rule."""
     m = panels.nodes
     blocks = np.empty((len(target), 2, 2, m))
-    plain = np.flatnonzero(~adaptive)
+    plain = np.flatnonzero(rule == FAR_FIELD)
     if plain.size:  # the far field's entries: the kernel at the nodes times their weights
         columns = (panel[plain, None] * m + np.arange(m)[None, :]).ravel()
         rows = np.repeat(target[plain], m)
         K = source_kernel(dim, x[rows], z[rows], x[columns], z[columns], panels.h, part)
         K *= panels.node_data["wj"][columns]
         blocks[plain] = np.moveaxis(K.reshape(2, 2, plain.size, m), 2, 0)
-    chosen = np.flatnonzero(adaptive)
+    whole = np.flatnonzero(rule == PANEL_RULE)
+    if whole.size:
+        blocks[whole] = _panel_rule_blocks(panels, dim, x, z, target[whole], panel[whole],
+                                           part)
+    chosen = np.flatnonzero(rule == ADAPTIVE)
     if chosen.size:
         blocks[chosen] = _adaptive_blocks(panels, dim, x, z, target[chosen], panel[chosen],
                                           part)
     return blocks
+
+
+def _panel_rule_blocks(panels, dim, x, z, target, panel, part) -> np.ndarray:
+    """(pairs, 2, 2, m) by the panel rule: PANEL_NODES Gauss points on the whole panel, the
+    same for every target (their geometry formed once per panel, the basis once), and
+    the sum over them one matrix product."""
+    m = panels.nodes
+    sigma, weight = gauss_rule(PANEL_NODES)
+    count = len(sigma)
+    used, inverse = np.unique(panel, return_inverse=True)
+    xs, zs, dx, dz = panels.evaluate(np.repeat(used, count), np.tile(sigma, used.size))
+    wjac = np.tile(weight, used.size) * np.hypot(dx, dz)
+    columns = (inverse[:, None] * count + np.arange(count)[None, :]).ravel()
+    rows = np.repeat(target, count)
+    K = source_kernel(dim, x[rows], z[rows], xs[columns], zs[columns], panels.h, part)
+    K *= wjac[columns]
+    nodes_sigma = panels.rule[0]
+    L = _lagrange(nodes_sigma, _barycentric_weights(nodes_sigma), sigma)  # (count, m)
+    blocks = K.reshape(4 * len(target), count) @ L
+    return np.ascontiguousarray(blocks.reshape(2, 2, len(target), m).transpose(2, 0, 1, 3))
 
 
 def _adaptive_blocks(panels, dim, x, z, target, panel, part) -> np.ndarray:

@@ -31,6 +31,13 @@ adaptively, in its local coordinate sigma in [-1, 1]:
   ~ g^-2, that alone was a relative error of D of ~1e-6 at h/R = 1e-5.
 * any other interval is halved.
 
+A near pair whose copies of t are all at least PANEL_ACCEPT panel lengths from
+the panel's midpoint (not a self pair, unless the part is bounded at t) takes
+the panel rule instead: PANEL_NODES Gauss points on the whole panel, the same
+for every target, so their geometry and basis are formed once per panel (on
+the table's ladders 3/4 of the image part's adaptive pairs, 1/4 of the free
+part's; the adaptive rule gave the image part 36 points a pair on average).
+
 The result is the matrix of the integrals of the kernel against each
 Lagrange basis function of the panel's nodes (product integration).
 
@@ -73,6 +80,12 @@ LOG_ACCEPT = 1.0  # an interval ending at t takes the log rule when t's other co
 # this many lengths from its midpoint ...
 LOG_MIN = 0.1  # ... and, when t's wall image is within a panel length, at least this long
 # (sigma; the panel is 2): on shorter ones across a thin gap D at h/R = 1e-5 moved by 1e-6
+PANEL_NODES = 20  # Gauss nodes of the panel rule: the whole panel, the same points for
+PANEL_ACCEPT = 0.75  # every target, where the part's copies are this many panel lengths from
+# the midpoint (and the pair is not a self pair of a part singular at t): it integrates the
+# kernel times a basis function of degree QUAD_NODES - 1 exactly for a kernel of degree
+# 2 PANEL_NODES - QUAD_NODES, ~ (1.5 + sqrt 3.25)^-28 ~ 3e-15 of it
+FAR_FIELD, PANEL_RULE, ADAPTIVE = 0, 1, 2  # a pair's rule for one part (near_pairs)
 MAX_DEPTH = 60  # splits per interval before it is accepted regardless (a guard)
 LOOKAHEAD = 512  # intervals tested at once by one pass of the halving (:func:`_halve`)
 
@@ -94,13 +107,14 @@ def target_copies(x, z, part: str = "both"):
 
 
 def near_pairs(panels, x, z, parts=("both",)) -> dict:
-    """Per part of the kernel (PART_COPIES): a (targets, panels) boolean array, True where
-    that part needs the adaptive rule for the pair (z: absolute heights).
+    """Per part of the kernel (PART_COPIES): a (targets, panels) int8 array of the rule
+    that part takes for the pair, FAR_FIELD, PANEL_RULE or ADAPTIVE (z: absolute heights).
 
     A copy of the target within NEAR_FACTOR panel lengths of the centre makes the pair
     near, unless the whole panel passes :func:`_accepted`'s test (the pair then takes the
     panel's own Gauss rule, the far field's entries: a third of the pairs, 14 % of the
-    near points, skipped; never a self pair). Distances are formed once for all parts.
+    near points, skipped; never a self pair); a near pair whose copies are PANEL_ACCEPT
+    lengths away takes the panel rule. Distances are formed once for all parts.
     """
     cx, cz, length = _whole_panels(panels)
     copies = target_copies(x, z)
@@ -115,10 +129,14 @@ def near_pairs(panels, x, z, parts=("both",)) -> dict:
     for part in parts:
         chosen = list(PART_COPIES[part])
         near = np.any(within[chosen], axis=0) & same
+        rule = np.where(near, ADAPTIVE, FAR_FIELD).astype(np.int8)
         if QUAD_NODES == panels.nodes:
+            nearest = np.min(distance[chosen], axis=0)
+            bounded = other | (0 not in chosen)  # t is not a singularity of the pair
+            rule[near & bounded & (nearest >= PANEL_ACCEPT * length)] = PANEL_RULE
             accept = PART_ACCEPT.get(part, ACCEPT)
-            near &= ~(other & (np.min(distance[chosen], axis=0) >= accept * length))
-        out[part] = near
+            rule[near & other & (nearest >= accept * length)] = FAR_FIELD
+        out[part] = rule
     return out
 
 
