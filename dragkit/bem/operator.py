@@ -178,8 +178,6 @@ def _adaptive_blocks(panels, dim, x, z, target, panel, part) -> np.ndarray:
     pair, sigma, weight, log, log_pair, log_length, log_sign, patterns = near_rules(
         panels, x, z + panels.h, target, panel, self_sigma, part)
     jac_t = panels.node_data["jac"][target]
-    order = np.argsort(pair, kind="stable")  # points grouped by pair, for the sparse sum
-    pair, sigma, weight, log = pair[order], sigma[order], weight[order], log[order]
     xs, zs, dx, dz = panels.evaluate(panel[pair], sigma)
     K = source_kernel(dim, x[target[pair]], z[target[pair]], xs, zs, panels.h, part)
     # the innermost intervals: the logarithm subtracted (added back exactly below)
@@ -193,13 +191,13 @@ def _adaptive_blocks(panels, dim, x, z, target, panel, part) -> np.ndarray:
     nodes_sigma = panels.rule[0]
     bary = _barycentric_weights(nodes_sigma)
     table, rows = _pattern_lagrange(nodes_sigma, bary, patterns)
-    L = table[rows[order]]  # (points, m), as the points
-    # one sparse matrix for the four components: rows (component, pair), columns points
+    L = table[rows]  # (points, m)
+    # one sparse matrix for the four components: rows (component, pair), columns points,
+    # by columns (each point's four entries; no sort of the points by pair)
     pairs, points = len(target), len(pair)
-    indptr = np.searchsorted(pair, np.arange(pairs + 1))
-    indptr = np.concatenate([indptr[:-1] + c * points for c in range(4)] + [[4 * points]])
-    S = scipy.sparse.csr_matrix((K.reshape(-1), np.tile(np.arange(points), 4), indptr),
-                                shape=(4 * pairs, points))
+    S = scipy.sparse.csc_matrix(
+        (K.reshape(4, points).T.ravel(), (np.arange(4)[None, :] * pairs + pair[:, None]).ravel(),
+         np.arange(0, 4 * points + 1, 4)), shape=(4 * pairs, points))
     blocks = np.ascontiguousarray((S @ L).reshape(2, 2, pairs, m).transpose(2, 0, 1, 3))
     exact = _log_moments(panels, target[log_pair], panel[log_pair], log_length, log_sign, bary)
     for axis in (0, 1):
