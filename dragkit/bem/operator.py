@@ -191,14 +191,18 @@ def _adaptive_blocks(panels, dim, x, z, target, panel, part) -> np.ndarray:
     nodes_sigma = panels.rule[0]
     bary = _barycentric_weights(nodes_sigma)
     table, rows = _pattern_lagrange(nodes_sigma, bary, patterns)
-    L = table[rows]  # (points, m)
-    # one sparse matrix for the four components: rows (component, pair), columns points,
-    # by columns (each point's four entries; no sort of the points by pair)
+    # one sparse matrix for the four components: rows (component, pair), columns the rows
+    # of the basis table (its product with the table sums K L_j over each pair's points;
+    # the basis is never formed point by point). The points grouped by pair: a stable
+    # radix sort where the pairs fit in 16 bits
     pairs, points = len(target), len(pair)
-    S = scipy.sparse.csc_matrix(
-        (K.reshape(4, points).T.ravel(), (np.arange(4)[None, :] * pairs + pair[:, None]).ravel(),
-         np.arange(0, 4 * points + 1, 4)), shape=(4 * pairs, points))
-    blocks = np.ascontiguousarray((S @ L).reshape(2, 2, pairs, m).transpose(2, 0, 1, 3))
+    order = np.argsort(pair.astype(np.uint16 if pairs < 2**16 else np.int64), kind="stable")
+    indptr = np.concatenate([[0], np.cumsum(np.bincount(pair, minlength=pairs))])
+    indptr = np.concatenate([indptr[:-1] + c * points for c in range(4)] + [[4 * points]])
+    S = scipy.sparse.csr_matrix((K.reshape(4, points)[:, order].ravel(),
+                                 np.tile(rows[order], 4), indptr),
+                                shape=(4 * pairs, len(table)))
+    blocks = np.ascontiguousarray((S @ table).reshape(2, 2, pairs, m).transpose(2, 0, 1, 3))
     exact = _log_moments(panels, target[log_pair], panel[log_pair], log_length, log_sign, bary)
     for axis in (0, 1):
         np.add.at(blocks[:, axis, axis], log_pair, exact)
