@@ -256,16 +256,15 @@ def _pattern_lagrange(nodes, bary, patterns):
     halving and of the self panels' rules recur over the targets of a panel and over the
     panels: on the table's levels 15 times each), the table small enough to gather from
     the cache."""
-    tables, rows, offset = [], [], 0
+    points, rows, offset = [], [], 0
     for centre, scale, template in patterns:
         key = centre + 1j * scale  # exact: the real part is centre, the imaginary scale
         distinct, inverse = np.unique(key, return_inverse=True)
-        s = (distinct.real[:, None] + distinct.imag[:, None] * template[None, :]).ravel()
-        tables.append(_lagrange(nodes, bary, s))
+        points.append((distinct.real[:, None] + distinct.imag[:, None] * template).ravel())
         rows.append((offset + inverse[:, None] * template.size
                      + np.arange(template.size)[None, :]).ravel())
-        offset += s.size
-    return np.concatenate(tables), np.concatenate(rows)
+        offset += points[-1].size
+    return _lagrange(nodes, bary, np.concatenate(points)), np.concatenate(rows)
 
 
 def _lagrange(nodes, bary, s) -> np.ndarray:

@@ -324,6 +324,12 @@ def _points(regular, ruled, logs):
         sigmas.append((start + sign * length * v[:, None]).T.ravel())
         patterns.append((start, sign * length, v))
         weights.append((length * wv[:, None]).T.ravel())
+    groups = {}  # the groups of one template as one (their points are consecutive)
+    for centre, scale, template in patterns:
+        groups.setdefault(id(template), (template, [], []))
+        groups[id(template)][1].append(centre)
+        groups[id(template)][2].append(scale)
+    patterns = [(np.concatenate(c), np.concatenate(k), t) for t, c, k in groups.values()]
     return (np.concatenate(pairs), np.concatenate(sigmas), np.concatenate(weights),
             np.concatenate(flags), np.concatenate(log_pairs), np.concatenate(log_lengths),
             np.concatenate(log_signs), patterns)
