@@ -30,6 +30,14 @@ _BLOCK = 4096  # points per block of the Lagrange basis
 # entries): N = 3 the ring kernel's free and image parts; N = 2 the whole kernel, whose
 # point form cancels its free and image terms by hand across a thin gap
 KERNEL_PARTS = {2: ("both",), 3: ("free", "image")}
+# N = 3: where the image part needs the adaptive rule (its copies within 3/4 of a panel
+# length: a gap panel) the whole kernel takes the four copies' rule ("gap",
+# dragkit.bem.quadrature.PART_COPIES) and the free and image parts are COVERED by it: across
+# a gap g at distance d the two parts cancel to ~ (g / d)^2 of each, and two rules' errors
+# of each part do not cancel (split there too, the ladders at h/R = 1e-5 stalled: alpha 4,
+# rtol 1e-6, an estimate of 1.9e-6 where it had been 9.4e-7)
+COVERED = -1
+RULE_KERNEL = {"gap": "both"}  # the kernel part a rule integrates, where its name is not it
 
 
 def source_kernel(dim: int, xt, zt, xs, zs, h: float = 0.0, part: str = "both") -> np.ndarray:
@@ -67,7 +75,13 @@ def assemble_levels(levels, dim: int) -> list[np.ndarray]:
     nodes = panels.node_data
     x, z, wj = nodes["x"], nodes["z"], nodes["wj"]
     rules = near_pairs(panels, x, z + panels.h, KERNEL_PARTS[dim])
-    near = np.logical_or.reduce([rule != FAR_FIELD for rule in rules.values()])
+    if dim == 3:  # where the image needs the adaptive rule, the whole kernel takes it
+        gap = rules["image"] == ADAPTIVE
+        rules = {"gap": np.where(gap, ADAPTIVE, COVERED).astype(np.int8),
+                 **{part: np.where(gap, COVERED, rule).astype(np.int8)
+                    for part, rule in rules.items()}}
+    near = np.logical_or.reduce([(rule == PANEL_RULE) | (rule == ADAPTIVE)
+                                 for rule in rules.values()])
     target, panel = np.nonzero(near)  # (target, panel) pairs
     far = ~near  # every part takes the far field's entries
     blocks = 0.0
@@ -130,7 +144,7 @@ def _near_blocks(panels, dim, x, z, target, panel, part, rule) -> np.ndarray:
     basis, by each pair's ``rule`` (:func:`dragkit.bem.quadrature.near_pairs`): the panel's
     Gauss nodes (the far field's entries), the panel rule or the adaptive rule."""
     m = panels.nodes
-    blocks = np.empty((len(target), 2, 2, m))
+    blocks = np.zeros((len(target), 2, 2, m))  # zero where the part is COVERED
     plain = np.flatnonzero(rule == FAR_FIELD)
     if plain.size:  # the far field's entries: the kernel at the nodes times their weights
         columns = (panel[plain, None] * m + np.arange(m)[None, :]).ravel()
@@ -179,7 +193,8 @@ def _adaptive_blocks(panels, dim, x, z, target, panel, part) -> np.ndarray:
         panels, x, z + panels.h, target, panel, self_sigma, part)
     jac_t = panels.node_data["jac"][target]
     xs, zs, dx, dz = panels.evaluate(panel[pair], sigma)
-    K = source_kernel(dim, x[target[pair]], z[target[pair]], xs, zs, panels.h, part)
+    K = source_kernel(dim, x[target[pair]], z[target[pair]], xs, zs, panels.h,
+                      RULE_KERNEL.get(part, part))
     # the innermost intervals: the logarithm subtracted (added back exactly below)
     inner = np.flatnonzero(log)
     with np.errstate(divide="ignore"):

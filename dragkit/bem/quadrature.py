@@ -41,17 +41,20 @@ part's; the adaptive rule gave the image part 36 points a pair on average).
 The result is the matrix of the integrals of the kernel against each
 Lagrange basis function of the panel's nodes (product integration).
 
-For N = 3 the ring kernel is integrated in two parts, each with its own rule
-(``part``, PART_COPIES): the free-space part, singular at t and near-singular at
-its axis mirror only, and the wall image's part, near-singular at the image and
-its mirror only and bounded at t (regular halving from the two sides of t on a
-self panel, no log rule; accepted at PART_ACCEPT). A panel away from the wall
-then takes the image part, two thirds of the kernel's cost, on a few intervals
-however near t is, and a gap panel resolves its image without refining the free
-part. On the 60 table points of bench_bem the free part took 1.8e6 points and
-the image part 1.1e6, where the whole kernel took 2.9e6. ``part="both"`` (N = 2,
-whose point kernel cancels its free and image terms by hand) tests all four
-copies at once.
+For N = 3 the ring kernel is integrated in parts (``part``, PART_COPIES). Where
+the image's copies of t are near a panel only by PANEL_ACCEPT lengths or more
+(away from the wall), the image part, two thirds of the kernel's cost and
+bounded at t, takes the panel rule below or the panel's own nodes (at
+PART_ACCEPT), and only the free part, singular at t and near-singular at its
+axis mirror, the adaptive rule. On a gap panel, where the image is nearer, the
+whole kernel takes the rule of all four copies ("gap"): the two parts cancel
+there, and one rule for their sum keeps the cancellation out of the quadrature
+error; its log rule keeps GAP_LOG_ACCEPT lengths from the images instead of
+LOG_MIN's cuts. On the 60 table points of bench_bem the adaptive rule took
+1.1e6 points of the free part and 0.8e6 of the whole kernel (2.9e6 of the whole
+kernel before), the panel rule 0.6e6, the nodes 0.3e6. ``part="both"`` (N = 2,
+whose point kernel cancels its free and image terms by hand) is the whole
+kernel with the LOG_MIN guard.
 """
 
 from __future__ import annotations
@@ -67,12 +70,11 @@ __all__ = ["near_pairs", "near_rules"]
 
 NEAR_FACTOR = 1.5  # target copies within this many panel lengths of the centre are near
 ACCEPT = 1.0  # accepted interval: all target copies at least this many lengths from its midpoint
-PART_ACCEPT = {"image": NEAR_FACTOR}  # ACCEPT for the image part alone: a whole panel (or
-# a self panel's side) accepted at ACCEPT integrated the image times a basis function of
-# degree QUAD_NODES - 1 to ~1e-7 only (the whole kernel's rule had cut it at t); at
-# NEAR_FACTOR, the far field's distance, the D of the coarsest levels of the table's ladders
-# (h = 1e-3, 1.4e-3) are within 3.3e-11 of a rule at ACCEPT = 2.5 (the whole kernel's rule:
-# 2.7e-11; the image part at ACCEPT: 1.8e-10)
+PART_ACCEPT = {"image": NEAR_FACTOR}  # ACCEPT for the image part alone, where it takes the
+# panel's own nodes: at ACCEPT a whole panel's 12 nodes integrated the image times a basis
+# function of degree QUAD_NODES - 1 to ~1e-7 only (a self panel at h = 1.4e-3: the coarsest
+# level's D moved by 1.8e-10); at NEAR_FACTOR, the far field's own distance (nearer, the
+# panel rule)
 QUAD_NODES = 12  # Gauss nodes per accepted interval
 LOG_NODES = 8  # Gauss nodes of the innermost interval at a self target (the bounded rest)
 LOG_FRACTION = 1e-7  # the innermost interval, as a fraction of the panel's parameter length
@@ -80,12 +82,18 @@ LOG_ACCEPT = 1.0  # an interval ending at t takes the log rule when t's other co
 # this many lengths from its midpoint ...
 LOG_MIN = 0.1  # ... and, when t's wall image is within a panel length, at least this long
 # (sigma; the panel is 2): on shorter ones across a thin gap D at h/R = 1e-5 moved by 1e-6
+# (the "both" rule; the "gap" rule keeps GAP_LOG_ACCEPT lengths from the images instead)
 PANEL_NODES = 20  # Gauss nodes of the panel rule: the whole panel, the same points for
 PANEL_ACCEPT = 0.75  # every target, where the part's copies are this many panel lengths from
 # the midpoint (and the pair is not a self pair of a part singular at t): it integrates the
 # kernel times a basis function of degree QUAD_NODES - 1 exactly for a kernel of degree
 # 2 PANEL_NODES - QUAD_NODES, ~ (1.5 + sqrt 3.25)^-28 ~ 3e-15 of it
 FAR_FIELD, PANEL_RULE, ADAPTIVE = 0, 1, 2  # a pair's rule for one part (near_pairs)
+GAP_LOG_ACCEPT = 3.0  # the "gap" rule (the whole kernel, where its image is near) takes the
+# log rule on an interval ending at t when t's images are this many lengths from its
+# midpoint, instead of LOG_MIN's guard (whose cuts down to LOG_FRACTION cost ~140 points a
+# pair): at 2.0 the rtol-1e-5 ladder of alpha = 4 at h/R = 1e-5 estimated 9.8e-6, at 3.0
+# 2.0e-6 (4.8e-6 with the guard), its true error 0.03 of that
 MAX_DEPTH = 60  # splits per interval before it is accepted regardless (a guard)
 LOOKAHEAD = 512  # intervals tested at once by one pass of the halving (:func:`_halve`)
 
@@ -94,6 +102,7 @@ PART_COPIES = {  # the copies (in target_copies' order) where each part of the k
     "both": (0, 1, 2, 3),  # singular: the whole kernel,
     "free": (0, 2),  # the free-space Stokeslet's ring: t and its axis mirror,
     "image": (1, 3),  # the wall image's: the image of t and the image's mirror
+    "gap": (0, 1, 2, 3),  # the whole kernel on a gap panel (GAP_LOG_ACCEPT)
 }
 
 
@@ -157,28 +166,18 @@ def near_rules(panels, x, z, target, panel, self_sigma, part: str = "both"):
     ``part`` of the kernel (PART_COPIES).
 
     ``self_sigma`` is the target's own local coordinate where the pair is a self pair
-    (its node lies on the panel), else nan; z are absolute heights. A self panel is split
-    at its target: for the image part (bounded there) into two regular intervals (one
-    Gauss rule over the whole panel would integrate the image times a basis function of
-    degree m - 1 to ~1e-7 only, where the image is a panel length away).
+    (its node lies on the panel), else nan; z are absolute heights. ``part`` is one whose
+    copies include t ("both", "free", "gap": the image part takes no adaptive rule).
     """
     copies = target_copies(x[target], z[target], part)  # (copies, 2, pairs)
     own = np.flatnonzero(np.isfinite(self_sigma))
     ones = np.ones(own.size)
     # the self panels: an interval from the target to each end, cut down to the target first
     ruled, logs = [], []
-    if 0 in PART_COPIES[part]:
-        pair, a, b = _singular_chains(
-            panels, panel, copies, np.concatenate([own, own]),
-            np.concatenate([-ones, self_sigma[own]]), np.concatenate([self_sigma[own], ones]),
-            np.concatenate([ones, -ones]), ruled, logs, part)  # end +1: singular at b, -1: a
-    else:
-        pair = np.concatenate([own, own])
-        a = np.concatenate([-ones, self_sigma[own]])
-        b = np.concatenate([self_sigma[own], ones])
-        none = (np.empty(0, dtype=int), np.empty(0), np.empty(0), np.empty(0))
-        ruled.append(none)
-        logs.append(none)
+    pair, a, b = _singular_chains(
+        panels, panel, copies, np.concatenate([own, own]),
+        np.concatenate([-ones, self_sigma[own]]), np.concatenate([self_sigma[own], ones]),
+        np.concatenate([ones, -ones]), ruled, logs, part)  # end +1: singular at b, -1: at a
     free = np.flatnonzero(~np.isfinite(self_sigma))
     pair = np.concatenate([free, pair])
     a = np.concatenate([np.full(free.size, -1.0), a])
@@ -277,6 +276,8 @@ def _accepted(panels, panel, a, b, end, copies, part):
     if part == "both":  # LOG_MIN guards the log rule against a near image in its integrand
         wall = np.min(distance[1::2], axis=0) < panels.lengths[panel]  # the image is near
         guard = (b - a >= LOG_MIN) | ~wall
+    elif part == "gap":
+        guard = np.min(distance[1::2], axis=0) >= GAP_LOG_ACCEPT * length
     else:  # the free part has no image; the image part no interval ending at its target
         guard = True
     ok = np.where(regular, np.min(distance, axis=0) >= PART_ACCEPT.get(part, ACCEPT) * length,
