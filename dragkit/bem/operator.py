@@ -8,7 +8,9 @@ the panels' nodes (Nystrom collocation at the same nodes). For a target t,
 
 Q' = (-x_Q, z_Q) the mirror image across the plane of symmetry, the integral
 over the half curve x >= 0. Far panels use their nodes' Gauss weights; near
-and self panels the adaptive product rule of :mod:`dragkit.bem.quadrature`.
+and self panels the panel rule or the adaptive product rule of
+:mod:`dragkit.bem.quadrature`, for N = 3 by parts of the ring kernel (its free
+and image parts, or the whole kernel on gap panels: KERNEL_PARTS, COVERED).
 """
 
 from __future__ import annotations
