@@ -34,7 +34,9 @@ resolution 0 to t = 0.02, its table in out/benchmarks-quick/fsi.
 
 --levels 0 1 2: the shipped sweep scenes alone, as shipped (the resolution that follows the
 gap, run.adapt), every viscosity a ladder of those levels, so every row has its error: the
-overnight benchmark of issue 28 (N = 3: five viscosities, three levels each).
+overnight benchmark of issue 28 (N = 3: five viscosities, three levels each). The dimensions
+not given to --dims keep their rows of the previous table, marked carried, so that the two
+ladders can run in separate sessions (--dims 2, then --dims 3).
 
 Usage: python -m benchmarks.fsi_sweep [--jobs 2] [--dims 2 3] [--fresh] [--finished-only]
        [--levels 0 1 2]
@@ -185,7 +187,9 @@ def options():
 
 def run(args) -> dict:
     rows, fits = [], {}
-    previous = _previous_rows(results_dir(args) / "fsi_sweep.json") if args.finished_only else {}
+    ladder = bool(args.levels) and not args.quick
+    previous = _previous_rows(results_dir(args) / "fsi_sweep.json") \
+        if args.finished_only or ladder else {}
     for dim in [2] if args.quick else args.dims:
         dim_rows = []
         if args.levels and not args.quick:
@@ -211,6 +215,13 @@ def run(args) -> dict:
             dim_rows += [by_mu[p.mu] for p in listed.parameters if p.mu in by_mu]
         fits[dim] = scaling(dim_rows)
         rows += dim_rows
+    if ladder:  # the dimensions not laddered this time keep their rows, marked carried
+        for dim in sorted({2, 3} - set(args.dims)):
+            kept = [r | {"carried": True} for r in previous.values() if r["dim"] == dim]
+            if kept:
+                print(f"N = {dim}: {len(kept)} rows carried from the previous table")
+                fits[dim] = scaling(kept)
+                rows += kept
     rows = [{"carried": False} | r for r in rows]
     columns = {name: np.array([_cell(r, name) for r in rows]) for name in COLUMNS}
     write_csv_table(results_dir(args) / "fsi_sweep.csv", columns, harness.provenance_lines())

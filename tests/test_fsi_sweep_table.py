@@ -70,3 +70,22 @@ def test_the_ladder_mode_runs_the_shipped_scene_alone_with_an_error_on_every_row
     assert [r["mu"] for r in table["runs"]] == [p.mu for p in scene.parameters]
     assert all(len(r["levels"]) == 2 for r in table["runs"])
     assert all(r["h_min_error"] is not None and r["h_min_error"] >= 0 for r in table["runs"])
+
+
+def test_the_ladder_mode_carries_the_rows_of_the_dimension_it_does_not_run(tmp_path):
+    # --levels --dims 2 ladders N = 2 alone: the N = 3 rows of the previous table stay,
+    # marked carried (the two ladders take separate sessions); its old N = 2 rows do not.
+    old = {name: 1.0 for name in COLUMNS if name != "geometry_tol"} | {
+        "status": "ok", "passed_minimum": True, "unresolved_at_bottom": False, "steps": 10}
+    previous = {"machine": "an older machine", "runs": [
+        old | {"mu": 0.1, "dim": 2, "scene": "fsi-sweep", "label": "fsi-sweep_mu0.1"},
+        old | {"mu": 0.1, "dim": 3, "scene": "fsi-sweep-3d", "label": "fsi-sweep-3d_mu0.1"}]}
+    (tmp_path / "fsi_sweep.json").write_text(json.dumps(previous))
+    _sweep("--levels", "0", "1", "--dims", "2", "--out", str(tmp_path),
+           "--driver", "fsi_fake:run")
+    runs = json.loads((tmp_path / "fsi_sweep.json").read_text())["runs"]
+    three = [r for r in runs if r["dim"] == 3]
+    assert len(three) == 1 and three[0]["carried"] is True and three[0]["h_min"] == 1.0
+    assert three[0]["machine"] == "an older machine"
+    two = [r for r in runs if r["dim"] == 2]
+    assert two and all(not r["carried"] and r["h_min_error"] is not None for r in two)
