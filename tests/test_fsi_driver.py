@@ -282,6 +282,9 @@ def test_an_invalid_predicted_interface_is_a_retried_step_not_bad_input(monkeypa
     result = driver.run(dataclasses.replace(PAPER, t_end=0.01))
     assert result.status == "ok", result.message
     assert result.cost["rejected"] >= 1
+    # the failed meshing is counted under its cause (the run's rejected steps by cause)
+    assert result.cost["rejected_by"].get("mesh", 0) >= 1
+    assert sum(result.cost["rejected_by"].values()) == result.cost["rejected"]
 
 
 def test_the_predictor_is_exact_for_quadratic_motion_and_does_not_amplify_a_zigzag():

@@ -66,7 +66,7 @@ def save(path: str | Path, checkpoint: Checkpoint) -> None:
         "geometry_tol": checkpoint.geometry_tol,
         "history": {k: getattr(history, k) for k in (
             "gap0", "speed0", "energy0", "restitution", "steps", "remeshes", "rejected",
-            "seconds", "cost")},
+            "rejected_by", "seconds", "cost")},
         "profile_times": list(history.profiles),
         "frame_at_min_t": (None if checkpoint.frame_at_min is None
                            else checkpoint.frame_at_min.t),
@@ -124,6 +124,7 @@ def _read(path, parameters: FSIParameters, meta: dict, data: dict) -> Checkpoint
                                 for k, t in enumerate(meta["profile_times"])},
                       restitution=h["restitution"], steps=h["steps"],
                       remeshes=h["remeshes"], rejected=h["rejected"],
+                      rejected_by=dict(h.get("rejected_by", {})),  # older: not recorded
                       seconds=h["seconds"], cost=h["cost"],
                       refinements=list(meta["refinements"]))
     state = State(t=meta["t"], y=data["y"], v=data["v"], a=data["a"],

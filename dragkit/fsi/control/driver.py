@@ -344,13 +344,13 @@ class _Loop:
             except UnresolvedGapError as error:
                 if dt / UNRESOLVED_CUT < DT_MIN * t_end:
                     return "unresolved", str(error)
-                self._reject(dt / UNRESOLVED_CUT)
+                self._reject(dt / UNRESOLVED_CUT, "unresolved")
                 continue
             except StepError as error:
                 if dt / FAILED_CUT < DT_MIN * t_end:
                     return "failed", f"the step fell below {DT_MIN * t_end:.1e}: {error}"
                 self.ceiling = CEILING_BELOW * dt
-                self._reject(dt / FAILED_CUT)
+                self._reject(dt / FAILED_CUT, error.cause)
                 continue
             moved = self._gap_ratio(self.state, new)
             growth = min(self.setup.gap_fraction / max(moved, 1e-300),
@@ -359,7 +359,7 @@ class _Loop:
             if growth < REJECT_BELOW:
                 if dt * growth / FAILED_CUT < DT_MIN * t_end:
                     return "failed", f"the step fell below {DT_MIN * t_end:.1e}"
-                self._reject(dt * max(growth, MIN_CUT))
+                self._reject(dt * max(growth, MIN_CUT), "growth")
                 continue
             self._accept(new, info, dt)
             try:
@@ -376,8 +376,10 @@ class _Loop:
                 self._save()
         return "ok", "reached t_end"
 
-    def _reject(self, dt: float) -> None:
-        self.history.rejected += 1
+    def _reject(self, dt: float, cause: str) -> None:
+        history = self.history
+        history.rejected += 1
+        history.rejected_by[cause] = history.rejected_by.get(cause, 0) + 1
         self.dt = dt
 
     def _gap_ratio(self, old: State, new: State) -> float:
@@ -468,7 +470,8 @@ class _Loop:
             energy=energy, steps=history.steps, remeshes=history.remeshes,
             seconds=history.seconds, samples=list(history.samples),
             profile_at_h_min=history.profile_at_h_min, profiles=dict(history.profiles),
-            cost={**history.cost, "rejected": history.rejected},
+            cost={**history.cost, "rejected": history.rejected,
+                  "rejected_by": dict(history.rejected_by)},
             geometry_tol=setup.geometry_tol, checks=self._checks(),
             refinements=list(history.refinements))
 

@@ -36,6 +36,10 @@ class History:
     steps: int = 0
     remeshes: int = 0
     rejected: int = 0
+    # the rejected steps by cause: a StepError's (newton, solve, geometry, mesh), "unresolved"
+    # (the mesher could not resolve the gap at that dt) and "growth" (the step changed the
+    # gap or the predicted shape by more than the step control allows)
+    rejected_by: dict[str, int] = field(default_factory=dict)
     seconds: float = 0.0
     cost: dict[str, float] = field(default_factory=lambda: {"mesh": 0.0, "assembly": 0.0,
                                                             "solve": 0.0})

@@ -205,8 +205,9 @@ class RunResult:
     profile_at_h_min: np.ndarray | None = None  # (2, k) interface (x, z), lowest point at x = 0
     profiles: dict[float, np.ndarray] = field(default_factory=dict)  # at snapshot_times
     # wall seconds spent in meshing, fluid assembly and the Newton solves (solid assembly
-    # included), and the number of rejected steps
-    cost: dict[str, float] = field(default_factory=dict)
+    # included), the number of rejected steps and, under "rejected_by", that number by cause
+    # (History.rejected_by)
+    cost: dict = field(default_factory=dict)
     # the geometry iteration's tolerance the run used (a resumed checkpoint keeps its own;
     # results stored before it was recorded had the legacy one; None: the run never started)
     geometry_tol: float | None = LEGACY_GEOMETRY_TOL

@@ -50,7 +50,20 @@ REFACTOR = 0.2  # refactorize the Jacobian when an increment shrank by less than
 
 
 class StepError(SolverError):
-    """One step cannot be taken with this dt (Newton diverged, a cell inverted, ...)."""
+    """One step cannot be taken with this dt (Newton diverged, a cell inverted, ...).
+
+    ``cause`` names the failure for the run's count of rejected steps by cause: "newton"
+    (diverged or not converged), "solve" (the linear solve), "geometry" (the midpoint
+    geometry did not settle), "mesh" (the fluid mesh failed or is invalid).
+    """
+
+    CAUSES = ("newton", "solve", "geometry", "mesh")
+
+    def __init__(self, message: str, cause: str = "newton"):
+        super().__init__(message)
+        if cause not in self.CAUSES:
+            raise ValueError(f"`cause` must be one of {', '.join(self.CAUSES)}; got {cause!r}.")
+        self.cause = cause
 
 
 @dataclass(frozen=True)
@@ -218,7 +231,7 @@ def solve_step(solid, coupling: Coupling, u_n: np.ndarray, v_n: np.ndarray, y0: 
         except StepError:
             raise
         except SolverError as problem:  # an unsolvable system: retry the step smaller
-            raise StepError(f"the linear solve failed: {problem}") from problem
+            raise StepError(f"the linear solve failed: {problem}", "solve") from problem
         step = float(np.max(np.abs(dz[moving]), initial=0.0))
         z += dz
         if step > REFACTOR * previous:

@@ -265,7 +265,7 @@ class CoupledStepper:
         while True:
             if passes == MAX_GEOMETRY_PASSES:
                 raise StepError(f"the midpoint geometry did not settle in {passes} meshes "
-                                f"(mismatch {mismatch:.2g} of the local gap)")
+                                f"(mismatch {mismatch:.2g} of the local gap)", "geometry")
             passes += 1
             first = coupling is None  # the first pass: the chain's mesh, or a new one
             base = (None if fresh else self.chain) if first else coupling.fluid
@@ -370,7 +370,7 @@ class CoupledStepper:
                     fluid = assemble_fluid(imesh, self.solid.dim,
                                            pin_pressure=self.solid.incompressible)
             except SolverError as error:  # inverted curved cells
-                raise StepError(f"the fluid mesh is invalid: {error}") from None
+                raise StepError(f"the fluid mesh is invalid: {error}", "mesh") from None
         if not self.rho_f:
             return Coupling(fluid=fluid, mu=self.mu, solid_interface=self.iface, moved=moved)
         previous = self._carried(state, fluid)
@@ -406,11 +406,12 @@ class CoupledStepper:
         except UnresolvedGapError:
             raise
         except SolverError as error:
-            raise StepError(f"meshing failed: {error}") from None
+            raise StepError(f"meshing failed: {error}", "mesh") from None
         except InputError as error:  # a predicted midpoint interface that is no valid curve
             # (e.g. a node pushed across the axis by the extrapolated guess near contact) is a
             # failed step, retried smaller, not bad input: measured at t = 0.745, resolution 1
-            raise StepError(f"meshing failed on the predicted interface: {error}") from None
+            raise StepError(f"meshing failed on the predicted interface: {error}",
+                            "mesh") from None
 
     def _mismatch(self, meshed: np.ndarray, actual: np.ndarray) -> float:
         """max |interface(actual) - interface(meshed)| / local gap, over the interface."""
