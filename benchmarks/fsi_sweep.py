@@ -36,7 +36,8 @@ resolution 0 to t = 0.02, its table in out/benchmarks-quick/fsi.
 gap, run.adapt), every viscosity a ladder of those levels, so every row has its error: the
 overnight benchmark of issue 28 (N = 3: five viscosities, three levels each). The dimensions
 not given to --dims keep their rows of the previous table, marked carried, so that the two
-ladders can run in separate sessions (--dims 2, then --dims 3).
+ladders can run in separate sessions (--dims 2, then --dims 3); with --finished-only it
+tabulates the viscosities whose levels have all ended, in any process, and runs nothing.
 
 Usage: python -m benchmarks.fsi_sweep [--jobs 2] [--dims 2 3] [--fresh] [--finished-only]
        [--levels 0 1 2]
@@ -55,7 +56,7 @@ from dragkit.fileio import write_csv_table
 from dragkit.fsi.control.records import LEGACY_GEOMETRY_TOL
 from dragkit.fsi.control.regime import legendre_restitution
 from dragkit.fsi.io.figures import write_figures
-from dragkit.fsi.io.ladder import levels_for, run_ladder
+from dragkit.fsi.io.ladder import ladder_scene, levels_for, run_ladder
 from dragkit.fsi.io.runs import ended, simulate
 from dragkit.fsi.io.scene import load_scene
 from dragkit.plots.fsi_restitution import plot_restitution
@@ -158,19 +159,38 @@ def _ended_only(scene, out: Path, dim: int, previous: dict):
     return (dataclasses.replace(scene, parameters=kept) if kept else None), carried
 
 
-def _ladder_rows(dim: int, args) -> list[dict]:
+def _ladder_rows(dim: int, args, previous: dict) -> list[dict]:
     """The shipped sweep scene of ``dim`` (the first of SCENES_OF_DIM), every viscosity a
     ladder of ``args.levels`` (independent runs over --jobs, resumable): one row each, the
-    finest level's summary with KEY_error beside every estimated result."""
+    finest level's summary with KEY_error beside every estimated result. With
+    --finished-only, the viscosities whose levels have all ended (in any process); the others
+    keep their ladder row of ``previous`` (carried) or are left out."""
     scene = load_scene(SCENES / SCENES_OF_DIM[dim][0])
     levels = levels_for(None, args.levels)
+    carried = []
+    if args.finished_only:
+        done = set(ended(ladder_scene(scene, levels), args.out))
+        complete = tuple(p for p in scene.parameters
+                         if all(dataclasses.replace(p, resolution=k) in done for k in levels))
+        # only rows that a ladder made (with "levels"): a single run of an earlier design
+        # would stand in a ladder's table without its error
+        kept = {p.mu: previous[(scene.name, p.mu)] for p in scene.parameters
+                if p not in complete and "levels" in previous.get((scene.name, p.mu), {})}
+        carried = [row | {"carried": True} for row in kept.values()]
+        missing = [p.mu for p in scene.parameters if p not in complete and p.mu not in kept]
+        if missing:
+            print(f"N = {dim}, {scene.name}: ladder not ended (left out): mu = {missing}")
+        if not complete:
+            return carried
+        scene = dataclasses.replace(scene, parameters=complete)
     runs, found = run_ladder(scene, levels, args.out, jobs=args.jobs, resume=not args.fresh,
                              driver=args.driver)
     finest = {run.result.parameters.mu: run.result for run in runs
               if run.result.parameters.resolution == levels[-1]}
-    return [r | {"dim": dim, "scene": scene.name,
+    rows = [r | {"dim": dim, "scene": scene.name,
                  "passed_minimum": finest[r["mu"]].passed_minimum,
                  "seconds_per_step": r["seconds"] / max(r["steps"], 1)} for r in found]
+    return sorted(rows + carried, key=lambda r: -r["mu"])
 
 
 def options():
@@ -193,7 +213,7 @@ def run(args) -> dict:
     for dim in [2] if args.quick else args.dims:
         dim_rows = []
         if args.levels and not args.quick:
-            dim_rows = _ladder_rows(dim, args)
+            dim_rows = _ladder_rows(dim, args, previous)
             fits[dim] = scaling(dim_rows)
             rows += dim_rows
             continue

@@ -89,3 +89,31 @@ def test_the_ladder_mode_carries_the_rows_of_the_dimension_it_does_not_run(tmp_p
     assert three[0]["machine"] == "an older machine"
     two = [r for r in runs if r["dim"] == 2]
     assert two and all(not r["carried"] and r["h_min_error"] is not None for r in two)
+
+
+def test_the_ladder_mode_tabulates_the_finished_ladders_alone_with_finished_only(tmp_path):
+    # --levels --finished-only runs nothing: the viscosities whose levels have all ended
+    # (here mu = 0.1 at levels 0 and 1) get their ladder rows; mu = 0.03, ended at level 0
+    # alone, keeps its previous ladder row (carried); mu = 0.01's previous row was a single
+    # run's (no levels), and it and the others are left out.
+    from dragkit.fsi.io.ladder import ladder_scene
+
+    scene = load_scene(ROOT / "scenes" / "fsi-sweep.toml")
+    first, second = scene.parameters[:2]
+    simulate(dataclasses.replace(ladder_scene(scene, (0, 1)), parameters=(
+        dataclasses.replace(first, resolution=0), dataclasses.replace(first, resolution=1),
+        dataclasses.replace(second, resolution=0))), tmp_path, driver="fsi_fake:run")
+    old = {name: 1.0 for name in COLUMNS if name != "geometry_tol"} | {
+        "status": "ok", "passed_minimum": True, "unresolved_at_bottom": False, "steps": 10}
+    previous = {"machine": "an older machine", "runs": [  # a ladder's row, and a single run's
+        old | {"mu": second.mu, "dim": 2, "scene": "fsi-sweep", "label": "old", "levels": []},
+        old | {"mu": scene.parameters[2].mu, "dim": 2, "scene": "fsi-sweep", "label": "one"}]}
+    (tmp_path / "fsi_sweep.json").write_text(json.dumps(previous))
+    _sweep("--levels", "0", "1", "--dims", "2", "--finished-only", "--out", str(tmp_path),
+           "--driver", "fsi_fake:run")
+    rows = {r["mu"]: r for r in json.loads((tmp_path / "fsi_sweep.json").read_text())["runs"]}
+    assert set(rows) == {first.mu, second.mu}
+    assert rows[first.mu]["carried"] is False and len(rows[first.mu]["levels"]) == 2
+    assert rows[first.mu]["h_min_error"] is not None
+    assert rows[second.mu]["carried"] is True and rows[second.mu]["h_min"] == 1.0
+    assert not (tmp_path / "fsi-sweep_mu0.03_r1").exists()  # nothing was run
