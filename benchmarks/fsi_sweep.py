@@ -1,11 +1,10 @@
 """The full model's viscosity sweep in N = 2 and N = 3, and how h_min scales with mu.
 
 Runs scenes/fsi-sweep.toml (N = 2) and scenes/fsi-sweep-3d.toml (N = 3), mu = 0.1, 0.03,
-0.01, 3e-3, 1e-3, in local worker processes (--jobs, default 2), and the runs on ball meshes
-finer at the rim of the flattened bottom, where the default mesh stops the low viscosities as
-unresolved: for N = 2 scenes/fsi-sweep-low.toml (3e-3, 1e-3; growth 0.04),
-scenes/fsi-sweep-lowest.toml (3e-3, 1e-3; growth 0.015) and scenes/fsi-sweep-finest.toml (3e-4;
-growth 0.005, the axis twice as fine), for N = 3 scenes/fsi-sweep-3d-rim.toml (0.1, 0.03; fine
+0.01, 3e-3, 1e-3 (and 3e-4 for N = 2), in local worker processes (--jobs, default 2), and
+for N = 3 the runs on ball meshes refined by hand at the rim of the flattened bottom, from
+before the resolution that follows the gap (run.adapt), until the N = 3 ladder replaces
+them: scenes/fsi-sweep-3d-rim.toml (0.1, 0.03; fine
 at the axis too), scenes/fsi-sweep-3d-rim-fine.toml (0.03, 0.01; growth 0.015),
 scenes/fsi-sweep-3d-finest.toml (0.01; the axis twice as fine) and
 scenes/fsi-sweep-3d-lowest.toml (3e-3; finer again) and scenes/fsi-sweep-3d-deepest.toml (1e-3;
@@ -64,8 +63,7 @@ from dragkit.plots.fsi_restitution import plot_restitution
 from . import harness
 from ._fsi import SCENES, parser, publish, quick_scene, results_dir, row
 
-SCENES_OF_DIM = {2: ("fsi-sweep.toml", "fsi-sweep-low.toml", "fsi-sweep-lowest.toml",
-                     "fsi-sweep-finest.toml"),
+SCENES_OF_DIM = {2: ("fsi-sweep.toml",),
                  3: ("fsi-sweep-3d.toml", "fsi-sweep-3d-rim.toml", "fsi-sweep-3d-rim-fine.toml",
                      "fsi-sweep-3d-finest.toml", "fsi-sweep-3d-lowest.toml",
                      "fsi-sweep-3d-deepest.toml")}

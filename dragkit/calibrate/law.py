@@ -69,9 +69,9 @@ def fit_law(h, xi, D, error, law: str = "paper-N2", weighting: str = "fem") -> L
     ``weighting``: "fem", residuals in units of each point's FEM error (the table fits'
     rule); "relative", every point's relative residual alike, the rule that suits a law
     whose misfit is far above the FEM errors (chi2_dof >> 1), where the FEM weights let a
-    few points decide (measured: c2 of the paper's law on the N = 2 mode table of
-    scenes/fsi-sweep-lowest.toml went from 2.005 to 1.845 between two runs whose solid
-    matrices differed in rounding, four times its standard error).
+    few points decide (measured: c2 of the paper's law on the N = 2 mode table of a ball
+    mesh refined by hand at the rim, surface growth 0.015, went from 2.005 to 1.845 between
+    two runs whose solid matrices differed in rounding, four times its standard error).
     """
     if weighting not in WEIGHTINGS:
         raise InputError(f"`weighting` must be one of {', '.join(WEIGHTINGS)}; got "

@@ -72,9 +72,10 @@ NEWTON_CHECK = 0.1  # a geometric Newton step that moved the interface by less (
 #                     is checked by the plain pass on the next mesh
 # A step begun on the chain's mesh moves it only while no interface node has left its place in
 # that mesh by more than this fraction of its gap (the sizes then stay near the gap rule's).
-# Measured on the N = 2 run at mu = 1e-3 (scenes/fsi-sweep-lowest.toml), against a new mesh at
-# every step (h_min 2.17742e-5): 0.25, 0.1, 0.05 gave h_min +0.51 %, +0.19 %, +0.04 % with 363,
-# 642 and 1065 new meshes in ~2300 steps; the restitution agreed to 1e-6 throughout.
+# Measured on the N = 2 run at mu = 1e-3 (a ball mesh refined by hand at the rim, surface growth
+# 0.015, before run.adapt), against a new mesh at every step (h_min 2.17742e-5): 0.25, 0.1, 0.05
+# gave h_min +0.51 %, +0.19 %, +0.04 % with 363, 642 and 1065 new meshes in ~2300 steps; the
+# restitution agreed to 1e-6 throughout.
 CARRY_LIMIT = 0.05
 
 
