@@ -55,8 +55,8 @@ from dragkit.fileio import write_csv_table
 from dragkit.fsi.control.records import LEGACY_GEOMETRY_TOL
 from dragkit.fsi.control.regime import legendre_restitution
 from dragkit.fsi.io.figures import write_figures
-from dragkit.fsi.io.ladder import ladder_scene, levels_for, run_ladder
-from dragkit.fsi.io.runs import ended, simulate
+from dragkit.fsi.io.ladder import ladder_rows, ladder_scene, levels_for, run_ladder
+from dragkit.fsi.io.runs import ended, simulate, stored
 from dragkit.fsi.io.scene import load_scene
 from dragkit.plots.fsi_restitution import plot_restitution
 
@@ -139,7 +139,10 @@ def _cell(row: dict, name: str) -> float:
 
 
 def _renamed(row: dict) -> dict:
-    return {LEGACY_KEYS.get(key, key): value for key, value in row.items()}
+    row = {LEGACY_KEYS.get(key, key): value for key, value in row.items()}
+    if row.get("status") == "contact":  # the status of an unresolved gap, before it was named
+        row["status"] = "unresolved"
+    return row
 
 
 def _ended_only(scene, out: Path, dim: int, previous: dict):
@@ -161,13 +164,15 @@ def _ladder_rows(dim: int, args, previous: dict) -> list[dict]:
     """The shipped sweep scene of ``dim`` (the first of SCENES_OF_DIM), every viscosity a
     ladder of ``args.levels`` (independent runs over --jobs, resumable): one row each, the
     finest level's summary with KEY_error beside every estimated result. With
-    --finished-only, the viscosities whose levels have all ended (in any process); the others
-    keep their ladder row of ``previous`` (carried) or are left out."""
+    --finished-only, the viscosities whose levels have all finished (their stored results,
+    read while another process may run the others); the others keep their ladder row of
+    ``previous`` (carried) or are left out."""
     scene = load_scene(SCENES / SCENES_OF_DIM[dim][0])
     levels = levels_for(None, args.levels)
     carried = []
-    if args.finished_only:
-        done = set(ended(ladder_scene(scene, levels), args.out))
+    if args.finished_only:  # read, not run: another process may hold the other runs
+        runs = stored(ladder_scene(scene, levels), args.out)
+        done = {run.result.parameters for run in runs}
         complete = tuple(p for p in scene.parameters
                          if all(dataclasses.replace(p, resolution=k) in done for k in levels))
         # only rows that a ladder made (with "levels"): a single run of an earlier design
@@ -178,11 +183,11 @@ def _ladder_rows(dim: int, args, previous: dict) -> list[dict]:
         missing = [p.mu for p in scene.parameters if p not in complete and p.mu not in kept]
         if missing:
             print(f"N = {dim}, {scene.name}: ladder not ended (left out): mu = {missing}")
-        if not complete:
-            return carried
         scene = dataclasses.replace(scene, parameters=complete)
-    runs, found = run_ladder(scene, levels, args.out, jobs=args.jobs, resume=not args.fresh,
-                             driver=args.driver)
+        found = ladder_rows(scene, runs)  # the complete viscosities' runs
+    else:
+        runs, found = run_ladder(scene, levels, args.out, jobs=args.jobs,
+                                 resume=not args.fresh, driver=args.driver)
     finest = {run.result.parameters.mu: run.result for run in runs
               if run.result.parameters.resolution == levels[-1]}
     rows = [r | {"dim": dim, "scene": scene.name,

@@ -21,6 +21,7 @@ from dragkit.fsi.control.driver import geometry_tolerance
 from dragkit.fsi.control.records import LEGACY_GEOMETRY_TOL
 from dragkit.fsi.io.runs import simulate
 from dragkit.fsi.io.scene import load_scene
+from dragkit.lockfile import hold
 
 ROOT = Path(__file__).resolve().parents[1]
 # the sweep's columns: those of its committed table
@@ -109,8 +110,11 @@ def test_the_ladder_mode_tabulates_the_finished_ladders_alone_with_finished_only
         old | {"mu": second.mu, "dim": 2, "scene": "fsi-sweep", "label": "old", "levels": []},
         old | {"mu": scene.parameters[2].mu, "dim": 2, "scene": "fsi-sweep", "label": "one"}]}
     (tmp_path / "fsi_sweep.json").write_text(json.dumps(previous))
-    _sweep("--levels", "0", "1", "--dims", "2", "--finished-only", "--out", str(tmp_path),
-           "--driver", "fsi_fake:run")
+    # another process writing the ladder holds the runs' locks: reading needs none
+    lock = tmp_path / "checkpoints" / "fsi-sweep_mu0.1_r1.lock"
+    with hold(lock, "the run fsi-sweep_mu0.1_r1"):
+        _sweep("--levels", "0", "1", "--dims", "2", "--finished-only", "--out", str(tmp_path),
+               "--driver", "fsi_fake:run")
     rows = {r["mu"]: r for r in json.loads((tmp_path / "fsi_sweep.json").read_text())["runs"]}
     assert set(rows) == {first.mu, second.mu}
     assert rows[first.mu]["carried"] is False and len(rows[first.mu]["levels"]) == 2

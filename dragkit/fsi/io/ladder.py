@@ -37,7 +37,7 @@ from .runs import FSIRun, simulate
 from .scene import FSIScene
 
 __all__ = ["DEFAULT_LEVELS", "MIN_RTOL", "SAFETY", "Estimate", "estimate", "ladder_scene",
-           "levels_for", "meets", "run_ladder", "sampling_uncertainty"]
+           "ladder_rows", "levels_for", "meets", "run_ladder", "sampling_uncertainty"]
 
 DEFAULT_LEVELS = (0, 1, 2)  # the ladder of --rtol: 3 levels, 6x the cost of level 1
 # multiplies the ladder's error. Calibrated (benchmarks/results/fsi_ladder.json): the
@@ -142,11 +142,16 @@ def run_ladder(scene: FSIScene, levels: Sequence[int], out_dir=None, **options
     row per viscosity, the finest level's summary with every ESTIMATED result's error and
     the levels' own summaries under ``levels``."""
     runs = simulate(ladder_scene(scene, levels), out_dir, **options)
+    return runs, ladder_rows(scene, runs)
+
+
+def ladder_rows(scene: FSIScene, runs: Sequence[FSIRun]) -> list[dict]:
+    """One :func:`ladder_row` per viscosity of ``scene`` from the ladder's ``runs``."""
     rows = []
     for params in scene.parameters:
         mine = [run for run in runs if run.result.parameters.mu == params.mu]
         rows.append(ladder_row(sorted(mine, key=lambda r: r.result.parameters.resolution)))
-    return runs, rows
+    return rows
 
 
 def meets(row: dict, rtol: float) -> bool:

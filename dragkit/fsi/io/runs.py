@@ -35,7 +35,7 @@ from ..control.records import RunResult, parameters_digest
 from .scene import FSIScene
 from .worker import DRIVER, RunTask, run_task
 
-__all__ = ["FSIRun", "checkpoint_dir", "ended", "make_tasks", "run_label", "simulate"]
+__all__ = ["FSIRun", "checkpoint_dir", "ended", "make_tasks", "run_label", "simulate", "stored"]
 
 Progress = Callable[[str, float, float], None]  # progress(label, t, t_end)
 
@@ -90,6 +90,22 @@ def ended(scene: FSIScene, out_dir: str | Path) -> tuple:
         return (store / f"{label}.done").exists() or (Path(out_dir) / label / "run.json").exists()
 
     return tuple(p for p in scene.parameters if has_ended(p))
+
+
+def stored(scene: FSIScene, out_dir: str | Path) -> list[FSIRun]:
+    """The scene's finished runs stored in ``out_dir`` (their RUN.done), read without running
+    or locking anything: a finished result is sealed and written atomically, so another
+    process may be running the scene's other runs meanwhile. In the scene's order; runs with
+    no stored result (not finished, or stopped before the end) are left out."""
+    from ..control.result_file import load_result
+
+    found = []
+    for task in make_tasks(scene, out_dir):
+        result = load_result(task.done, task.parameters) if Path(task.done).is_file() else None
+        if result is not None:
+            found.append(FSIRun(label=task.label, result=result, run_dir=Path(task.run_dir),
+                                reused=True))
+    return found
 
 
 def make_tasks(scene: FSIScene, out_dir: str | Path | None = None, *, resume: bool = False,
