@@ -105,6 +105,11 @@ def _slopes(rows: list[dict], key: str) -> dict:
                        if any(relative) else None})
     out = {"n": len(good), "local_slopes": slopes,
            "runs": [{"mu": r["mu"], "scene": r["scene"], key: r[key],
+                     f"{key}_error": r.get(f"{key}_error"),
+                     # against the elastic gap of the run's regime (DSH's for N = 3, its
+                     # plane-strain analogue for N = 2): constant where the gap follows
+                     # that law's scaling, mu^(2/5) or mu^(1/2)
+                     "over_elastic_gap": _over_elastic_gap(r, key),
                      "carried": bool(r.get("carried"))} for r in good]}
     if len(good) >= 3:
         x, y = np.log([r["mu"] for r in good]), np.log([r[key] for r in good])
@@ -112,6 +117,11 @@ def _slopes(rows: list[dict], key: str) -> dict:
         out |= {"q": float(q), "q_stderr": float(math.sqrt(cov[0, 0])),
                 "max_log_residual": float(np.max(np.abs(y - (q * x + log_c))))}
     return out
+
+
+def _over_elastic_gap(row: dict, key: str) -> float | None:
+    gap = (row.get("regime") or {}).get("elastic_gap")
+    return row[key] / gap if gap else None
 
 
 def _previous_rows(path: Path) -> dict:
