@@ -56,6 +56,7 @@ from dragkit.fsi.control.records import LEGACY_GEOMETRY_TOL
 from dragkit.fsi.control.regime import legendre_restitution
 from dragkit.fsi.io.figures import write_figures
 from dragkit.fsi.io.ladder import ladder_rows, ladder_scene, levels_for, run_ladder
+from dragkit.fsi.io.reduced_comparison import reduced_runs
 from dragkit.fsi.io.runs import ended, simulate, stored
 from dragkit.fsi.io.scene import load_scene
 from dragkit.plots.fsi_restitution import plot_restitution
@@ -200,10 +201,22 @@ def _ladder_rows(dim: int, args, previous: dict) -> list[dict]:
                                  resume=not args.fresh, driver=args.driver)
     finest = {run.result.parameters.mu: run.result for run in runs
               if run.result.parameters.resolution == levels[-1]}
+    reduced = _reduced_restitution(scene)
     rows = [r | {"dim": dim, "scene": scene.name,
                  "passed_minimum": finest[r["mu"]].passed_minimum,
-                 "seconds_per_step": r["seconds"] / max(r["steps"], 1)} for r in found]
+                 "seconds_per_step": r["seconds"] / max(r["steps"], 1),
+                 "reduced_restitution": reduced.get(r["mu"])} for r in found]
     return sorted(rows + carried, key=lambda r: -r["mu"])
+
+
+def _reduced_restitution(scene) -> dict:
+    """{mu: e} of the reduced model of the scene's [compare] section (the paper's §4.1 model,
+    seconds), its centre-of-mass restitution at its h_ref (the initial gap, as the full
+    model's ``restitution``); {} without a [compare] section."""
+    if scene.reduced_scene is None or not scene.parameters:
+        return {}
+    runs = reduced_runs(scene.reduced_scene, [p.mu for p in scene.parameters])
+    return {run.mu: run.restitution_cm for run in runs}
 
 
 def options():
