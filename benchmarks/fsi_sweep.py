@@ -1,11 +1,10 @@
 """The full model's viscosity sweep in N = 2 and N = 3, and how h_min scales with mu.
 
 Runs scenes/fsi-sweep.toml (N = 2) and scenes/fsi-sweep-3d.toml (N = 3), mu = 0.1, 0.03,
-0.01, 3e-3, 1e-3, in local worker processes (--jobs, default 2), and the runs on ball meshes
-finer at the rim of the flattened bottom, where the default mesh stops the low viscosities as
-unresolved: for N = 2 scenes/fsi-sweep-low.toml (3e-3, 1e-3; growth 0.04),
-scenes/fsi-sweep-lowest.toml (3e-3, 1e-3; growth 0.015) and scenes/fsi-sweep-finest.toml (3e-4;
-growth 0.005, the axis twice as fine), for N = 3 scenes/fsi-sweep-3d-rim.toml (0.1, 0.03; fine
+0.01, 3e-3, 1e-3 (and 3e-4 for N = 2), in local worker processes (--jobs, default 2), and
+for N = 3 the runs on ball meshes refined by hand at the rim of the flattened bottom, from
+before the resolution that follows the gap (run.adapt), until the N = 3 ladder replaces
+them: scenes/fsi-sweep-3d-rim.toml (0.1, 0.03; fine
 at the axis too), scenes/fsi-sweep-3d-rim-fine.toml (0.03, 0.01; growth 0.015),
 scenes/fsi-sweep-3d-finest.toml (0.01; the axis twice as fine) and
 scenes/fsi-sweep-3d-lowest.toml (3e-3; finer again) and scenes/fsi-sweep-3d-deepest.toml (1e-3;
@@ -34,7 +33,10 @@ resolution 0 to t = 0.02, its table in out/benchmarks-quick/fsi.
 
 --levels 0 1 2: the shipped sweep scenes alone, as shipped (the resolution that follows the
 gap, run.adapt), every viscosity a ladder of those levels, so every row has its error: the
-overnight benchmark of issue 28 (N = 3: five viscosities, three levels each).
+overnight benchmark of issue 28 (N = 3: five viscosities, three levels each). The dimensions
+not given to --dims keep their rows of the previous table, marked carried, so that the two
+ladders can run in separate sessions (--dims 2, then --dims 3); with --finished-only it
+tabulates the viscosities whose levels have all ended, in any process, and runs nothing.
 
 Usage: python -m benchmarks.fsi_sweep [--jobs 2] [--dims 2 3] [--fresh] [--finished-only]
        [--levels 0 1 2]
@@ -53,16 +55,16 @@ from dragkit.fileio import write_csv_table
 from dragkit.fsi.control.records import LEGACY_GEOMETRY_TOL
 from dragkit.fsi.control.regime import legendre_restitution
 from dragkit.fsi.io.figures import write_figures
-from dragkit.fsi.io.ladder import levels_for, run_ladder
-from dragkit.fsi.io.runs import ended, simulate
+from dragkit.fsi.io.ladder import ladder_rows, ladder_scene, levels_for, run_ladder
+from dragkit.fsi.io.reduced_comparison import reduced_runs
+from dragkit.fsi.io.runs import ended, simulate, stored
 from dragkit.fsi.io.scene import load_scene
 from dragkit.plots.fsi_restitution import plot_restitution
 
 from . import harness
 from ._fsi import SCENES, parser, publish, quick_scene, results_dir, row
 
-SCENES_OF_DIM = {2: ("fsi-sweep.toml", "fsi-sweep-low.toml", "fsi-sweep-lowest.toml",
-                     "fsi-sweep-finest.toml"),
+SCENES_OF_DIM = {2: ("fsi-sweep.toml",),
                  3: ("fsi-sweep-3d.toml", "fsi-sweep-3d-rim.toml", "fsi-sweep-3d-rim-fine.toml",
                      "fsi-sweep-3d-finest.toml", "fsi-sweep-3d-lowest.toml",
                      "fsi-sweep-3d-deepest.toml")}
@@ -104,6 +106,11 @@ def _slopes(rows: list[dict], key: str) -> dict:
                        if any(relative) else None})
     out = {"n": len(good), "local_slopes": slopes,
            "runs": [{"mu": r["mu"], "scene": r["scene"], key: r[key],
+                     f"{key}_error": r.get(f"{key}_error"),
+                     # against the elastic gap of the run's regime (DSH's for N = 3, its
+                     # plane-strain analogue for N = 2): constant where the gap follows
+                     # that law's scaling, mu^(2/5) or mu^(1/2)
+                     "over_elastic_gap": _over_elastic_gap(r, key),
                      "carried": bool(r.get("carried"))} for r in good]}
     if len(good) >= 3:
         x, y = np.log([r["mu"] for r in good]), np.log([r[key] for r in good])
@@ -111,6 +118,11 @@ def _slopes(rows: list[dict], key: str) -> dict:
         out |= {"q": float(q), "q_stderr": float(math.sqrt(cov[0, 0])),
                 "max_log_residual": float(np.max(np.abs(y - (q * x + log_c))))}
     return out
+
+
+def _over_elastic_gap(row: dict, key: str) -> float | None:
+    gap = (row.get("regime") or {}).get("elastic_gap")
+    return row[key] / gap if gap else None
 
 
 def _previous_rows(path: Path) -> dict:
@@ -138,7 +150,10 @@ def _cell(row: dict, name: str) -> float:
 
 
 def _renamed(row: dict) -> dict:
-    return {LEGACY_KEYS.get(key, key): value for key, value in row.items()}
+    row = {LEGACY_KEYS.get(key, key): value for key, value in row.items()}
+    if row.get("status") == "contact":  # the status of an unresolved gap, before it was named
+        row["status"] = "unresolved"
+    return row
 
 
 def _ended_only(scene, out: Path, dim: int, previous: dict):
@@ -156,19 +171,52 @@ def _ended_only(scene, out: Path, dim: int, previous: dict):
     return (dataclasses.replace(scene, parameters=kept) if kept else None), carried
 
 
-def _ladder_rows(dim: int, args) -> list[dict]:
+def _ladder_rows(dim: int, args, previous: dict) -> list[dict]:
     """The shipped sweep scene of ``dim`` (the first of SCENES_OF_DIM), every viscosity a
     ladder of ``args.levels`` (independent runs over --jobs, resumable): one row each, the
-    finest level's summary with KEY_error beside every estimated result."""
+    finest level's summary with KEY_error beside every estimated result. With
+    --finished-only, the viscosities whose levels have all finished (their stored results,
+    read while another process may run the others); the others keep their ladder row of
+    ``previous`` (carried) or are left out."""
     scene = load_scene(SCENES / SCENES_OF_DIM[dim][0])
     levels = levels_for(None, args.levels)
-    runs, found = run_ladder(scene, levels, args.out, jobs=args.jobs, resume=not args.fresh,
-                             driver=args.driver)
+    carried = []
+    if args.finished_only:  # read, not run: another process may hold the other runs
+        runs = stored(ladder_scene(scene, levels), args.out)
+        done = {run.result.parameters for run in runs}
+        complete = tuple(p for p in scene.parameters
+                         if all(dataclasses.replace(p, resolution=k) in done for k in levels))
+        # only rows that a ladder made (with "levels"): a single run of an earlier design
+        # would stand in a ladder's table without its error
+        kept = {p.mu: previous[(scene.name, p.mu)] for p in scene.parameters
+                if p not in complete and "levels" in previous.get((scene.name, p.mu), {})}
+        carried = [row | {"carried": True} for row in kept.values()]
+        missing = [p.mu for p in scene.parameters if p not in complete and p.mu not in kept]
+        if missing:
+            print(f"N = {dim}, {scene.name}: ladder not ended (left out): mu = {missing}")
+        scene = dataclasses.replace(scene, parameters=complete)
+        found = ladder_rows(scene, runs)  # the complete viscosities' runs
+    else:
+        runs, found = run_ladder(scene, levels, args.out, jobs=args.jobs,
+                                 resume=not args.fresh, driver=args.driver)
     finest = {run.result.parameters.mu: run.result for run in runs
               if run.result.parameters.resolution == levels[-1]}
-    return [r | {"dim": dim, "scene": scene.name,
+    reduced = _reduced_restitution(scene)
+    rows = [r | {"dim": dim, "scene": scene.name,
                  "passed_minimum": finest[r["mu"]].passed_minimum,
-                 "seconds_per_step": r["seconds"] / max(r["steps"], 1)} for r in found]
+                 "seconds_per_step": r["seconds"] / max(r["steps"], 1),
+                 "reduced_restitution": reduced.get(r["mu"])} for r in found]
+    return sorted(rows + carried, key=lambda r: -r["mu"])
+
+
+def _reduced_restitution(scene) -> dict:
+    """{mu: e} of the reduced model of the scene's [compare] section (the paper's §4.1 model,
+    seconds), its centre-of-mass restitution at its h_ref (the initial gap, as the full
+    model's ``restitution``); {} without a [compare] section."""
+    if scene.reduced_scene is None or not scene.parameters:
+        return {}
+    runs = reduced_runs(scene.reduced_scene, [p.mu for p in scene.parameters])
+    return {run.mu: run.restitution_cm for run in runs}
 
 
 def options():
@@ -185,11 +233,13 @@ def options():
 
 def run(args) -> dict:
     rows, fits = [], {}
-    previous = _previous_rows(results_dir(args) / "fsi_sweep.json") if args.finished_only else {}
+    ladder = bool(args.levels) and not args.quick
+    previous = _previous_rows(results_dir(args) / "fsi_sweep.json") \
+        if args.finished_only or ladder else {}
     for dim in [2] if args.quick else args.dims:
         dim_rows = []
         if args.levels and not args.quick:
-            dim_rows = _ladder_rows(dim, args)
+            dim_rows = _ladder_rows(dim, args, previous)
             fits[dim] = scaling(dim_rows)
             rows += dim_rows
             continue
@@ -211,6 +261,13 @@ def run(args) -> dict:
             dim_rows += [by_mu[p.mu] for p in listed.parameters if p.mu in by_mu]
         fits[dim] = scaling(dim_rows)
         rows += dim_rows
+    if ladder:  # the dimensions not laddered this time keep their rows, marked carried
+        for dim in sorted({2, 3} - set(args.dims)):
+            kept = [r | {"carried": True} for r in previous.values() if r["dim"] == dim]
+            if kept:
+                print(f"N = {dim}: {len(kept)} rows carried from the previous table")
+                fits[dim] = scaling(kept)
+                rows += kept
     rows = [{"carried": False} | r for r in rows]
     columns = {name: np.array([_cell(r, name) for r in rows]) for name in COLUMNS}
     write_csv_table(results_dir(args) / "fsi_sweep.csv", columns, harness.provenance_lines())

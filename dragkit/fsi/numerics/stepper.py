@@ -72,9 +72,10 @@ NEWTON_CHECK = 0.1  # a geometric Newton step that moved the interface by less (
 #                     is checked by the plain pass on the next mesh
 # A step begun on the chain's mesh moves it only while no interface node has left its place in
 # that mesh by more than this fraction of its gap (the sizes then stay near the gap rule's).
-# Measured on the N = 2 run at mu = 1e-3 (scenes/fsi-sweep-lowest.toml), against a new mesh at
-# every step (h_min 2.17742e-5): 0.25, 0.1, 0.05 gave h_min +0.51 %, +0.19 %, +0.04 % with 363,
-# 642 and 1065 new meshes in ~2300 steps; the restitution agreed to 1e-6 throughout.
+# Measured on the N = 2 run at mu = 1e-3 (a ball mesh refined by hand at the rim, surface growth
+# 0.015, before run.adapt), against a new mesh at every step (h_min 2.17742e-5): 0.25, 0.1, 0.05
+# gave h_min +0.51 %, +0.19 %, +0.04 % with 363, 642 and 1065 new meshes in ~2300 steps; the
+# restitution agreed to 1e-6 throughout.
 CARRY_LIMIT = 0.05
 
 
@@ -265,7 +266,7 @@ class CoupledStepper:
         while True:
             if passes == MAX_GEOMETRY_PASSES:
                 raise StepError(f"the midpoint geometry did not settle in {passes} meshes "
-                                f"(mismatch {mismatch:.2g} of the local gap)")
+                                f"(mismatch {mismatch:.2g} of the local gap)", "geometry")
             passes += 1
             first = coupling is None  # the first pass: the chain's mesh, or a new one
             base = (None if fresh else self.chain) if first else coupling.fluid
@@ -370,7 +371,7 @@ class CoupledStepper:
                     fluid = assemble_fluid(imesh, self.solid.dim,
                                            pin_pressure=self.solid.incompressible)
             except SolverError as error:  # inverted curved cells
-                raise StepError(f"the fluid mesh is invalid: {error}") from None
+                raise StepError(f"the fluid mesh is invalid: {error}", "mesh") from None
         if not self.rho_f:
             return Coupling(fluid=fluid, mu=self.mu, solid_interface=self.iface, moved=moved)
         previous = self._carried(state, fluid)
@@ -406,11 +407,12 @@ class CoupledStepper:
         except UnresolvedGapError:
             raise
         except SolverError as error:
-            raise StepError(f"meshing failed: {error}") from None
+            raise StepError(f"meshing failed: {error}", "mesh") from None
         except InputError as error:  # a predicted midpoint interface that is no valid curve
             # (e.g. a node pushed across the axis by the extrapolated guess near contact) is a
             # failed step, retried smaller, not bad input: measured at t = 0.745, resolution 1
-            raise StepError(f"meshing failed on the predicted interface: {error}") from None
+            raise StepError(f"meshing failed on the predicted interface: {error}",
+                            "mesh") from None
 
     def _mismatch(self, meshed: np.ndarray, actual: np.ndarray) -> float:
         """max |interface(actual) - interface(meshed)| / local gap, over the interface."""
