@@ -75,11 +75,16 @@ DESCRIPTIONS = {
                  "damping sensitivity.",
     "fsi_convergence": "The paper's full-model run at successive resolutions: h_min, its time "
                        "and the restitution per level.",
+    "fsi_newton": "The full model's coupled Newton solves near contact: failures by cause "
+                  "and step size, iterations, and what a scaling of the solid's pressure "
+                  "changes (issue 28, the solid's soft mode).",
     "fsi_rigid": "The full model's fluid around a rigid ball against the exact drags.",
     "fsi_ladder": "How honest the full model's error estimate is: the ladder of resolutions "
                   "0, 1, 2 against the paper's run at level 3 and the exact rigid limit "
                   "(ratio = distance / estimate, <= 1 when honest).",
-    "fsi_sweep": "The full model's viscosity sweeps (N = 2 and N = 3) and the fit of h_min "
+    "fsi_sweep": "The full model's viscosity sweeps (N = 2 and N = 3): per viscosity the "
+                 "minima by mechanism, the restitutions and the energy lost, each with its "
+                 "error where a ladder of resolutions gave one, and their local slopes "
                  "against mu.",
     "solid": "The elastic solid alone: energy conservation in vacuum and its cost.",
     "speed": "Seconds per drag solve: mesh, assembly and solve, per solver.",
