@@ -261,9 +261,12 @@ def run(args) -> dict:
             dim_rows += [by_mu[p.mu] for p in listed.parameters if p.mu in by_mu]
         fits[dim] = scaling(dim_rows)
         rows += dim_rows
-    if ladder:  # the dimensions not laddered this time keep their rows, marked carried
+    if ladder:  # the dimensions not laddered this time keep their rows, marked carried,
+        # from the table as it is now: a ladder of the other dimension running in another
+        # process may have written it since this one began
+        latest = _previous_rows(results_dir(args) / "fsi_sweep.json")
         for dim in sorted({2, 3} - set(args.dims)):
-            kept = [r | {"carried": True} for r in previous.values() if r["dim"] == dim]
+            kept = [r | {"carried": True} for r in latest.values() if r["dim"] == dim]
             if kept:
                 print(f"N = {dim}: {len(kept)} rows carried from the previous table")
                 fits[dim] = scaling(kept)
