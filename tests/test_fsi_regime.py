@@ -202,3 +202,18 @@ def test_the_restitution_figure_draws_the_experiments_correlation(tmp_path):
     drawn = plot_restitution(rows, tmp_path / "e.png", correlation=rg.legendre_restitution)
     assert drawn.stat().st_size > 0
     assert plot_restitution([{"stokes": 1.0}], tmp_path / "none.png") is None
+
+
+def test_the_restitution_figure_draws_a_series_per_dimension(tmp_path, monkeypatch):
+    # rows of both dimensions (a sweep table with N = 2 and N = 3): a series each, named
+    from dragkit.plots import fsi_restitution
+
+    figures = []
+    real = fsi_restitution.save_png
+    monkeypatch.setattr(fsi_restitution, "save_png",
+                        lambda fig, path: figures.append(fig) or real(fig, path))
+    rows = [{"stokes": 222.0, "impact_restitution": 0.66, "dim": 2},
+            {"stokes": 222.0, "impact_restitution": 0.7, "dim": 3}]
+    fsi_restitution.plot_restitution(rows, tmp_path / "e.png")
+    labels = [t.get_text() for t in figures[0].axes[0].get_legend().get_texts()]
+    assert labels == ["full model, at h = 0.1 R, N = 2", "full model, at h = 0.1 R, N = 3"]

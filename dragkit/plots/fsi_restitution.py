@@ -1,7 +1,8 @@
 """The restitution against the Stokes number: the full model, the reduced model, experiments.
 
 Reads the rows of a viscosity sweep (dicts with ``stokes``, ``impact_restitution``,
-``restitution`` and their ``_error``; ``reduced_restitution`` where the reduced model ran)
+``restitution`` and their ``_error``; ``reduced_restitution`` where the reduced model ran;
+``dim``, whose values get a series each, N = 3 in open markers)
 and draws e against St on a logarithmic axis: the impact restitution (at the gap 0.1 R,
 where the bulk drag of the two legs is small) with its error bars, the restitution at the
 initial gap, the reduced model's, and the correlation exp(-35/St) of Legendre et al. (2006)
@@ -33,17 +34,23 @@ def plot_restitution(rows: list[dict], png_path: str | Path, correlation=None,
         return None
     fig, ((ax,),) = new_figure(6.4, 4.4)
     St = np.array([r["stokes"] for r in rows], dtype=float)
-    for key, label, marker in (("impact_restitution", "full model, at h = 0.1 R", "o"),
-                               ("restitution", "full model, at the initial gap", "s"),
-                               ("reduced_restitution", "reduced model, at the initial gap",
-                                "^")):
-        values = np.array([np.nan if r.get(key) is None else r[key] for r in rows], float)
-        if np.all(np.isnan(values)):
-            continue
-        errors = np.array([np.nan if r.get(f"{key}_error") is None else r[f"{key}_error"]
-                           for r in rows], float)
-        ax.errorbar(St, values, yerr=np.where(np.isnan(errors), 0.0, errors), fmt=marker,
-                    ms=5, capsize=3, label=label)
+    dims = sorted({r.get("dim") for r in rows}, key=lambda d: (d is None, d))
+    for key, label, marker, colour in (
+            ("impact_restitution", "full model, at h = 0.1 R", "o", "C0"),
+            ("restitution", "full model, at the initial gap", "s", "C1"),
+            ("reduced_restitution", "reduced model, at the initial gap", "^", "C2")):
+        for dim in dims:  # one series per dimension: N = 2 filled, N = 3 open markers
+            mine = np.array([r.get("dim") == dim for r in rows])
+            values = np.array([np.nan if r.get(key) is None else r[key] for r in rows], float)
+            if np.all(np.isnan(values[mine])):
+                continue
+            errors = np.array([np.nan if r.get(f"{key}_error") is None else r[f"{key}_error"]
+                               for r in rows], float)
+            errors = np.where(np.isnan(errors), 0.0, errors)
+            name = label if len(dims) == 1 or dim is None else f"{label}, N = {dim}"
+            ax.errorbar(St[mine], values[mine], yerr=errors[mine], fmt=marker, ms=5,
+                        capsize=3, color=colour, mfc="none" if dim == 3 else colour,
+                        label=name)
     if correlation is not None:
         grid = np.geomspace(min(St.min(), 10.0), max(St.max(), 1e4), 200)
         ax.plot(grid, correlation(grid), "k--", lw=1.0,
