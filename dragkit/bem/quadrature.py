@@ -152,12 +152,20 @@ def near_pairs(panels, x, z, parts=("both",)) -> dict:
 def _whole_panels(panels):
     """The midpoints (x, absolute z) and the lengths of :func:`_accepted` of the panels'
     whole intervals [-1, 1] (panels.centres' points)."""
-    count = panels.count
-    every = np.arange(count)
-    x, z, dx, dz = panels.evaluate(np.tile(every, 3), np.repeat([-1.0, 1.0, 0.0], count))
-    xa, xb, xm = x[:count], x[count:2 * count], x[2 * count:]
-    za, zb, zm = z[:count], z[count:2 * count], z[2 * count:] + panels.h
-    length = np.maximum(np.hypot(xb - xa, zb - za), np.hypot(dx[2 * count:], dz[2 * count:]))
+    ones = np.ones(panels.count)
+    return _intervals(panels, np.arange(panels.count), -ones, ones)
+
+
+def _intervals(panels, panel, a, b):
+    """The midpoint (x, absolute z) and the length of each interval [a, b] of its panel:
+    the chord or, if longer, the tangent at the midpoint times the half-width (a curved
+    interval's length from below, without a quadrature)."""
+    n = len(a)  # the ends and the midpoint in one evaluation
+    x, z, dx, dz = panels.evaluate(np.tile(panel, 3), np.concatenate([a, b, 0.5 * (a + b)]))
+    xa, xb, xm = x[:n], x[n:2 * n], x[2 * n:]
+    za, zb, zm = z[:n], z[n:2 * n], z[2 * n:] + panels.h
+    length = np.maximum(np.hypot(xb - xa, zb - za),
+                        0.5 * (b - a) * np.hypot(dx[2 * n:], dz[2 * n:]))
     return xm, zm, length
 
 
@@ -265,12 +273,7 @@ def _singular_chains(panels, panel, copies, pair, a, b, end, ruled, logs, part):
 def _accepted(panels, panel, a, b, end, copies, part):
     """(ok, small) per interval: accepted (its rule integrates ``part`` of the kernel), and
     an interval ending at its target that is LOG_FRACTION short (module docstring)."""
-    n = len(a)  # the ends and the midpoint in one evaluation
-    x, z, dx, dz = panels.evaluate(np.tile(panel, 3), np.concatenate([a, b, 0.5 * (a + b)]))
-    xa, xb, xm = x[:n], x[n:2 * n], x[2 * n:]
-    za, zb, zm = z[:n], z[n:2 * n], z[2 * n:] + panels.h
-    dxm, dzm = dx[2 * n:], dz[2 * n:]
-    length = np.maximum(np.hypot(xb - xa, zb - za), 0.5 * (b - a) * np.hypot(dxm, dzm))
+    xm, zm, length = _intervals(panels, panel, a, b)
     distance = np.hypot(copies[:, 0] - xm, copies[:, 1] - zm)  # (copies, intervals)
     regular = end == 0
     if part == "both":  # LOG_MIN guards the log rule against a near image in its integrand
