@@ -238,7 +238,7 @@ def run(args) -> dict:
         if args.finished_only or ladder else {}
     for dim in [2] if args.quick else args.dims:
         dim_rows = []
-        if args.levels and not args.quick:
+        if ladder:
             dim_rows = _ladder_rows(dim, args, previous)
             fits[dim] = scaling(dim_rows)
             rows += dim_rows

@@ -39,14 +39,12 @@ def plot_restitution(rows: list[dict], png_path: str | Path, correlation=None,
             ("impact_restitution", "full model, at h = 0.1 R", "o", "C0"),
             ("restitution", "full model, at the initial gap", "s", "C1"),
             ("reduced_restitution", "reduced model, at the initial gap", "^", "C2")):
+        values = np.array([np.nan if r.get(key) is None else r[key] for r in rows], float)
+        errors = np.nan_to_num(np.array([r.get(f"{key}_error") or 0.0 for r in rows], float))
         for dim in dims:  # one series per dimension: N = 2 filled, N = 3 open markers
             mine = np.array([r.get("dim") == dim for r in rows])
-            values = np.array([np.nan if r.get(key) is None else r[key] for r in rows], float)
             if np.all(np.isnan(values[mine])):
                 continue
-            errors = np.array([np.nan if r.get(f"{key}_error") is None else r[f"{key}_error"]
-                               for r in rows], float)
-            errors = np.where(np.isnan(errors), 0.0, errors)
             name = label if len(dims) == 1 or dim is None else f"{label}, N = {dim}"
             ax.errorbar(St[mine], values[mine], yerr=errors[mine], fmt=marker, ms=5,
                         capsize=3, color=colour, mfc="none" if dim == 3 else colour,
