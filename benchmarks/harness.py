@@ -21,7 +21,9 @@ Every options parser has the four common flags:
 Every results file written through :func:`write_result` starts with the same provenance keys
 (:func:`provenance`): ``machine``, ``date``, ``versions`` and ``command``, which the
 documentation's Verification and Performance pages show (docs/_ext/dragkit_results.py).
-A benchmark whose result has ``"ok": False`` exits with status 1.
+A benchmark whose result has ``"ok": False`` exits with status 1; one given input that
+dragkit refuses (an :class:`~dragkit.errors.InputError`: a scene, a level, an option) prints
+that one line on stderr and exits with status 2, as the CLI does.
 """
 
 from __future__ import annotations
@@ -70,8 +72,13 @@ def parse(options: argparse.ArgumentParser, argv: list[str] | None = None):
 
 def main(run, options: argparse.ArgumentParser, argv: list[str] | None = None) -> int:
     """Run one benchmark as a program: parse, ``run(args)``, report; the exit status."""
+    from dragkit.errors import InputError
+
     args = parse(options, argv)
-    result = run(args)
+    try:
+        result = run(args)
+    except InputError as error:
+        options.exit(2, f"{options.prog}: error: {error}\n")
     if args.json:
         emit(result)
     return 0 if result.get("ok", True) else 1

@@ -121,3 +121,15 @@ def test_the_ladder_mode_tabulates_the_finished_ladders_alone_with_finished_only
     assert rows[first.mu]["h_min_error"] is not None
     assert rows[second.mu]["carried"] is True and rows[second.mu]["h_min"] == 1.0
     assert not (tmp_path / "fsi-sweep_mu0.03_r1").exists()  # nothing was run
+
+
+def test_a_ladder_of_one_level_is_refused_in_one_line_with_exit_2(tmp_path):
+    # the ladder needs two levels for an estimate (dragkit.fsi.io.ladder.levels_for); the
+    # benchmark says so before any run, as the CLI would, and writes nothing
+    done = subprocess.run([sys.executable, "-m", "benchmarks.fsi_sweep", "--dims", "3",
+                           "--levels", "0", "--out", str(tmp_path)], cwd=ROOT,
+                          capture_output=True, text=True)
+    assert done.returncode == 2, done.stderr
+    assert "Traceback" not in done.stderr
+    assert "two or more resolutions" in done.stderr and "got [0]" in done.stderr
+    assert list(tmp_path.iterdir()) == []
