@@ -203,24 +203,39 @@ def solve_step(solid, coupling: Coupling, u_n: np.ndarray, v_n: np.ndarray, y0: 
     the geometry iteration (not exact in energy: the stepper ends every step without it).
     """
     n_s = solid.n_unknowns
-    fixed = np.asarray(solid.fixed_dofs, dtype=np.int64)
-    keep = np.setdiff1d(np.arange(n_s), fixed)
+    keep = np.setdiff1d(np.arange(n_s), np.asarray(solid.fixed_dofs, dtype=np.int64))
     fluid = coupling.fluid
-    if fluid is None:
-        n_f, S = 0, None
-    else:
-        n_f = fluid.unknowns
-        S = coupling.scatter(n_s)
-    z = np.concatenate([np.asarray(y0, dtype=float)[keep], np.zeros(n_f)])
+    S = None if fluid is None else coupling.scatter(n_s)
     y = np.asarray(y0, dtype=float).copy()
-    moving = np.flatnonzero(keep < solid.n_displacement)  # displacements among the unknowns
-    iteration, previous, factored = 0, math.inf, reuse_analysis
-    solve = None
-    while iteration < MAX_NEWTON:
-        iteration += 1
+
+    def system(z: np.ndarray, jacobian: bool):
         y[keep] = z[: keep.size]
-        r, K = _system(solid, coupling, S, u_n, v_n, y, z[keep.size:], dt, keep,
-                       jacobian=solve is None, lag=lag, follower=follower)
+        return _system(solid, coupling, S, u_n, v_n, y, z[keep.size:], dt, keep,
+                       jacobian=jacobian, lag=lag, follower=follower)
+
+    z = np.concatenate([y[keep], np.zeros(0 if fluid is None else fluid.unknowns)])
+    moving = np.flatnonzero(keep < solid.n_displacement)  # displacements among the unknowns
+    z, iteration = _chord_newton(system, z, moving, scale, reuse_analysis)
+    y[keep] = z[: keep.size]
+    if fluid is None:
+        return NewtonResult(y=y, velocity=None, pressure=None, iterations=iteration,
+                            dissipation=0.0)
+    v, p = _fluid_fields(coupling, u_n, y, z[keep.size:], dt)
+    return NewtonResult(y=y, velocity=v, pressure=p, iterations=iteration,
+                        dissipation=coupling.mu * float(v @ (fluid.A @ v)))
+
+
+def _chord_newton(system, z: np.ndarray, moving: np.ndarray, scale: float,
+                  factored: bool) -> tuple[np.ndarray, int]:
+    """The chord iteration of :func:`solve_step` from ``z``: the solution and the iterations.
+
+    ``system(z, jacobian)`` is the residual and, when asked, the Jacobian at ``z``; the
+    increments of the ``moving`` unknowns, against ``scale``, decide convergence, and
+    ``factored`` lets the first factorization keep the last solve's analysis.
+    """
+    solve, previous = None, math.inf
+    for iteration in range(1, MAX_NEWTON + 1):
+        r, K = system(z, jacobian=solve is None)
         if not np.all(np.isfinite(r)):
             raise StepError("the coupled residual is not finite")
         try:
@@ -240,17 +255,9 @@ def solve_step(solid, coupling: Coupling, u_n: np.ndarray, v_n: np.ndarray, y0: 
         if not np.isfinite(step) or step > 10.0 * scale:
             raise StepError(f"Newton diverged (increment {step:.2g})")
         if step <= NEWTON_TOL * scale:
-            break
-    if step > NEWTON_TOL * scale:
-        raise StepError(f"Newton did not converge in {MAX_NEWTON} iterations "
-                          f"(last increment {step:.2g} of the radius {scale:.2g})")
-    y[keep] = z[: keep.size]
-    if fluid is None:
-        return NewtonResult(y=y, velocity=None, pressure=None, iterations=iteration,
-                            dissipation=0.0)
-    v, p = _fluid_fields(coupling, u_n, y, z[keep.size:], dt)
-    return NewtonResult(y=y, velocity=v, pressure=p, iterations=iteration,
-                        dissipation=coupling.mu * float(v @ (fluid.A @ v)))
+            return z, iteration
+    raise StepError(f"Newton did not converge in {MAX_NEWTON} iterations "
+                    f"(last increment {step:.2g} of the radius {scale:.2g})")
 
 
 def _fluid_fields(coupling: Coupling, u_n, y, zf, dt):
