@@ -271,7 +271,7 @@ def run(args) -> dict:
                 print(f"N = {dim}: {len(kept)} rows carried from the previous table")
                 fits[dim] = scaling(kept)
                 rows += kept
-    rows = [{"carried": False} | r for r in rows]
+    rows = sorted(({"carried": False} | r for r in rows), key=lambda r: (r["dim"], -r["mu"]))
     columns = {name: np.array([_cell(r, name) for r in rows]) for name in COLUMNS}
     write_csv_table(results_dir(args) / "fsi_sweep.csv", columns, harness.provenance_lines())
     harness.write_result(results_dir(args) / "fsi_sweep.json", {
