@@ -1,16 +1,8 @@
 """The full model's viscosity sweep in N = 2 and N = 3, and how h_min scales with mu.
 
 Runs scenes/fsi-sweep.toml (N = 2) and scenes/fsi-sweep-3d.toml (N = 3), mu = 0.1, 0.03,
-0.01, 3e-3, 1e-3 (and 3e-4 for N = 2), in local worker processes (--jobs, default 2), and
-for N = 3 the runs on ball meshes refined by hand at the rim of the flattened bottom, from
-before the resolution that follows the gap (run.adapt), until the N = 3 ladder replaces
-them: scenes/fsi-sweep-3d-rim.toml (0.1, 0.03; fine
-at the axis too), scenes/fsi-sweep-3d-rim-fine.toml (0.03, 0.01; growth 0.015),
-scenes/fsi-sweep-3d-finest.toml (0.01; the axis twice as fine) and
-scenes/fsi-sweep-3d-lowest.toml (3e-3; finer again) and scenes/fsi-sweep-3d-deepest.toml (1e-3;
-finer again).
-The fit takes, per viscosity, one run that passed h_min: that of the last scene listed in
-SCENES_OF_DIM (the finest rim) among those that did. Writes per run h_min,
+0.01, 3e-3, 1e-3 (and 3e-4 for N = 2), as shipped, in local worker processes (--jobs,
+default 2). Writes per run h_min,
 t_min, the restitution, the energy lost (dissipated over the initial energy), the exponent
 a of the bottom fit at h_min, whether the gap went unresolved at the bottom, steps, remeshes
 and seconds to benchmarks/results/fsi_sweep.csv, and per N how the minima scale with mu,
@@ -64,10 +56,7 @@ from dragkit.plots.fsi_restitution import plot_restitution
 from . import harness
 from ._fsi import SCENES, parser, publish, quick_scene, results_dir, row
 
-SCENES_OF_DIM = {2: ("fsi-sweep.toml",),
-                 3: ("fsi-sweep-3d.toml", "fsi-sweep-3d-rim.toml", "fsi-sweep-3d-rim-fine.toml",
-                     "fsi-sweep-3d-finest.toml", "fsi-sweep-3d-lowest.toml",
-                     "fsi-sweep-3d-deepest.toml")}
+SCENE_OF_DIM = {2: "fsi-sweep.toml", 3: "fsi-sweep-3d.toml"}  # the shipped sweep scenes
 COLUMNS = ["dim", "mu", "h_min", "t_min", "restitution", "energy_lost", "a_at_h_min",
            "unresolved", "unresolved_at_bottom", "rebound", "steps", "remeshes", "seconds",
            "seconds_per_step", "geometry_tol", "carried",
@@ -86,7 +75,6 @@ def scaling(rows: list[dict]) -> dict:
     rows' KEY_error where a ladder gave one), and a power fit only as a summary of them.
     No single exponent is a target: the axis and the rim follow different laws in this
     Hertzian regime (dragkit.fsi.control.regime)."""
-    # one run per viscosity: the rows come in SCENES_OF_DIM order, so the finest rim's wins
     passed = {r["mu"]: r for r in rows if r["passed_minimum"] and r["mu"] > 0}
     return {key: _slopes(sorted(passed.values(), key=lambda r: r["mu"]), key)
             for key in MECHANISMS}
@@ -172,13 +160,13 @@ def _ended_only(scene, out: Path, dim: int, previous: dict):
 
 
 def _ladder_rows(dim: int, args, previous: dict) -> list[dict]:
-    """The shipped sweep scene of ``dim`` (the first of SCENES_OF_DIM), every viscosity a
+    """The shipped sweep scene of ``dim`` (SCENE_OF_DIM), every viscosity a
     ladder of ``args.levels`` (independent runs over --jobs, resumable): one row each, the
     finest level's summary with KEY_error beside every estimated result. With
     --finished-only, the viscosities whose levels have all finished (their stored results,
     read while another process may run the others); the others keep their ladder row of
     ``previous`` (carried) or are left out."""
-    scene = load_scene(SCENES / SCENES_OF_DIM[dim][0])
+    scene = load_scene(SCENES / SCENE_OF_DIM[dim])
     levels = levels_for(None, args.levels)
     carried = []
     if args.finished_only:  # read, not run: another process may hold the other runs
@@ -243,22 +231,22 @@ def run(args) -> dict:
             fits[dim] = scaling(dim_rows)
             rows += dim_rows
             continue
-        for name in SCENES_OF_DIM[dim][:1] if args.quick else SCENES_OF_DIM[dim]:
-            scene = listed = load_scene(SCENES / name)
-            if args.quick:
-                scene = listed = quick_scene(scene)
-            by_mu = {}
-            if args.finished_only:
-                scene, by_mu = _ended_only(scene, args.out, dim, previous)
-            if scene is not None:
-                runs = simulate(scene, args.out, jobs=args.jobs, resume=not args.fresh,
-                                driver=args.driver)
-                write_figures(scene, runs, args.out)
-                publish(args, args.out / f"{scene.name}-fig2-h.png", f"{scene.name}-fig2-h.png")
-                by_mu |= {run.result.parameters.mu: row(run) | {
-                    "dim": dim, "scene": scene.name, "passed_minimum": run.result.passed_minimum}
-                    for run in runs}
-            dim_rows += [by_mu[p.mu] for p in listed.parameters if p.mu in by_mu]
+        name = SCENE_OF_DIM[dim]
+        scene = listed = load_scene(SCENES / name)
+        if args.quick:
+            scene = listed = quick_scene(scene)
+        by_mu = {}
+        if args.finished_only:
+            scene, by_mu = _ended_only(scene, args.out, dim, previous)
+        if scene is not None:
+            runs = simulate(scene, args.out, jobs=args.jobs, resume=not args.fresh,
+                            driver=args.driver)
+            write_figures(scene, runs, args.out)
+            publish(args, args.out / f"{scene.name}-fig2-h.png", f"{scene.name}-fig2-h.png")
+            by_mu |= {run.result.parameters.mu: row(run) | {
+                "dim": dim, "scene": scene.name, "passed_minimum": run.result.passed_minimum}
+                for run in runs}
+        dim_rows += [by_mu[p.mu] for p in listed.parameters if p.mu in by_mu]
         fits[dim] = scaling(dim_rows)
         rows += dim_rows
     if ladder:  # the dimensions not laddered this time keep their rows, marked carried,

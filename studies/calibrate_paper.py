@@ -13,8 +13,8 @@ With --with-fsi the full-model runs are those of benchmarks/fsi_sweep.py (the fo
 benchmarks/results/fsi is linked as OUT/fsi, so finished runs are reused); --finished-only
 then compares the viscosities whose runs have ended (dragkit.fsi.io.runs.ended) and runs none
 (a filtered copy of the scene, under the same name, goes to OUT). --scene FILE calibrates
-another FSI scene of the one --dim (scenes/fsi-sweep-3d-rim.toml: the N = 3 ball whose run
-is resolved; its modal reduction is on that scene's ball mesh); outputs then go to
+another FSI scene of the one --dim (for example scenes/fsi-paper.toml; its modal reduction is
+on that scene's ball mesh); outputs then go to
 out/calibrate-STEM and benchmarks/results/calibrate-STEM.json.
 
 Usage: python -m studies.calibrate_paper [--jobs 2] [--dim 2 3] [--with-fsi [--finished-only]]
@@ -52,7 +52,7 @@ def main(argv=None) -> int:
                          help="with --with-fsi: only the viscosities whose runs have finished")
     options.add_argument("--scene", type=Path,
                          help="another FSI scene of the one --dim (for example "
-                              "scenes/fsi-sweep-3d-rim.toml); its results are named after it")
+                              "scenes/fsi-paper.toml); its results are named after it")
     args = options.parse_args(argv)
     if args.scene is not None and len(args.dim) != 1:
         options.error("--scene needs exactly one --dim")

@@ -42,11 +42,6 @@ def test_the_paper_scene_is_the_papers_run():
 @pytest.mark.parametrize("name, dim, mus, resolution", [
     ("fsi-sweep.toml", 2, [0.1, 0.03, 0.01, 3e-3, 1e-3, 3e-4], 1),
     ("fsi-sweep-3d.toml", 3, [0.1, 0.03, 0.01, 3e-3, 1e-3], 1),
-    ("fsi-sweep-3d-rim-fine.toml", 3, [0.03, 0.01], 0),
-    ("fsi-sweep-3d-finest.toml", 3, [0.01], 0),
-    ("fsi-sweep-3d-lowest.toml", 3, [3e-3], 0),
-    ("fsi-sweep-3d-deepest.toml", 3, [1e-3], 0),
-    ("fsi-sweep-3d-rim.toml", 3, [0.1, 0.03], 0),
     ("fsi-coarse.toml", 2, [0.1], 0),
 ])
 def test_shipped_scenes_load(name, dim, mus, resolution):

@@ -158,10 +158,10 @@ def test_meshing_keeps_sigpipe_ignored():
 
 @pytest.mark.parametrize("h", [0.45, 0.18, 0.07])
 def test_a_node_scale_kink_of_a_profile_does_not_leave_slivers(h):
-    # The N = 3 ball's surface (R = 0.2, edges of 1e-4 at the axis, the mesh of
-    # scenes/fsi-sweep-3d-lowest.toml) with its first node off the axis raised by 3e-7: a
+    # The N = 3 ball's surface (R = 0.2, edges of 1e-4 at the axis, a mesh refined by hand
+    # for mu = 3e-3 before run.adapt) with its first node off the axis raised by 3e-7: a
     # kink of curvature radius ~3e-3 at x = 5e-5, like those of the mode shapes that made 4
-    # of 7 members of that scene's calibration table fail. The size field near it was a thin
+    # of 7 members of that mesh's calibration table fail. The size field near it was a thin
     # wedge that the body's edges did not see; a sliver between a 0.02 body edge and the
     # finely cut axis inverted. The feature size is now 1-Lipschitz (Profile.feature_size).
     R = 0.2
