@@ -12,17 +12,27 @@ weights off by 3e-6 and integrals off by up to 7e-13, which the thin gap amplifi
 (tests/test_bem_quadrature.py regenerates the table and checks it).
 Against mpmath's integrals on [0, 1]: 3e-17 or less for p, q with singularities 0.2 ...
 0.5 away (24 nodes of degree 12: 8e-15).
+
+A second, cheaper rule (FAR_NODES nodes of degree FAR_DEGREE, X_FAR, WEIGHTS_FAR, the same
+construction) serves intervals whose other singularities are far
+(:data:`dragkit.bem.quadrature.LOG_FAR`): for ln(x) / (x - y)^2 with y 2 beyond either end
+of [0, 1], both rules are exact to rounding (2.2e-16); 0.5 beyond the far end, where the
+graded nodes are sparse, this rule is off by 1.5e-11, the 32-node rule by 0 (mpmath's
+integrals; tests/test_bem_quadrature.py).
 """
 
 from __future__ import annotations
 
 import numpy as np
 
-__all__ = ["DEGREE", "GRADING", "NODES", "WEIGHTS", "X", "compute_log_rule"]
+__all__ = ["DEGREE", "FAR_DEGREE", "FAR_NODES", "GRADING", "NODES", "WEIGHTS", "WEIGHTS_FAR",
+           "X", "X_FAR", "compute_log_rule"]
 
 NODES = 32  # nodes of the rule
 DEGREE = 16  # exact for p + q ln x with deg p, q < DEGREE
 GRADING = 2  # x = v^GRADING, v in (0, 1) the Gauss-Legendre nodes
+FAR_NODES = 20  # the far rule's nodes ...
+FAR_DEGREE = 10  # ... and degree (the same GRADING)
 
 
 def compute_log_rule(nodes: int = NODES, degree: int = DEGREE, grading: int = GRADING,
@@ -111,4 +121,50 @@ WEIGHTS = np.array([
     0.024944848678288542,
     0.016157230305918827,
     0.007009031536557722,
+])
+
+# the far rule (compute_log_rule(FAR_NODES, FAR_DEGREE), rounded to double)
+X_FAR = np.array([
+    1.1804037289769533e-05,
+    0.0003245055060169831,
+    0.0019256988960929151,
+    0.006470837188913183,
+    0.01608687542003542,
+    0.03311423082817937,
+    0.05981277244514305,
+    0.09806101582803448,
+    0.1490786729242584,
+    0.21320081654245024,
+    0.28972733767594755,
+    0.3768645240659035,
+    0.47176710454345405,
+    0.5706797743959702,
+    0.6691679115546944,
+    0.7624187818801862,
+    0.845587809011132,
+    0.9141601271474188,
+    0.9642964327839307,
+    0.9931404032223847,
+])
+WEIGHTS_FAR = np.array([
+    5.750344376212014e-05,
+    0.0007388151627289081,
+    0.0027403909434304827,
+    0.00671045261448871,
+    0.012915527055568048,
+    0.021521595803924477,
+    0.032192978505877705,
+    0.04451055200314449,
+    0.05758353422292754,
+    0.07054440630721164,
+    0.08220987896342134,
+    0.09158679730864211,
+    0.09758985013531393,
+    0.09948992943300514,
+    0.09667981843235464,
+    0.08900694064699015,
+    0.07657421001013379,
+    0.059924148186651933,
+    0.03986883514102913,
+    0.017553835679393733,
 ])

@@ -19,7 +19,9 @@ adaptively, in its local coordinate sigma in [-1, 1]:
   body at h = 0.01 (156 nodes) the kernel evaluations fell from 93 000 to
   33 000 (the self panels had ~500 each: 85 % of the assembly); D moved by
   <= 3e-10 (sphere, power, spheroid; the flat film at h/a = 1e-4, at its floor,
-  by 1e-6).
+  by 1e-6). The free part's intervals whose axis mirror is LOG_FAR lengths away
+  take the far rule (20 nodes, degree < 10): on the table points of bench_bem
+  11 500 of the 30 800 log-rule intervals, 139 000 points fewer.
 * any other interval that ends at t is cut at
   a third of its length from t, geometrically, down to LOG_FRACTION of the
   panel. On that last interval the kernel's logarithm -ln|Q - t| / (4 pi)
@@ -83,6 +85,10 @@ LOG_ACCEPT = 1.0  # an interval ending at t takes the log rule when t's other co
 LOG_MIN = 0.1  # ... and, when t's wall image is within a panel length, at least this long
 # (sigma; the panel is 2): on shorter ones across a thin gap D at h/R = 1e-5 moved by 1e-6
 # (the "both" rule; the "gap" rule keeps GAP_LOG_ACCEPT lengths from the images instead)
+LOG_FAR = 3.0  # the free part's log rule is the far rule of dragkit.bem.log_rule (20 nodes,
+# not 32) where t's axis mirror is this many lengths from the interval's midpoint (2.5 from
+# its end): on the 60 table points and the sphere cases of bench_bem D moved by <= 1.0e-12
+# (the whole kernel's "gap" rule too: the sphere at h/R = 1e-5 by 1.2e-7, its floor 3e-7)
 PANEL_NODES = 20  # Gauss nodes of the panel rule: the whole panel, the same points for
 PANEL_ACCEPT = 0.75  # every target, where the part's copies are this many panel lengths from
 # the midpoint (and the pair is not a self pair of a part singular at t): it integrates the
@@ -96,6 +102,8 @@ GAP_LOG_ACCEPT = 3.0  # the "gap" rule (the whole kernel, where its image is nea
 # 2.0e-6 (4.8e-6 with the guard), its true error 0.03 of that
 MAX_DEPTH = 60  # splits per interval before it is accepted regardless (a guard)
 LOOKAHEAD = 512  # intervals tested at once by one pass of the halving (:func:`_halve`)
+CHAIN_FIRST = 3  # depths of every chain tested at once (:func:`_singular_chains`; the rest
+# for the chains not done by then)
 
 
 PART_COPIES = {  # the copies (in target_copies' order) where each part of the kernel is
@@ -232,12 +240,13 @@ def _halve(panels, panel, copies, pair, a, b, depth, regular, part):
 
 def _singular_chains(panels, panel, copies, pair, a, b, end, ruled, logs, part):
     """Cut each interval that ends at its target a third of the way from the target until
-    it takes the log rule or is LOG_FRACTION short, every depth of
-    the chain in one evaluation. Appends the last intervals to ``ruled`` (the log rule) or
-    ``logs`` (the subtracted logarithm); returns the regular intervals cut off on the way.
+    it takes the log rule or is LOG_FRACTION short, the chain's first CHAIN_FIRST depths in
+    one evaluation and its other depths, if not done by then, in a second. Appends the last
+    intervals to ``ruled`` (the log rule: pair, a, b, end, far) or ``logs`` (the subtracted
+    logarithm); returns the regular intervals cut off on the way.
     """
-    ok, small = _accepted(panels, panel[pair], a, b, end, copies[:, :, pair], part)
-    ruled.append((pair[ok], a[ok], b[ok], end[ok]))
+    ok, small, far = _accepted(panels, panel[pair], a, b, end, copies[:, :, pair], part)
+    ruled.append((pair[ok], a[ok], b[ok], end[ok], far[ok]))
     logs.append((pair[small & ~ok], a[small & ~ok], b[small & ~ok], end[small & ~ok]))
     go = ~(ok | small)
     pair, A, B, end = pair[go], [a[go]], [b[go]], end[go]
@@ -250,16 +259,26 @@ def _singular_chains(panels, panel, copies, pair, a, b, end, ruled, logs, part):
     if pair.size == 0 or depth == 1:
         empty = np.empty(0)
         return empty.astype(int), empty, empty
-    ok, small = _accepted(panels, np.tile(panel[pair], depth - 1), A.ravel(), B.ravel(),
-                          np.tile(end, depth - 1), np.tile(copies[:, :, pair], depth - 1),
-                          part)
-    ok, small = ok.reshape(A.shape), small.reshape(A.shape)
+    ok, small, far = (np.zeros(A.shape, dtype=bool) for _ in range(3))
+    first = min(CHAIN_FIRST, depth - 1)  # the first depths for every chain, then the rest
+    columns = np.arange(pair.size)  # for the chains not done by then
+    for rows in (slice(0, first), slice(first, depth - 1)):
+        count = rows.stop - rows.start
+        if count == 0 or columns.size == 0:
+            continue
+        tested = _accepted(panels, np.tile(panel[pair[columns]], count),
+                           A[rows, columns].ravel(), B[rows, columns].ravel(),
+                           np.tile(end[columns], count),
+                           np.tile(copies[:, :, pair[columns]], count), part)
+        for out, values in zip((ok, small, far), tested, strict=True):
+            out[rows, columns] = values.reshape(count, columns.size)
+        columns = columns[~np.any(ok[rows, columns] | small[rows, columns], axis=0)]
     done = ok | small
     done[-1] = True  # the guard (MAX_DEPTH cuts), or every interval is short by now
     stop = np.argmax(done, axis=0)  # the first depth that is done
     column = np.arange(pair.size)
     last_a, last_b, rule = A[stop, column], B[stop, column], ok[stop, column]
-    ruled.append((pair[rule], last_a[rule], last_b[rule], end[rule]))
+    ruled.append((pair[rule], last_a[rule], last_b[rule], end[rule], far[stop, column][rule]))
     logs.append((pair[~rule], last_a[~rule], last_b[~rule], end[~rule]))
     # the regular part cut off at each depth before the last: between the depths' intervals
     parent_a = np.vstack([a[go][None, :], A[:-1]])
@@ -271,8 +290,10 @@ def _singular_chains(panels, panel, copies, pair, a, b, end, ruled, logs, part):
 
 
 def _accepted(panels, panel, a, b, end, copies, part):
-    """(ok, small) per interval: accepted (its rule integrates ``part`` of the kernel), and
-    an interval ending at its target that is LOG_FRACTION short (module docstring)."""
+    """(ok, small, far) per interval: accepted (its rule integrates ``part`` of the kernel),
+    an interval ending at its target that is LOG_FRACTION short (module docstring), and
+    one ending at its target that takes the far log rule (the free part, its axis mirror
+    LOG_FAR lengths away)."""
     xm, zm, length = _intervals(panels, panel, a, b)
     distance = np.hypot(copies[:, 0] - xm, copies[:, 1] - zm)  # (copies, intervals)
     regular = end == 0
@@ -283,10 +304,11 @@ def _accepted(panels, panel, a, b, end, copies, part):
         guard = np.min(distance[1::2], axis=0) >= GAP_LOG_ACCEPT * length
     else:  # the free part has no image; the image part no interval ending at its target
         guard = True
+    others = np.min(distance[1:], axis=0)
     ok = np.where(regular, np.min(distance, axis=0) >= PART_ACCEPT.get(part, ACCEPT) * length,
-                  (np.min(distance[1:], axis=0) >= LOG_ACCEPT * length) & guard)
+                  (others >= LOG_ACCEPT * length) & guard)
     small = ~regular & ((b - a) <= 2.0 * LOG_FRACTION)
-    return ok, small
+    return ok, small, ~regular & (others >= LOG_FAR * length) & (part == "free")
 
 
 def _points(regular, ruled, logs):
@@ -308,14 +330,17 @@ def _points(regular, ruled, logs):
         patterns.append((0.5 * (a + b), half, sigma_q))
         weights.append((half * weight_q[:, None]).T.ravel())
         flags.append(np.zeros(pair.size * QUAD_NODES, dtype=bool))
-    for pair, a, b, end in ruled:
-        start = np.where(end == -1, a, b)  # the target
-        sign = np.where(end == -1, 1.0, -1.0)  # the direction away from it
-        pairs.append(np.repeat(pair, log_rule.NODES))
-        sigmas.append((start + sign * (b - a) * log_rule.X[:, None]).T.ravel())
-        patterns.append((start, sign * (b - a), log_rule.X))
-        weights.append(((b - a) * log_rule.WEIGHTS[:, None]).T.ravel())
-        flags.append(np.zeros(pair.size * log_rule.NODES, dtype=bool))
+    rules = ((log_rule.X, log_rule.WEIGHTS), (log_rule.X_FAR, log_rule.WEIGHTS_FAR))
+    for far, (x, w) in enumerate(rules):  # one template's points consecutive (groups below)
+        for every in ruled:
+            pair, a, b, end = (column[every[4] == far] for column in every[:4])
+            start = np.where(end == -1, a, b)  # the target
+            sign = np.where(end == -1, 1.0, -1.0)  # the direction away from it
+            pairs.append(np.repeat(pair, x.size))
+            sigmas.append((start + sign * (b - a) * x[:, None]).T.ravel())
+            patterns.append((start, sign * (b - a), x))
+            weights.append(((b - a) * w[:, None]).T.ravel())
+            flags.append(np.zeros(pair.size * x.size, dtype=bool))
     for pair, a, b, end in logs:
         length = b - a
         start = np.where(end == -1, a, b)  # the singular end
