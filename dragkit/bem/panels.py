@@ -66,10 +66,15 @@ class Panels:
         panel = np.asarray(panel)
         half = 0.5 * (self.u_b[panel] - self.u_a[panel])
         u = self.u_a[panel] + half * (sigma + 1.0)
+        pieces = self.piece[panel]
+        counts = np.bincount(pieces.ravel(), minlength=len(self.curve))
+        if np.count_nonzero(counts) == 1:  # one piece: no gather and scatter
+            x, z, dx, dz = self.curve[int(np.flatnonzero(counts)[0])].evaluate(u)
+            return x, z, dx * half, dz * half
         out = [np.empty_like(u) for _ in range(4)]
         for k, piece in enumerate(self.curve):
-            mine = self.piece[panel] == k
-            if np.any(mine):
+            if counts[k]:
+                mine = pieces == k
                 for o, v in zip(out, piece.evaluate(u[mine]), strict=True):
                     o[mine] = v
         x, z, dx, dz = out

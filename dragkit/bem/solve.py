@@ -93,14 +93,19 @@ def _solve(A, nx, nz, weight, null: str, moment: float) -> np.ndarray:
     else:
         raise ValueError(f"`null` must be 'constraint' or 'deflation'; got {null!r}.")
     r, c = _equilibrate(A)
-    y = np.linalg.solve(r[:, None] * A * c[None, :], r * rhs)
+    A *= r[:, None]  # A is this function's own (the bordered or the shifted copy)
+    A *= c[None, :]
+    y = np.linalg.solve(A, r * rhs)
     return (c * y)[: 2 * n]
 
 
 def _equilibrate(A):
     r, c = np.ones(A.shape[0]), np.ones(A.shape[1])
     magnitude = np.abs(A)
+    scaled = np.empty_like(magnitude)  # one buffer for every sweep's products
     for _ in range(_EQUILIBRATION_SWEEPS):  # max_j |A_ij| r_i c_j = r_i max_j (|A_ij| c_j)
-        r /= np.sqrt(np.maximum(r * (magnitude * c[None, :]).max(axis=1), 1e-300))
-        c /= np.sqrt(np.maximum(c * (magnitude * r[:, None]).max(axis=0), 1e-300))
+        r /= np.sqrt(np.maximum(r * np.multiply(magnitude, c[None, :], out=scaled).max(axis=1),
+                                1e-300))
+        c /= np.sqrt(np.maximum(c * np.multiply(magnitude, r[:, None], out=scaled).max(axis=0),
+                                1e-300))
     return r, c
