@@ -93,16 +93,14 @@ def _elliptic(delta2, b, p, orders) -> dict:
 def _trapezoid(delta2, b, orders) -> dict:
     half = TRAPEZOID_NODES // 2  # the integrand is even in phi: the nodes in (0, pi)
     phi = (np.arange(half) + 0.5) * (2.0 * np.pi / TRAPEZOID_NODES)
-    e = (1.0 - np.cos(phi))[:, None]
-    inverse = 1.0 / np.sqrt(delta2[None, :] + b[None, :] * e)
-    weight = 4.0 * np.pi / TRAPEZOID_NODES
-    base = inverse * weight
+    e = 1.0 - np.cos(phi)
+    inverse = 1.0 / np.sqrt(delta2[None, :] + b[None, :] * e[:, None])
+    weights = (4.0 * np.pi / TRAPEZOID_NODES) * np.array([np.ones(half), e, e * e])  # w e^m
+    base = inverse
     square = inverse * inverse
     H = {}
-    for n in orders:
-        H[n] = [np.sum(base, axis=0), np.sum(base * e, axis=0)]
-        if n > 1:
-            H[n].append(np.sum(base * (e * e), axis=0))
+    for n in orders:  # the sums over the azimuths of w e^m (delta^2 + b e)^(-n/2): a product
+        H[n] = list(weights[: 3 if n > 1 else 2] @ base)
         base = base * square
     return H
 
