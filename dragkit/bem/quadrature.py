@@ -53,10 +53,10 @@ whole kernel takes the rule of all four copies ("gap"): the two parts cancel
 there, and one rule for their sum keeps the cancellation out of the quadrature
 error; its log rule keeps GAP_LOG_ACCEPT lengths from the images instead of
 LOG_MIN's cuts. On the 60 table points of bench_bem the adaptive rule took
-1.1e6 points of the free part and 0.8e6 of the whole kernel (2.9e6 of the whole
-kernel before), the panel rule 0.6e6, the nodes 0.3e6. ``part="both"`` (N = 2,
-whose point kernel cancels its free and image terms by hand) is the whole
-kernel with the LOG_MIN guard.
+1.1e6 points of the free part (0.97e6 with LOG_FAR's rule) and 0.8e6 of the whole
+kernel (2.9e6 of the whole kernel before), the panel rule 0.6e6, the nodes 0.3e6.
+``part="both"`` (N = 2, whose point kernel cancels its free and image terms by
+hand) is the whole kernel with the LOG_MIN guard.
 """
 
 from __future__ import annotations
