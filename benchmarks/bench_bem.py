@@ -118,8 +118,11 @@ def options():
 
 def run(args) -> dict:
     repeats = 1 if args.quick else REPEATS
+    # the BLAS threads this process ran with (the docstring: 1 for a CPU time that counts once)
+    threads = {name: os.environ.get(name, "default") for name in ("OMP_NUM_THREADS",
+                                                                  "MKL_NUM_THREADS")}
     result = {"sphere": sphere_cases(repeats), "whole_process": whole_process(repeats),
-              "table": table_points(args.quick)}
+              "table": table_points(args.quick), "threads": threads}
     harness.write_result(args.out, result)
     print(harness.json.dumps(result, indent=1))
     return result
