@@ -101,10 +101,11 @@ def test_an_edge_that_sags_into_its_gap_is_unresolved():
 @pytest.mark.parametrize("dimple", [3e-7, 1e-6])
 def test_a_finely_graded_interface_far_from_the_wall_meshes_without_slivers(dim, dimple):
     # A ball mesh refined by hand for the N = 3 run at mu = 1e-3 before run.adapt (edges of
-    # 4e-5 at the bottom point) 0.255 above the wall, its bottom point lowered by a dimple (the run's was 1e-7,
-    # at t = 0.09): with the fluid's cells at the body R/4 wide, gmsh bridged the three
-    # lowest interface vertices with one sliver whose curved cell inverted; the cells near
-    # small interface edges are now kept within EDGE_RATIO of their length.
+    # 4e-5 at the bottom point) 0.255 above the wall, its bottom point lowered by a dimple
+    # (the run's was 1e-7, at t = 0.09): with the fluid's cells at the body R/4 wide, gmsh
+    # bridged the three lowest interface vertices with one sliver whose curved cell
+    # inverted; the cells near small interface edges are now kept within EDGE_RATIO of
+    # their length.
     solid = ball(R, dim, resolution=0, size_bottom=4e-5, growth=0.006)
     nodes = solid.mesh.doflocs[:, solid.interface_nodes] + np.array([[0.0], [R + 0.255]])
     nodes[1, 0] -= dimple
