@@ -43,6 +43,8 @@ CASES = {
     "n2-mu1e-3-r0-damped": ("fsi-sweep", 1e-3, 0, 0.05),
     "n2-mu1e-3-r1": ("fsi-sweep", 1e-3, 1, None),
     "n2-mu1e-3-r1-damped": ("fsi-sweep", 1e-3, 1, 0.05),
+    "n2-mu1e-3-r2": ("fsi-sweep", 1e-3, 2, None),  # the sweep ladder's level 2, as a case
+    "n2-mu1e-3-r2-damped": ("fsi-sweep", 1e-3, 2, 0.05),
     "n2-mu3e-4-r0": ("fsi-sweep", 3e-4, 0, None),
     "n3-mu1e-3-r0": ("fsi-sweep-3d", 1e-3, 0, None),
     "n3-mu1e-3-r0-damped": ("fsi-sweep-3d", 1e-3, 0, 0.05),
