@@ -194,7 +194,28 @@ def _ladder_rows(dim: int, args, previous: dict) -> list[dict]:
                  "passed_minimum": finest[r["mu"]].passed_minimum,
                  "seconds_per_step": r["seconds"] / max(r["steps"], 1),
                  "reduced_restitution": reduced.get(r["mu"])} for r in found]
-    return sorted(rows + carried, key=lambda r: -r["mu"])
+    return rows + carried
+
+
+def _single_rows(dim: int, args, previous: dict) -> list[dict]:
+    """The shipped sweep scene of ``dim`` (SCENE_OF_DIM), one run per viscosity at its
+    resolution (--quick: the quick scene): one row each, in the scene's order. With
+    --finished-only, the runs that have ended, the others' rows of ``previous`` (carried)."""
+    scene = listed = load_scene(SCENES / SCENE_OF_DIM[dim])
+    if args.quick:
+        scene = listed = quick_scene(scene)
+    by_mu = {}
+    if args.finished_only:
+        scene, by_mu = _ended_only(scene, args.out, dim, previous)
+    if scene is not None:
+        runs = simulate(scene, args.out, jobs=args.jobs, resume=not args.fresh,
+                        driver=args.driver)
+        write_figures(scene, runs, args.out)
+        publish(args, args.out / f"{scene.name}-fig2-h.png", f"{scene.name}-fig2-h.png")
+        by_mu |= {run.result.parameters.mu: row(run) | {
+            "dim": dim, "scene": scene.name, "passed_minimum": run.result.passed_minimum}
+            for run in runs}
+    return [by_mu[p.mu] for p in listed.parameters if p.mu in by_mu]
 
 
 def _reduced_restitution(scene) -> dict:
@@ -225,28 +246,7 @@ def run(args) -> dict:
     previous = _previous_rows(results_dir(args) / "fsi_sweep.json") \
         if args.finished_only or ladder else {}
     for dim in [2] if args.quick else args.dims:
-        dim_rows = []
-        if ladder:
-            dim_rows = _ladder_rows(dim, args, previous)
-            fits[dim] = scaling(dim_rows)
-            rows += dim_rows
-            continue
-        name = SCENE_OF_DIM[dim]
-        scene = listed = load_scene(SCENES / name)
-        if args.quick:
-            scene = listed = quick_scene(scene)
-        by_mu = {}
-        if args.finished_only:
-            scene, by_mu = _ended_only(scene, args.out, dim, previous)
-        if scene is not None:
-            runs = simulate(scene, args.out, jobs=args.jobs, resume=not args.fresh,
-                            driver=args.driver)
-            write_figures(scene, runs, args.out)
-            publish(args, args.out / f"{scene.name}-fig2-h.png", f"{scene.name}-fig2-h.png")
-            by_mu |= {run.result.parameters.mu: row(run) | {
-                "dim": dim, "scene": scene.name, "passed_minimum": run.result.passed_minimum}
-                for run in runs}
-        dim_rows += [by_mu[p.mu] for p in listed.parameters if p.mu in by_mu]
+        dim_rows = (_ladder_rows if ladder else _single_rows)(dim, args, previous)
         fits[dim] = scaling(dim_rows)
         rows += dim_rows
     if ladder:  # the dimensions not laddered this time keep their rows, marked carried,
