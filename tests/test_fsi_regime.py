@@ -217,3 +217,20 @@ def test_the_restitution_figure_draws_a_series_per_dimension(tmp_path, monkeypat
     fsi_restitution.plot_restitution(rows, tmp_path / "e.png")
     labels = [t.get_text() for t in figures[0].axes[0].get_legend().get_texts()]
     assert labels == ["full model, at h = 0.1 R, N = 2", "full model, at h = 0.1 R, N = 3"]
+
+
+def test_the_reduced_model_shared_by_both_dimensions_is_drawn_once(tmp_path, monkeypatch):
+    # both sweep scenes name the same reduced scene, so its e(St) is one series, not two
+    # that lie on top of each other; a full-model series per dimension stays
+    from dragkit.plots import fsi_restitution
+
+    figures = []
+    real = fsi_restitution.save_png
+    monkeypatch.setattr(fsi_restitution, "save_png",
+                        lambda fig, path: figures.append(fig) or real(fig, path))
+    rows = [{"stokes": 222.0, "impact_restitution": 0.66, "reduced_restitution": 0.5, "dim": d}
+            for d in (2, 3)]
+    fsi_restitution.plot_restitution(rows, tmp_path / "e.png")
+    labels = [t.get_text() for t in figures[0].axes[0].get_legend().get_texts()]
+    assert labels == ["full model, at h = 0.1 R, N = 2", "full model, at h = 0.1 R, N = 3",
+                      "reduced model, at the initial gap"]

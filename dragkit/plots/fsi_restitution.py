@@ -35,17 +35,15 @@ def plot_restitution(rows: list[dict], png_path: str | Path, correlation=None,
     fig, ((ax,),) = new_figure(6.4, 4.4)
     St = np.array([r["stokes"] for r in rows], dtype=float)
     dims = sorted({r.get("dim") for r in rows}, key=lambda d: (d is None, d))
-    for key, label, marker, colour in (
-            ("impact_restitution", "full model, at h = 0.1 R", "o", "C0"),
-            ("restitution", "full model, at the initial gap", "s", "C1"),
-            ("reduced_restitution", "reduced model, at the initial gap", "^", "C2")):
+    for key, label, marker, colour, once in (
+            ("impact_restitution", "full model, at h = 0.1 R", "o", "C0", False),
+            ("restitution", "full model, at the initial gap", "s", "C1", False),
+            ("reduced_restitution", "reduced model, at the initial gap", "^", "C2", True)):
         values = np.array([np.nan if r.get(key) is None else r[key] for r in rows], float)
         errors = np.nan_to_num(np.array([r.get(f"{key}_error") or 0.0 for r in rows], float))
-        for dim in dims:  # one series per dimension: N = 2 filled, N = 3 open markers
-            mine = np.array([r.get("dim") == dim for r in rows])
-            if np.all(np.isnan(values[mine])):
-                continue
-            name = label if len(dims) == 1 or dim is None else f"{label}, N = {dim}"
+        series = _series_by_dim(rows, St, values, dims, once)
+        for dim, mine in series:  # N = 2 filled, N = 3 open markers
+            name = label if len(series) == 1 or dim is None else f"{label}, N = {dim}"
             ax.errorbar(St[mine], values[mine], yerr=errors[mine], fmt=marker, ms=5,
                         capsize=3, color=colour, mfc="none" if dim == 3 else colour,
                         label=name)
@@ -61,3 +59,18 @@ def plot_restitution(rows: list[dict], png_path: str | Path, correlation=None,
     ax.legend(fontsize=7, loc="lower right")
     ax.set_title(title or "restitution against the Stokes number", fontsize=9)
     return save_png(fig, png_path)
+
+
+def _series_by_dim(rows, St, values, dims, once: bool) -> list[tuple]:
+    """[(dim, mask)]: one series per dimension; with ``once``, without the points that an
+    earlier dimension already drew at the same (St, e). Both sweep scenes name one reduced
+    scene, whose e does not depend on the full model's N: drawn once, not twice on top."""
+    drawn, series = set(), []
+    for dim in dims:
+        mine = np.array([r.get("dim") == dim and not np.isnan(v)
+                         and not (once and (s, v) in drawn)
+                         for r, s, v in zip(rows, St, values)])
+        if mine.any():
+            drawn |= set(zip(St[mine], values[mine]))
+            series.append((dim, mine))
+    return series
