@@ -178,6 +178,28 @@ def test_cli_refuses_runs_without_interfaces(tmp_path, capsys, fake_driver, monk
     assert code == 2 and "no interface snapshots" in err and len(err.strip().splitlines()) == 1
 
 
+def test_fsi_level_takes_the_ladder_runs_of_that_level(tmp_path, fake_driver, monkeypatch):
+    # the sweep's ladders label their runs by level (_rK); calibrating at a level must run
+    # (or reuse) exactly those, not the scene's single runs under the plain label
+    from dragkit.calibrate import calibrate
+
+    monkeypatch.setattr(fake_driver, "KEEP_PROFILES", False)
+    out = tmp_path / "o"
+    with pytest.raises(InputError, match="no interface snapshots"):
+        calibrate(_scene(tmp_path), out, driver="calibrate_fake:run", fsi_level=1)
+    assert sorted(p.name for p in (out / "fsi").iterdir() if p.is_dir() and
+                  p.name != "checkpoints") == ["ball_mu0.1_r1"]
+
+
+@pytest.mark.parametrize("level", [4, -1, 1.0, True])
+def test_a_bad_fsi_level_is_refused_before_any_work(tmp_path, level):
+    from dragkit.calibrate import calibrate
+
+    with pytest.raises(InputError, match="`fsi_level` must be a ladder level 0 ... 3"):
+        calibrate(_scene(tmp_path), tmp_path / "o", fsi_level=level)
+    assert not (tmp_path / "o").exists()
+
+
 def test_cli_without_a_driver_fails_with_the_reason(tmp_path, capsys):
     code = main(["calibrate", str(_scene(tmp_path)), "--out", str(tmp_path / "o"),
                  "--driver", "no_such_module:run"])

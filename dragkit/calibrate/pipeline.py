@@ -108,15 +108,23 @@ def snapshots_of(runs, radius: float) -> list[Snapshot]:
 def calibrate(scene_path, out_dir, *, mapping: str = "driving-point", rtol: float = 1e-4,
               n_h: int = 12, n_xi: int = 7, h_min: float | None = None, jobs: int = 1,
               with_fsi: bool = True, driver: str | None = None, paper_scene=None,
-              progress=None) -> Calibration:
+              fsi_level: int | None = None, progress=None) -> Calibration:
     """Derive the reduced model from the ball of an FSI scene and compare (module docstring).
 
     ``progress(stage, done, total)`` reports the table sweeps. ``driver``: the
     full model's time driver ("module:function"; default dragkit.fsi.control.driver:run).
+    ``fsi_level``: the full-model runs are the ladder's runs at that level (labels ``_rK``,
+    those of ``benchmarks/fsi_sweep.py --levels``, reused where they ended), not the
+    scene's single runs at its own resolution. The modal reduction stays on the scene's
+    own ball mesh.
     Raises InputError/SpecError for bad input (exit 2), SolverError when the full
     model cannot run or no run finished (exit 1).
     """
     scene = read_fsi_scene(scene_path)
+    if fsi_level is not None and (isinstance(fsi_level, bool) or not isinstance(fsi_level, int)
+                                  or not 0 <= fsi_level <= 3):
+        raise InputError(f"`fsi_level` must be a ladder level 0 ... 3, or None for the "
+                         f"scene's own runs; got {fsi_level!r}.")
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
     base = scene.parameters[0]
@@ -125,7 +133,7 @@ def calibrate(scene_path, out_dir, *, mapping: str = "driving-point", rtol: floa
                                       growth=base.surface_growth), mapping)
     report = Calibration(reduction=reduction)
     write_json(out / "modal.json", reduction.as_dict())
-    runs = _fsi_runs(scene, out, driver, jobs) if with_fsi else []
+    runs = _fsi_runs(scene, out, driver, jobs, fsi_level) if with_fsi else []
     h, xi = _grid(report, runs, base, h_min, n_h, n_xi)
     families = {"mode": mode_family(reduction, xi)}
     if with_fsi:
@@ -139,9 +147,13 @@ def calibrate(scene_path, out_dir, *, mapping: str = "driving-point", rtol: floa
     return report
 
 
-def _fsi_runs(scene, out: Path, driver: str | None, jobs: int) -> list:
+def _fsi_runs(scene, out: Path, driver: str | None, jobs: int, level: int | None) -> list:
+    from ..fsi.io.ladder import ladder_scene
     from ..fsi.io.runs import simulate
     from ..fsi.io.worker import DRIVER, resolve_driver
+
+    if level is not None:
+        scene = ladder_scene(scene, [level])
 
     driver = driver or DRIVER
     try:
