@@ -52,16 +52,24 @@ def options():
 
 def derived_scene(scene: str, mu: float, variant: str) -> Path:
     """The shipped ``scene`` with fluid.mu = [mu] and the variant's [effects], in /tmp."""
-    text = (SCENES / f"{scene}.toml").read_text(encoding="utf-8")
+    path = DERIVED / f"{scene}-mu{mu:g}-{variant}.toml"
+    path.write_text(derived_text(scene, mu, variant), encoding="utf-8")
+    return path
+
+
+def derived_text(scene: str, mu: float, variant: str) -> str | None:
+    """The text of :func:`derived_scene`; None when ``scene`` is no longer shipped."""
+    source = SCENES / f"{scene}.toml"
+    if not source.is_file():
+        return None
+    text = source.read_text(encoding="utf-8")
     text = re.sub(r"(?m)^mu = \[.*?\]", f"mu = [{mu!r}]", text)
     effects = "".join(f"{key} = {str(on).lower()}\n" for key, on in VARIANTS[variant].items())
     text = re.sub(r"(?ms)^\[effects\]\n.*?(?=^\[|\Z)", f"[effects]\n{effects}body_force = 0.0\n\n",
                   text)
     if "[effects]" not in text:
         text += f"\n[effects]\n{effects}"
-    path = DERIVED / f"{scene}-mu{mu:g}-{variant}.toml"
-    path.write_text(text, encoding="utf-8")
-    return path
+    return text
 
 
 def run_variant(scene: str, mu: float, variant: str) -> dict:
@@ -127,11 +135,23 @@ def _relative(values: dict, new: str, old: str) -> float | None:
     return None if a is None or b is None or not b else a / b - 1.0
 
 
+def current(row: dict) -> bool:
+    """Whether a stored run is of the scene as shipped now: its derived scene's text is what
+    :func:`derived_text` gives today (a removed or edited scene makes its rows stale)."""
+    return row.get("scene_text") == derived_text(row["scene"], row["mu"], row["variant"])
+
+
 def _merge(path: Path, change) -> None:
     """Re-read the results file, apply ``change`` and write it (parts may run one by one),
-    with the ``changes`` of its runs."""
+    with the ``changes`` of its runs. Runs of a scene that is no longer shipped as it was
+    are dropped, with a note: their numbers describe no scene a user can run."""
     stored = change(json.loads(path.read_text()) if path.is_file() else {})
-    if stored.get("runs"):
+    if "runs" in stored:
+        for r in stored["runs"]:
+            if not current(r):
+                print(f"dropped the run of {r['scene']} mu {r['mu']:g} {r['variant']}: that "
+                      "scene is no longer shipped as it ran", flush=True)
+        stored["runs"] = [r for r in stored["runs"] if current(r)]
         stored["changes"] = changes(stored["runs"])
     harness.write_result(path, stored)
 
