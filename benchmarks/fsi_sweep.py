@@ -63,7 +63,7 @@ COLUMNS = ["dim", "mu", "h_min", "t_min", "restitution", "energy_lost", "a_at_h_
            # the minima by mechanism and the impact restitution (None in older rows)
            "x_min", "h_axis", "t_axis", "h_rim", "t_rim", "x_rim", "impact_restitution",
            # the run's regime (its "regime") and its own counterparts (its "measured")
-           "reynolds", "stokes", "elastic_gap", "hertz_indentation", "hertz_contact_radius",
+           "reynolds", "stokes", "elastic_gap", "drainage_gap", "hertz_indentation", "hertz_contact_radius",
            "hertz_contact_time", "hertz_peak_pressure", "flat_radius", "time_near_wall",
            "peak_film_pressure"]
 
@@ -98,7 +98,10 @@ def _slopes(rows: list[dict], key: str) -> dict:
                      # against the elastic gap of the run's regime (DSH's for N = 3, its
                      # plane-strain analogue for N = 2): constant where the gap follows
                      # that law's scaling, mu^(2/5) or mu^(1/2)
-                     "over_elastic_gap": _over_elastic_gap(r, key),
+                     "over_elastic_gap": _over_gap(r, key, "elastic_gap"),
+                     # against Stefan's squeeze film of the Hertz contact under the
+                     # impact's impulse: constant where the gap drains as that flat, mu^(1/2)
+                     "over_drainage_gap": _over_gap(r, key, "drainage_gap"),
                      "carried": bool(r.get("carried"))} for r in good]}
     if len(good) >= 3:
         x, y = np.log([r["mu"] for r in good]), np.log([r[key] for r in good])
@@ -108,8 +111,8 @@ def _slopes(rows: list[dict], key: str) -> dict:
     return out
 
 
-def _over_elastic_gap(row: dict, key: str) -> float | None:
-    gap = (row.get("regime") or {}).get("elastic_gap")
+def _over_gap(row: dict, key: str, gap_name: str) -> float | None:
+    gap = (row.get("regime") or {}).get(gap_name)
     return row[key] / gap if gap else None
 
 

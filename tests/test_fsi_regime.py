@@ -85,6 +85,33 @@ def test_the_paper_run_is_hertzian_not_at_the_onset_of_the_two_fifths_law():
     assert ratios == pytest.approx([24.9, 157.0], rel=0.01)
 
 
+@pytest.mark.parametrize("dim", [2, 3])
+def test_the_drainage_gap_is_the_squeeze_film_ode_integrated(dim):
+    # Stefan's film under a load F(t): mu D_S(h) dh/dt = -F with D_S of
+    # dragkit.lubrication.bodies.stefan_drag, integrated numerically for a half-sine load
+    # (a Hertz pulse's shape) from a gap 100 times the final one; the closed form depends
+    # on F only through its impulse J = 2 F0 T / pi, up to the start's (h / h0)^2 = 1e-4
+    from dragkit.lubrication.bodies import stefan_drag
+
+    mu, a, F0, T = 1e-2, 0.07, 40.0, 0.14
+    c = stefan_drag(1.0, a, dim)
+    final = rg.drainage_gap(mu, a, 2.0 * F0 * T / math.pi, dim)
+    ode = solve_ivp(lambda t, h: -F0 * math.sin(math.pi * t / T) * h ** 3 / (mu * c),
+                    (0.0, T), [100.0 * final], rtol=1e-11, atol=1e-14, method="LSODA")
+    assert ode.y[0, -1] == pytest.approx(final, rel=1e-4)
+    assert ode.y[0, -1] != pytest.approx(final, rel=2e-5)  # the start's offset is there
+
+
+def test_the_regime_carries_the_hertz_contacts_drainage_gap():
+    # the paper's ball at N = 3: the Hertz contact radius and the impulse 2 m U of a
+    # rebound with e = 1; it scales like mu^(1/2)
+    numbers = [rg.regime(paper_run(dim=3, mu=mu)) for mu in (0.1, 1e-3)]
+    mass = RHO * 4.0 / 3.0 * math.pi * R ** 3
+    expected = rg.drainage_gap(1e-3, numbers[1]["hertz_contact_radius"], 2 * mass * U, 3)
+    assert numbers[1]["drainage_gap"] == pytest.approx(expected, rel=1e-14)
+    assert numbers[0]["drainage_gap"] / numbers[1]["drainage_gap"] == pytest.approx(10.0)
+
+
 def test_the_measured_counterparts_come_from_the_result(tmp_path):
     # a real coarse run past its minimum (the bounce of test_fsi_trust): the film pressure
     # is recorded per step, the flat and the time near the wall are those of its samples

@@ -24,8 +24,10 @@ import numpy as np
 from scipy.integrate import quad
 from scipy.optimize import brentq
 
-__all__ = ["contact_modulus", "davis_gap", "dsh_parameter", "hertz_line", "hertz_sphere",
-           "legendre_restitution", "line_elastic_gap", "measured", "regime", "reynolds",
+from ...lubrication.bodies import stefan_drag
+
+__all__ = ["contact_modulus", "davis_gap", "drainage_gap", "dsh_parameter", "hertz_line",
+           "hertz_sphere", "legendre_restitution", "line_elastic_gap", "measured", "regime", "reynolds",
            "stokes_number"]
 
 FLAT = 2.0  # the flat: where the gap is below FLAT x h_min (on the interface at h_min)
@@ -79,6 +81,27 @@ def dsh_parameter(mu: float, U: float, R: float, E_star: float, h0: float) -> fl
     """epsilon = 4 theta mu U R^(3/2) / h0^(5/2) = (davis_gap / h0)^(5/2): DSH's elasticity
     parameter at the initial gap (Davis, Serayssol & Hinch 1986, eq. 2.7)."""
     return (davis_gap(mu, U, R, E_star) / h0) ** 2.5
+
+
+def drainage_gap(mu: float, a: float, impulse: float, dim: int) -> float:
+    """The gap of a flat film squeezed by a load whose time integral is ``impulse``: Stefan's
+    parallel-plate squeeze film (Stefan 1874; Reynolds 1886; the squeeze-film chapter of
+    Hamrock, Schmid & Jacobson, Fundamentals of Fluid Film Lubrication, 2004).
+
+    A flat disk (N = 3) or strip (N = 2, per unit length) of radius a at gap h feels the
+    Reynolds force F = mu D_S(h) |dh/dt| with Stefan's D_S = c / h^3
+    (:func:`dragkit.lubrication.bodies.stefan_drag`: c = 3 pi a^4 / 2, or 8 a^3). So
+    d(1 / h^2) / dt = 2 F / (mu c), whatever F(t) is, and from a gap much larger than the
+    final one
+
+        h = (mu c / (2 J))^(1/2),   J = int F dt:
+        N = 3   h = (3 pi mu a^4 / (4 J))^(1/2),      N = 2   h = (4 mu a^3 / J)^(1/2).
+
+    For the trapped film of a Hertzian impact, a is the contact radius and J = 2 m U, the
+    impulse of a rebound with e = 1 (nearly so at St >> 1). As long as a and J do not depend
+    on mu, the film left after the contact scales like mu^(1/2).
+    """
+    return math.sqrt(mu * stefan_drag(1.0, a, dim) / (2.0 * impulse))
 
 
 def hertz_sphere(mass: float, U: float, R: float, E_star: float) -> dict:
@@ -145,19 +168,22 @@ def regime(p) -> dict:
     """The regime numbers of a run's parameters (:class:`~.records.FSIParameters`)."""
     U, R = abs(p.velocity0), p.radius
     E_star = contact_modulus(p.G, p.nu)
+    # the ball's mass (per unit length for N = 2)
+    mass = p.rho_s * (4.0 / 3.0 * math.pi * R ** 3 if p.dim == 3 else math.pi * R * R)
     if U == 0:  # no impact: no Hertz scales
         hertz = dict.fromkeys(("indentation", "contact_radius", "contact_time",
                                "peak_pressure"))
-    elif p.dim == 3:
-        hertz = hertz_sphere(p.rho_s * 4.0 / 3.0 * math.pi * R ** 3, U, R, E_star)
     else:
-        hertz = hertz_line(p.rho_s * math.pi * R * R, U, R, E_star)
+        hertz = (hertz_sphere if p.dim == 3 else hertz_line)(mass, U, R, E_star)
     numbers = {"reynolds": reynolds(p.rho_f, U, R, p.mu),
                "stokes": stokes_number(p.rho_s, U, R, p.mu),
                "contact_modulus": E_star}
     if p.mu > 0 and U > 0:  # the elastic gap: DSH's for the sphere, its analogue for N = 2
         gap = (davis_gap if p.dim == 3 else line_elastic_gap)(p.mu, U, R, E_star)
-        numbers |= {"elastic_gap": gap, "hertz_over_elastic_gap": hertz["indentation"] / gap}
+        numbers |= {"elastic_gap": gap, "hertz_over_elastic_gap": hertz["indentation"] / gap,
+                    # the Hertz contact's flat squeezed by the impact's impulse
+                    "drainage_gap": drainage_gap(p.mu, hertz["contact_radius"],
+                                                 2.0 * mass * U, p.dim)}
         if p.dim == 3:
             numbers["dsh_parameter"] = dsh_parameter(p.mu, U, R, E_star, p.gap0)
     return numbers | {f"hertz_{key}": value for key, value in hertz.items()}
