@@ -63,9 +63,9 @@ COLUMNS = ["dim", "mu", "h_min", "t_min", "restitution", "energy_lost", "a_at_h_
            # the minima by mechanism and the impact restitution (None in older rows)
            "x_min", "h_axis", "t_axis", "h_rim", "t_rim", "x_rim", "impact_restitution",
            # the run's regime (its "regime") and its own counterparts (its "measured")
-           "reynolds", "stokes", "elastic_gap", "drainage_gap", "hertz_indentation", "hertz_contact_radius",
-           "hertz_contact_time", "hertz_peak_pressure", "flat_radius", "time_near_wall",
-           "peak_film_pressure"]
+           "reynolds", "stokes", "elastic_gap", "drainage_gap", "hertz_indentation",
+           "hertz_contact_radius", "hertz_contact_time", "hertz_peak_pressure", "flat_radius",
+           "time_near_wall", "peak_film_pressure"]
 
 
 def scaling(rows: list[dict]) -> dict:
