@@ -1,12 +1,12 @@
 """The regime of a full-model run: dimensionless numbers and the dry-impact (Hertz) scales.
 
 Which theory a run is to be read against depends on these numbers (issue 29): the bulk
-flow's Reynolds number, the Stokes number of the impact, the elastohydrodynamic (EHL)
-gap of Davis, Serayssol & Hinch at which the ball's deformation matters, the
-scales of a dry elastic impact at the same speed (Hertz), and the gap to which the Hertz
-contact's flat film drains under the impact's impulse (Stefan's squeeze film). The
-paper's run (R = 0.2, U = 0.5, rho_s = 1001, G = 5e4) is Hertzian: the Hertz indentation is 25 to 160 times
-the DSH gap over mu = 1e-3 ... 0.1, so its flat bottom and trapped dimple follow the
+flow's Reynolds number, the Stokes number of the impact, the elastohydrodynamic (EHL) gap
+of Davis, Serayssol & Hinch at which the ball's deformation matters, the scales of a dry
+elastic impact at the same speed (Hertz), and the gap to which the Hertz contact's flat
+film drains under the impact's impulse (Stefan's squeeze film). The paper's run
+(R = 0.2, U = 0.5, rho_s = 1001, G = 5e4) is Hertzian: the Hertz indentation is 25 to 160
+times the DSH gap over mu = 1e-3 ... 0.1, so its flat bottom and trapped dimple follow the
 isoviscous-elastic laws, not the onset law h ~ mu^(2/5).
 
 Every number is one function with its formula and its source. Units are the scene's
