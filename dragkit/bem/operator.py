@@ -216,7 +216,7 @@ def _adaptive_blocks(panels, dim, x, z, target, panel, part) -> np.ndarray:
     order = np.argsort(pair.astype(np.uint16 if pairs < 2**16 else np.int64), kind="stable")
     indptr = np.concatenate([[0], np.cumsum(np.bincount(pair, minlength=pairs))])
     indptr = np.concatenate([indptr[:-1] + c * points for c in range(4)] + [[4 * points]])
-    S = scipy.sparse.csr_matrix((K.reshape(4, points)[:, order].ravel(),
+    S = scipy.sparse.csr_matrix((K.reshape(4, points).take(order, axis=1).ravel(),
                                  np.tile(rows[order], 4), indptr),
                                 shape=(4 * pairs, len(table)))
     blocks = np.ascontiguousarray((S @ table).reshape(2, 2, pairs, m).transpose(2, 0, 1, 3))
