@@ -94,23 +94,37 @@ def assemble_levels(levels, dim: int) -> list[np.ndarray]:
     starts = np.concatenate([[0], np.cumsum(sizes)])
     panel_starts = np.concatenate([[0], np.cumsum([level.count for level in levels])])
     with np.errstate(divide="ignore", invalid="ignore"):  # the diagonals: replaced below
-        dense = _dense_kernels(dim, x, z, panels.h, far[:, nodes["panel"]], starts)
+        out = _dense_matrices(dim, x, z, wj, panels.h, far[:, nodes["panel"]], starts)
     m = panels.nodes
-    out = []
-    for k, K in enumerate(dense):
-        part = slice(starts[k], starts[k + 1])
-        K *= wj[None, part]
+    for k, A in enumerate(out):
         mine = (target >= starts[k]) & (target < starts[k + 1])
         columns = (panel[mine] - panel_starts[k])[:, None] * m + np.arange(m)[None, :]
-        rows = target[mine] - starts[k]
-        K[:, :, rows[:, None], columns] = np.moveaxis(blocks[mine], 0, -2).reshape(2, 2, -1, m)
-        out.append(K.transpose(2, 0, 3, 1).reshape(2 * sizes[k], 2 * sizes[k]))
+        rows = np.broadcast_to((target[mine] - starts[k])[:, None], columns.shape)
+        _put_blocks(A, rows.ravel(), columns.ravel(),
+                    np.moveaxis(blocks[mine], 0, -2).reshape(2, 2, -1))
     return out
 
 
-def _dense_kernels(dim: int, x, z, h: float, far, starts) -> list[np.ndarray]:
-    """source_kernel at every (target, node) pair of each set [starts[k], starts[k + 1]),
-    (2, 2, n_k, n_k) each.
+def _put_blocks(A, rows, columns, values) -> None:
+    """A[2 rows + i, 2 columns + j] = values[i, j] for the collocation matrix A (rows
+    (target, component), columns (node, component)); values (2, 2, entries).
+
+    The entries are written in A's own layout, component by component through one flat
+    index each (a plain one-dimensional scatter): a (2, 2, n, n) kernel indexed by two
+    index arrays, then transposed into A, walked every entry's 2 x 2 block on its own and
+    copied the whole matrix twice more."""
+    flat = A.reshape(-1)  # a view: A is contiguous
+    size = A.shape[1]
+    base = 2 * rows * size + 2 * columns
+    for i in (0, 1):
+        for j in (0, 1):
+            flat[base + (i * size + j)] = values[i, j]
+
+
+def _dense_matrices(dim: int, x, z, wj, h: float, far, starts) -> list[np.ndarray]:
+    """The collocation matrix (2 n_k, 2 n_k) of each set [starts[k], starts[k + 1]) with
+    the far field's entries: source_kernel at every (target, node) pair times the node's
+    weight.
 
     N = 3: the ring kernel is reciprocal, M(t; s) = M(s; t)^T (tests/test_bem_kernels.py),
     so it is evaluated on the pairs t <= s only (half the work) and mirrored; and only where
@@ -120,8 +134,12 @@ def _dense_kernels(dim: int, x, z, h: float, far, starts) -> list[np.ndarray]:
     """
     ranges = list(zip(starts[:-1], starts[1:], strict=True))
     if dim != 3:
-        return [source_kernel(dim, x[a:b, None], z[a:b, None], x[None, a:b], z[None, a:b], h)
-                for a, b in ranges]
+        out = []
+        for a, b in ranges:
+            K = source_kernel(dim, x[a:b, None], z[a:b, None], x[None, a:b], z[None, a:b], h)
+            K *= wj[None, a:b]
+            out.append(K.transpose(2, 0, 3, 1).reshape(2 * (b - a), 2 * (b - a)))
+        return out
     pairs = []
     for a, b in ranges:
         t, s = np.triu_indices(b - a)
@@ -134,10 +152,12 @@ def _dense_kernels(dim: int, x, z, h: float, far, starts) -> list[np.ndarray]:
     for (a, b), (tk, sk) in zip(ranges, pairs, strict=True):
         values = upper[:, :, start:start + tk.size]
         start += tk.size
-        M = np.zeros((2, 2, b - a, b - a))
-        M[:, :, tk, sk] = values
-        M[:, :, sk, tk] = values.swapaxes(0, 1)
-        out.append(M * (x[a:b] / (8.0 * math.pi))[None, None, None, :])
+        scale = x[a:b] / (8.0 * math.pi)  # source_kernel's factor, then the node's weight
+        weight = wj[a:b]
+        A = np.zeros((2 * (b - a), 2 * (b - a)))
+        _put_blocks(A, tk, sk, values * scale[sk] * weight[sk])
+        _put_blocks(A, sk, tk, values.swapaxes(0, 1) * scale[tk] * weight[tk])
+        out.append(A)
     return out
 
 
