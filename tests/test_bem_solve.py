@@ -7,9 +7,22 @@ import pytest
 from numpy.testing import assert_allclose
 
 from dragkit.bem.operator import assemble, source_kernel
-from dragkit.bem.panels import build_panels
+from dragkit.bem.panels import Grading, build_panels
 from dragkit.bem.solve import solve_density
-from dragkit.geometry import Sphere, Spheroid
+from dragkit.geometry import FlatBody, PowerBody, Sphere, Spheroid
+
+
+@pytest.mark.parametrize("body", [Sphere(), PowerBody(alpha=1.5, gamma=0.5, width=0.5),
+                                  FlatBody(a=0.5, r_edge=0.1)])
+@pytest.mark.parametrize("h", [1e-5, 1e-2, 1.0])
+def test_a_grading_reused_across_densities_builds_the_panels_of_a_fresh_start(body, h):
+    """The samples kept between densities (a ladder's levels) change no breakpoint, for a
+    density above the kept one (refined further) or below it (sampled anew)."""
+    grading = Grading(body, h, 1e-5)
+    for density in (0.18, 0.25, 0.35, 0.5, 0.3, 1.0):
+        reused, fresh = grading.panels(density), build_panels(body, h, density, rtol=1e-5)
+        for name in ("piece", "u_a", "u_b"):
+            assert np.array_equal(getattr(reused, name), getattr(fresh, name))
 
 
 @pytest.mark.parametrize("dim", [2, 3])

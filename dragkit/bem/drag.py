@@ -22,7 +22,7 @@ import time
 from ..limits import bem_floor
 from .curve import JOINT_SCALE, floor_length, joint_scale, pieces_of
 from .ladder import LOOSE_RTOL, PLATEAU, RATIO, first_density, ladder_estimate
-from .panels import build_panels
+from .panels import Grading
 from .solve import solve_levels
 
 __all__ = ["MAX_NODES", "MIN_LEVELS", "bem_drag_record"]
@@ -50,9 +50,10 @@ def bem_drag_record(body, h: float, dim: int, rtol: float, null: str = "constrai
     smooth = body.kind in SMOOTH_KINDS
     loose = body.kind in LOOSE_START_KINDS
     density = first_density(h / body.scale, rtol if loose else LOOSE_RTOL)
+    grading = Grading(body, h, rtol)  # every level's panels: its samples refined level by level
     while True:
         if not queue:
-            queue, density = _next_levels(body, h, dim, rtol, null, density, levels)
+            queue, density = _next_levels(body, h, dim, rtol, null, grading, density, levels)
         level = queue.pop(0)
         levels.append(level)
         values.append(level.D)
@@ -78,7 +79,7 @@ def bem_drag_record(body, h: float, dim: int, rtol: float, null: str = "constrai
     )
 
 
-def _next_levels(body, h, dim, rtol, null, density, levels):
+def _next_levels(body, h, dim, rtol, null, grading, density, levels):
     """The next levels of the ladder, solved together (:func:`solve_levels`): up to
     MIN_LEVELS at first, then one at a time; none that :func:`bem_drag_record` would not
     reach (it stops after a level whose successor would exceed MAX_NODES, or once the
@@ -89,7 +90,7 @@ def _next_levels(body, h, dim, rtol, null, density, levels):
     stop = body.sampling_error(h, dim) > rtol
     planned, densities = [], []
     while len(planned) < count:
-        panels = build_panels(body, h, density, None, rtol)
+        panels = grading.panels(density)
         nodes = panels.count * panels.nodes
         if nodes == previous:  # the same panels (counts round up): an equal D would fake
             density *= RATIO  # convergence; refine instead

@@ -22,7 +22,7 @@ import numpy as np
 
 from .curve import focus_points, pieces_of
 
-__all__ = ["NODES", "Panels", "build_panels", "gauss_rule", "merge_panels"]
+__all__ = ["NODES", "Grading", "Panels", "build_panels", "gauss_rule", "merge_panels"]
 
 NODES = 12  # Gauss-Legendre nodes per panel
 L_MAX = 0.25  # largest panel, in units of the body scale (at density 1)
@@ -30,6 +30,7 @@ GRADING = 0.5  # the panel near a focus, in units of its lambda (at density 1)
 SLOPE = 0.5  # growth of the panel length with the distance from a focus
 _FINE = 64  # initial samples of each piece for the integral of 1/l
 _SPLIT = 0.05  # a sample interval holds at most this fraction of a panel
+_PASSES = 60  # refinement passes of the samples (a guard: a few suffice)
 
 
 @functools.lru_cache(maxsize=16)
@@ -120,17 +121,70 @@ def build_panels(body, h: float, density: float, nodes: int | None = None,
                  rtol: float | None = None) -> Panels:
     """The graded panels of ``body`` at gap h for a given ``density`` (module docstring);
     ``rtol`` coarsens the grading at joints (:func:`dragkit.bem.curve.joint_scale`)."""
-    curve = pieces_of(body)
-    foci = focus_points(body, h, rtol)
-    cap = L_MAX * body.scale
-    pieces, starts, stops = [], [], []
-    for k, piece in enumerate(curve):
-        u, count = _equidistributed(piece, foci, cap, density)
-        pieces.append(np.full(len(u) - 1, k))
-        starts.append(u[:-1])
-        stops.append(u[1:])
-    return Panels(curve, np.concatenate(pieces), np.concatenate(starts), np.concatenate(stops),
-                  h, NODES if nodes is None else nodes)
+    return Grading(body, h, rtol).panels(density, nodes)
+
+
+class Grading:
+    """The wanted panel length l(P) of ``body`` at gap h (module docstring; ``rtol`` sets
+    the joints' length), and the panels of any density that it grades.
+
+    Each piece's breakpoints are equal shares of int |dP| / l(P) du times the density, that
+    integral taken by the trapezoidal rule on samples refined until no interval holds more
+    than _SPLIT of a panel. The rate |dP| / l(P) does not depend on the density and an
+    interval that a density splits every larger one splits too, so the samples of one
+    density are those a larger one refines further: they are kept, piece by piece, and a
+    ladder's next level (:func:`dragkit.bem.drag.bem_drag_record`) refines them instead
+    of sampling the curve anew. Its panels are those of a fresh start, bit for bit."""
+
+    def __init__(self, body, h: float, rtol: float | None = None):
+        self.curve = pieces_of(body)
+        self.h = h
+        self._foci = focus_points(body, h, rtol)
+        self._cap = L_MAX * body.scale
+        self._samples = [None] * len(self.curve)  # per piece: (density, u, unit rate at u)
+
+    def panels(self, density: float, nodes: int | None = None) -> Panels:
+        """The panels of ``density`` (NODES Gauss nodes each unless ``nodes``)."""
+        pieces, starts, stops = [], [], []
+        for k in range(len(self.curve)):
+            u = self._breakpoints(k, density)
+            pieces.append(np.full(len(u) - 1, k))
+            starts.append(u[:-1])
+            stops.append(u[1:])
+        return Panels(self.curve, np.concatenate(pieces), np.concatenate(starts),
+                      np.concatenate(stops), self.h, NODES if nodes is None else nodes)
+
+    def _breakpoints(self, k: int, density: float) -> np.ndarray:
+        """Breakpoints of piece k: equal shares of int |dP| / l(P) du times ``density``."""
+        piece = self.curve[k]
+        kept = self._samples[k]
+        if kept is not None and kept[0] <= density:
+            _, u, unit = kept
+        else:
+            u = np.linspace(piece.u0, piece.u1, _FINE + 1)
+            unit = self._unit_rate(piece, u)
+        for _ in range(_PASSES):
+            rate = unit * density
+            share = 0.5 * (rate[1:] + rate[:-1]) * np.diff(u)
+            coarse = share > _SPLIT
+            if not np.any(coarse):
+                break
+            middle = 0.5 * (u[1:] + u[:-1])[coarse]
+            joined = np.concatenate([u, middle])
+            order = np.argsort(joined, kind="stable")
+            u = joined[order]
+            unit = np.concatenate([unit, self._unit_rate(piece, middle)])[order]
+        self._samples[k] = (density, u, unit)
+        total = np.concatenate([[0.0], np.cumsum(share)])
+        count = max(1, math.ceil(total[-1] - 1e-9))
+        breaks = np.interp(np.linspace(0.0, total[-1], count + 1), total, u)
+        breaks[0], breaks[-1] = piece.u0, piece.u1
+        return breaks
+
+    def _unit_rate(self, piece, u: np.ndarray) -> np.ndarray:
+        """|dP/du| / l(P) at u: panels per unit of u at density 1."""
+        x, z, dx, dz = piece.evaluate(u)
+        return np.hypot(dx, dz) / _wanted_length(x, z, self._foci, self._cap)
 
 
 def _wanted_length(x, z, foci, cap):
@@ -138,21 +192,3 @@ def _wanted_length(x, z, foci, cap):
     for fx, fz, lam in foci:
         best = np.minimum(best, GRADING * (lam + SLOPE * np.hypot(x - fx, z - fz)))
     return best
-
-
-def _equidistributed(piece, foci, cap, density):
-    """Breakpoints of one piece: equal shares of int |dP| / l(P) du."""
-    u = np.linspace(piece.u0, piece.u1, _FINE + 1)
-    for _ in range(60):
-        x, z, dx, dz = piece.evaluate(u)
-        rate = np.hypot(dx, dz) / _wanted_length(x, z, foci, cap) * density
-        share = 0.5 * (rate[1:] + rate[:-1]) * np.diff(u)
-        coarse = share > _SPLIT
-        if not np.any(coarse):
-            break
-        u = np.sort(np.concatenate([u, 0.5 * (u[1:] + u[:-1])[coarse]]))
-    total = np.concatenate([[0.0], np.cumsum(share)])
-    count = max(1, math.ceil(total[-1] - 1e-9))
-    breaks = np.interp(np.linspace(0.0, total[-1], count + 1), total, u)
-    breaks[0], breaks[-1] = piece.u0, piece.u1
-    return breaks, count
