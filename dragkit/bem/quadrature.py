@@ -317,48 +317,43 @@ def _points(regular, ruled, logs):
     intervals from the target that take the log rule. Last, the points' sigma as
     (centre, scale, template) per group of intervals, sigma = centre + scale * template
     interval by interval in the order of the points (the Lagrange basis is formed once
-    per distinct interval, :func:`dragkit.bem.operator._pattern_lagrange`)."""
+    per distinct interval, :func:`dragkit.bem.operator._pattern_lagrange`).
+
+    The halving and the chains hand their intervals over in many small batches; each
+    kind is joined first, so that its points are formed in one pass."""
     sigma_q, weight_q = gauss_rule(QUAD_NODES)
     v, wv = gauss_rule(LOG_NODES)
     v, wv = 0.5 * (v + 1.0), 0.5 * wv  # on [0, 1]
-    pairs, sigmas, weights, flags, log_pairs, log_lengths, log_signs = [], [], [], [], [], [], []
-    patterns = []
-    for pair, a, b in regular:
+    groups = []  # (pair, centre, scale, template, weights) of each group of intervals
+    if regular:
+        pair, a, b = _joined(regular)
         half = 0.5 * (b - a)
-        pairs.append(np.repeat(pair, QUAD_NODES))
-        sigmas.append((0.5 * (a + b) + half * sigma_q[:, None]).T.ravel())
-        patterns.append((0.5 * (a + b), half, sigma_q))
-        weights.append((half * weight_q[:, None]).T.ravel())
-        flags.append(np.zeros(pair.size * QUAD_NODES, dtype=bool))
-    rules = ((log_rule.X, log_rule.WEIGHTS), (log_rule.X_FAR, log_rule.WEIGHTS_FAR))
-    for far, (x, w) in enumerate(rules):  # one template's points consecutive (groups below)
-        for every in ruled:
-            pair, a, b, end = (column[every[4] == far] for column in every[:4])
-            start = np.where(end == -1, a, b)  # the target
-            sign = np.where(end == -1, 1.0, -1.0)  # the direction away from it
-            pairs.append(np.repeat(pair, x.size))
-            sigmas.append((start + sign * (b - a) * x[:, None]).T.ravel())
-            patterns.append((start, sign * (b - a), x))
-            weights.append(((b - a) * w[:, None]).T.ravel())
-            flags.append(np.zeros(pair.size * x.size, dtype=bool))
-    for pair, a, b, end in logs:
-        length = b - a
-        start = np.where(end == -1, a, b)  # the singular end
-        sign = np.where(end == -1, 1.0, -1.0)  # the direction away from it
-        log_pairs.append(pair)
-        log_lengths.append(length)
-        log_signs.append(sign)
-        flags.append(np.ones(pair.size * LOG_NODES, dtype=bool))
-        pairs.append(np.repeat(pair, LOG_NODES))
-        sigmas.append((start + sign * length * v[:, None]).T.ravel())
-        patterns.append((start, sign * length, v))
-        weights.append((length * wv[:, None]).T.ravel())
-    groups = {}  # the groups of one template as one (their points are consecutive)
-    for centre, scale, template in patterns:
-        groups.setdefault(id(template), (template, [], []))
-        groups[id(template)][1].append(centre)
-        groups[id(template)][2].append(scale)
-    patterns = [(np.concatenate(c), np.concatenate(k), t) for t, c, k in groups.values()]
-    return (np.concatenate(pairs), np.concatenate(sigmas), np.concatenate(weights),
-            np.concatenate(flags), np.concatenate(log_pairs), np.concatenate(log_lengths),
-            np.concatenate(log_signs), patterns)
+        groups.append((pair, 0.5 * (a + b), half, sigma_q, weight_q))
+    pair, a, b, end, far = _joined(ruled)
+    start = np.where(end == -1, a, b)  # the target
+    sign = np.where(end == -1, 1.0, -1.0)  # the direction away from it
+    for rule, (x, w) in enumerate(((log_rule.X, log_rule.WEIGHTS),
+                                   (log_rule.X_FAR, log_rule.WEIGHTS_FAR))):
+        mine = far == rule
+        groups.append((pair[mine], start[mine], sign[mine] * (b[mine] - a[mine]), x, w))
+    log_pair, a, b, end = _joined(logs)
+    log_length = b - a
+    log_sign = np.where(end == -1, 1.0, -1.0)  # the direction away from the singular end
+    groups.append((log_pair, np.where(end == -1, a, b), log_sign * log_length, v, wv))
+    flags = [np.zeros(pair.size * template.size, dtype=bool)
+             for pair, _, _, template, _ in groups[:-1]]
+    flags.append(np.ones(log_pair.size * LOG_NODES, dtype=bool))
+    return (np.concatenate([np.repeat(pair, template.size)
+                            for pair, _, _, template, _ in groups]),
+            np.concatenate([(centre[:, None] + scale[:, None] * template).ravel()
+                            for _, centre, scale, template, _ in groups]),
+            # the template's weights times |scale|, its interval's length per unit of it
+            np.concatenate([(np.abs(scale)[:, None] * weights).ravel()
+                            for _, _, scale, _, weights in groups]),
+            np.concatenate(flags), log_pair, log_length, log_sign,
+            [(centre, scale, template) for _, centre, scale, template, _ in groups])
+
+
+def _joined(batches):
+    """The columns of a list of batches of intervals, each joined over the batches."""
+    return tuple(np.concatenate(column) for column in zip(*batches, strict=True))
