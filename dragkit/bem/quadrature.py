@@ -220,7 +220,7 @@ def _halve(panels, panel, copies, pair, a, b, depth, regular, part):
         tree.append((np.concatenate([p, p]), np.concatenate([lo, mid]),
                      np.concatenate([mid, hi])))
     P, A, B = (np.concatenate(column) for column in zip(*tree, strict=True))
-    ok = _accepted(panels, panel[P], A, B, np.zeros(P.size), copies[:, :, P], part)[0]
+    ok = _accepted(panels, panel[P], A, B, copies[:, :, P], part)
     start, blocked, accepted = 0, np.zeros(pair.size, dtype=bool), None
     for j, (p, lo, hi) in enumerate(tree):
         if j:  # a child is blocked when its parent was accepted or blocked
@@ -245,7 +245,7 @@ def _singular_chains(panels, panel, copies, pair, a, b, end, ruled, logs, part):
     intervals to ``ruled`` (the log rule: pair, a, b, end, far) or ``logs`` (the subtracted
     logarithm); returns the regular intervals cut off on the way.
     """
-    ok, small, far = _accepted(panels, panel[pair], a, b, end, copies[:, :, pair], part)
+    ok, small, far = _log_accepted(panels, panel[pair], a, b, copies[:, :, pair], part)
     ruled.append((pair[ok], a[ok], b[ok], end[ok], far[ok]))
     logs.append((pair[small & ~ok], a[small & ~ok], b[small & ~ok], end[small & ~ok]))
     go = ~(ok | small)
@@ -266,10 +266,9 @@ def _singular_chains(panels, panel, copies, pair, a, b, end, ruled, logs, part):
         count = rows.stop - rows.start
         if count == 0 or columns.size == 0:
             continue
-        tested = _accepted(panels, np.tile(panel[pair[columns]], count),
-                           A[rows, columns].ravel(), B[rows, columns].ravel(),
-                           np.tile(end[columns], count),
-                           np.tile(copies[:, :, pair[columns]], count), part)
+        tested = _log_accepted(panels, np.tile(panel[pair[columns]], count),
+                               A[rows, columns].ravel(), B[rows, columns].ravel(),
+                               np.tile(copies[:, :, pair[columns]], count), part)
         for out, values in zip((ok, small, far), tested, strict=True):
             out[rows, columns] = values.reshape(count, columns.size)
         columns = columns[~np.any(ok[rows, columns] | small[rows, columns], axis=0)]
@@ -289,14 +288,20 @@ def _singular_chains(panels, panel, copies, pair, a, b, end, ruled, logs, part):
     return np.broadcast_to(pair, A.shape)[cut], reg_a, reg_b
 
 
-def _accepted(panels, panel, a, b, end, copies, part):
-    """(ok, small, far) per interval: accepted (its rule integrates ``part`` of the kernel),
-    an interval ending at its target that is LOG_FRACTION short (module docstring), and
-    one ending at its target that takes the far log rule (the free part, its axis mirror
-    LOG_FAR lengths away)."""
-    xm, zm, length = _intervals(panels, panel, a, b)
-    distance = np.hypot(copies[:, 0] - xm, copies[:, 1] - zm)  # (copies, intervals)
-    regular = end == 0
+def _accepted(panels, panel, a, b, copies, part):
+    """Per interval away from its target (the halving's): accepted when every copy of the
+    target where ``part`` is singular is ACCEPT lengths from its midpoint (PART_ACCEPT for
+    the image part), its QUAD_NODES-point rule then integrating the part."""
+    distance, length = _distances(panels, panel, a, b, copies)
+    return np.min(distance, axis=0) >= PART_ACCEPT.get(part, ACCEPT) * length
+
+
+def _log_accepted(panels, panel, a, b, copies, part):
+    """(ok, small, far) per interval ending at its target (the chains'): it takes the log
+    rule (the target's other copies LOG_ACCEPT lengths away, and the guard of the part's
+    images), it is LOG_FRACTION short (module docstring), and it takes the far log rule
+    (the free part, its axis mirror LOG_FAR lengths away)."""
+    distance, length = _distances(panels, panel, a, b, copies)
     if part == "both":  # LOG_MIN guards the log rule against a near image in its integrand
         wall = np.min(distance[1::2], axis=0) < panels.lengths[panel]  # the image is near
         guard = (b - a >= LOG_MIN) | ~wall
@@ -305,10 +310,16 @@ def _accepted(panels, panel, a, b, end, copies, part):
     else:  # the free part has no image; the image part no interval ending at its target
         guard = True
     others = np.min(distance[1:], axis=0)
-    ok = np.where(regular, np.min(distance, axis=0) >= PART_ACCEPT.get(part, ACCEPT) * length,
-                  (others >= LOG_ACCEPT * length) & guard)
-    small = ~regular & ((b - a) <= 2.0 * LOG_FRACTION)
-    return ok, small, ~regular & (others >= LOG_FAR * length) & (part == "free")
+    ok = (others >= LOG_ACCEPT * length) & guard
+    small = (b - a) <= 2.0 * LOG_FRACTION
+    return ok, small, (others >= LOG_FAR * length) & (part == "free")
+
+
+def _distances(panels, panel, a, b, copies):
+    """The distances from each interval's midpoint to the copies of its target (copies,
+    intervals), and the interval's length (:func:`_intervals`)."""
+    xm, zm, length = _intervals(panels, panel, a, b)
+    return np.hypot(copies[:, 0] - xm, copies[:, 1] - zm), length
 
 
 def _points(regular, ruled, logs):
