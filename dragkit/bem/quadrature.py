@@ -102,8 +102,8 @@ GAP_LOG_ACCEPT = 3.0  # the "gap" rule (the whole kernel, where its image is nea
 # 2.0e-6 (4.8e-6 with the guard), its true error 0.03 of that
 MAX_DEPTH = 60  # splits per interval before it is accepted regardless (a guard)
 LOOKAHEAD = 512  # intervals tested at once by one pass of the halving (:func:`_halve`)
-CHAIN_FIRST = 3  # depths of every chain tested at once (:func:`_singular_chains`; the rest
-# for the chains not done by then)
+CHAIN_FIRST = 3  # depths of the chains formed and tested at once (:func:`_singular_chains`:
+# every chain's first ones, then as many again for the chains not done by then, and so on)
 
 
 PART_COPIES = {  # the copies (in target_copies' order) where each part of the kernel is
@@ -240,40 +240,39 @@ def _halve(panels, panel, copies, pair, a, b, depth, regular, part):
 
 def _singular_chains(panels, panel, copies, pair, a, b, end, ruled, logs, part):
     """Cut each interval that ends at its target a third of the way from the target until
-    it takes the log rule or is LOG_FRACTION short, the chain's first CHAIN_FIRST depths in
-    one evaluation and its other depths, if not done by then, in a second. Appends the last
-    intervals to ``ruled`` (the log rule: pair, a, b, end, far) or ``logs`` (the subtracted
-    logarithm); returns the regular intervals cut off on the way.
+    it takes the log rule or is LOG_FRACTION short, CHAIN_FIRST depths at a time for the
+    chains not done by then (:func:`_chain_depths`), each such block in one evaluation.
+    Appends the last intervals to ``ruled`` (the log rule: pair, a, b, end, far) or
+    ``logs`` (the subtracted logarithm); returns the regular intervals cut off on the way.
     """
     ok, small, far = _log_accepted(panels, panel[pair], a, b, copies[:, :, pair], part)
     ruled.append((pair[ok], a[ok], b[ok], end[ok], far[ok]))
     logs.append((pair[small & ~ok], a[small & ~ok], b[small & ~ok], end[small & ~ok]))
     go = ~(ok | small)
-    pair, A, B, end = pair[go], [a[go]], [b[go]], end[go]
-    while len(A) < MAX_DEPTH and np.any(B[-1] - A[-1] > 2.0 * LOG_FRACTION):
-        third = (B[-1] - A[-1]) / 3.0
-        A.append(np.where(end == -1, A[-1], B[-1] - third))
-        B.append(np.where(end == -1, A[-1] + third, B[-1]))
-    depth = len(A)
-    A, B = np.array(A[1:]), np.array(B[1:])  # (depth - 1, intervals): depths 1, 2, ...
-    if pair.size == 0 or depth == 1:
+    pair, end = pair[go], end[go]
+    if pair.size == 0:
         empty = np.empty(0)
         return empty.astype(int), empty, empty
-    ok, small, far = (np.zeros(A.shape, dtype=bool) for _ in range(3))
-    first = min(CHAIN_FIRST, depth - 1)  # the first depths for every chain, then the rest
-    columns = np.arange(pair.size)  # for the chains not done by then
-    for rows in (slice(0, first), slice(first, depth - 1)):
-        count = rows.stop - rows.start
-        if count == 0 or columns.size == 0:
-            continue
-        tested = _log_accepted(panels, np.tile(panel[pair[columns]], count),
-                               A[rows, columns].ravel(), B[rows, columns].ravel(),
-                               np.tile(copies[:, :, pair[columns]], count), part)
+    left = end == -1  # the target at a: the cuts keep a
+    shape = (MAX_DEPTH - 1, pair.size)  # depths 1, 2, ...: a chain's past its end nan
+    A, B = np.full(shape, np.nan), np.full(shape, np.nan)
+    ok, small, far = (np.zeros(shape, dtype=bool) for _ in range(3))
+    columns = np.arange(pair.size)  # the chains not done yet
+    lo, hi, depth = a[go], b[go], 1
+    while columns.size and depth < MAX_DEPTH:
+        count = min(CHAIN_FIRST, MAX_DEPTH - depth)
+        rows = slice(depth - 1, depth - 1 + count)
+        lo, hi = _chain_depths(lo, hi, left[columns], count)
+        A[rows, columns], B[rows, columns] = lo, hi
+        tested = _log_accepted(panels, np.tile(panel[pair[columns]], count), lo.ravel(),
+                               hi.ravel(), np.tile(copies[:, :, pair[columns]], count), part)
         for out, values in zip((ok, small, far), tested, strict=True):
             out[rows, columns] = values.reshape(count, columns.size)
-        columns = columns[~np.any(ok[rows, columns] | small[rows, columns], axis=0)]
+        going = ~np.any(ok[rows, columns] | small[rows, columns], axis=0)
+        columns, lo, hi, depth = columns[going], lo[-1, going], hi[-1, going], depth + count
+    A, B, ok, small, far = (v[:depth - 1] for v in (A, B, ok, small, far))
     done = ok | small
-    done[-1] = True  # the guard (MAX_DEPTH cuts), or every interval is short by now
+    done[-1] = True  # the guard: MAX_DEPTH cuts
     stop = np.argmax(done, axis=0)  # the first depth that is done
     column = np.arange(pair.size)
     last_a, last_b, rule = A[stop, column], B[stop, column], ok[stop, column]
@@ -283,9 +282,21 @@ def _singular_chains(panels, panel, copies, pair, a, b, end, ruled, logs, part):
     parent_a = np.vstack([a[go][None, :], A[:-1]])
     parent_b = np.vstack([b[go][None, :], B[:-1]])
     cut = np.arange(depth - 1)[:, None] <= stop[None, :]  # the parents of depths 1 ... stop
-    reg_a = np.where(end == -1, B, parent_a)[cut]
-    reg_b = np.where(end == -1, parent_b, A)[cut]
+    reg_a = np.where(left, B, parent_a)[cut]
+    reg_b = np.where(left, parent_b, A)[cut]
     return np.broadcast_to(pair, A.shape)[cut], reg_a, reg_b
+
+
+def _chain_depths(lo, hi, left, count):
+    """The next ``count`` depths of chains ending at [lo, hi]: each interval cut to the third
+    next to its target (at lo where ``left``, else at hi); (count, chains) each."""
+    A, B = [], []
+    for _ in range(count):
+        third = (hi - lo) / 3.0
+        lo, hi = np.where(left, lo, hi - third), np.where(left, lo + third, hi)
+        A.append(lo)
+        B.append(hi)
+    return np.array(A), np.array(B)
 
 
 def _accepted(panels, panel, a, b, copies, part):
