@@ -102,8 +102,8 @@ GAP_LOG_ACCEPT = 3.0  # the "gap" rule (the whole kernel, where its image is nea
 # 2.0e-6 (4.8e-6 with the guard), its true error 0.03 of that
 MAX_DEPTH = 60  # splits per interval before it is accepted regardless (a guard)
 LOOKAHEAD = 512  # intervals tested at once by one pass of the halving (:func:`_halve`)
-CHAIN_FIRST = 3  # depths of every chain tested at once (:func:`_singular_chains`; the rest
-# for the chains not done by then)
+CHAIN_FIRST = 3  # depths of the chains formed and tested at once (:func:`_singular_chains`:
+# every chain's first ones, then as many again for the chains not done by then, and so on)
 
 
 PART_COPIES = {  # the copies (in target_copies' order) where each part of the kernel is
@@ -220,7 +220,7 @@ def _halve(panels, panel, copies, pair, a, b, depth, regular, part):
         tree.append((np.concatenate([p, p]), np.concatenate([lo, mid]),
                      np.concatenate([mid, hi])))
     P, A, B = (np.concatenate(column) for column in zip(*tree, strict=True))
-    ok = _accepted(panels, panel[P], A, B, np.zeros(P.size), copies[:, :, P], part)[0]
+    ok = _accepted(panels, panel[P], A, B, copies[:, :, P], part)
     start, blocked, accepted = 0, np.zeros(pair.size, dtype=bool), None
     for j, (p, lo, hi) in enumerate(tree):
         if j:  # a child is blocked when its parent was accepted or blocked
@@ -240,41 +240,39 @@ def _halve(panels, panel, copies, pair, a, b, depth, regular, part):
 
 def _singular_chains(panels, panel, copies, pair, a, b, end, ruled, logs, part):
     """Cut each interval that ends at its target a third of the way from the target until
-    it takes the log rule or is LOG_FRACTION short, the chain's first CHAIN_FIRST depths in
-    one evaluation and its other depths, if not done by then, in a second. Appends the last
-    intervals to ``ruled`` (the log rule: pair, a, b, end, far) or ``logs`` (the subtracted
-    logarithm); returns the regular intervals cut off on the way.
+    it takes the log rule or is LOG_FRACTION short, CHAIN_FIRST depths at a time for the
+    chains not done by then (:func:`_chain_depths`), each such block in one evaluation.
+    Appends the last intervals to ``ruled`` (the log rule: pair, a, b, end, far) or
+    ``logs`` (the subtracted logarithm); returns the regular intervals cut off on the way.
     """
-    ok, small, far = _accepted(panels, panel[pair], a, b, end, copies[:, :, pair], part)
+    ok, small, far = _log_accepted(panels, panel[pair], a, b, copies[:, :, pair], part)
     ruled.append((pair[ok], a[ok], b[ok], end[ok], far[ok]))
     logs.append((pair[small & ~ok], a[small & ~ok], b[small & ~ok], end[small & ~ok]))
     go = ~(ok | small)
-    pair, A, B, end = pair[go], [a[go]], [b[go]], end[go]
-    while len(A) < MAX_DEPTH and np.any(B[-1] - A[-1] > 2.0 * LOG_FRACTION):
-        third = (B[-1] - A[-1]) / 3.0
-        A.append(np.where(end == -1, A[-1], B[-1] - third))
-        B.append(np.where(end == -1, A[-1] + third, B[-1]))
-    depth = len(A)
-    A, B = np.array(A[1:]), np.array(B[1:])  # (depth - 1, intervals): depths 1, 2, ...
-    if pair.size == 0 or depth == 1:
+    pair, end = pair[go], end[go]
+    if pair.size == 0:
         empty = np.empty(0)
         return empty.astype(int), empty, empty
-    ok, small, far = (np.zeros(A.shape, dtype=bool) for _ in range(3))
-    first = min(CHAIN_FIRST, depth - 1)  # the first depths for every chain, then the rest
-    columns = np.arange(pair.size)  # for the chains not done by then
-    for rows in (slice(0, first), slice(first, depth - 1)):
-        count = rows.stop - rows.start
-        if count == 0 or columns.size == 0:
-            continue
-        tested = _accepted(panels, np.tile(panel[pair[columns]], count),
-                           A[rows, columns].ravel(), B[rows, columns].ravel(),
-                           np.tile(end[columns], count),
-                           np.tile(copies[:, :, pair[columns]], count), part)
+    left = end == -1  # the target at a: the cuts keep a
+    shape = (MAX_DEPTH - 1, pair.size)  # depths 1, 2, ...: a chain's past its end nan
+    A, B = np.full(shape, np.nan), np.full(shape, np.nan)
+    ok, small, far = (np.zeros(shape, dtype=bool) for _ in range(3))
+    columns = np.arange(pair.size)  # the chains not done yet
+    lo, hi, depth = a[go], b[go], 1
+    while columns.size and depth < MAX_DEPTH:
+        count = min(CHAIN_FIRST, MAX_DEPTH - depth)
+        rows = slice(depth - 1, depth - 1 + count)
+        lo, hi = _chain_depths(lo, hi, left[columns], count)
+        A[rows, columns], B[rows, columns] = lo, hi
+        tested = _log_accepted(panels, np.tile(panel[pair[columns]], count), lo.ravel(),
+                               hi.ravel(), np.tile(copies[:, :, pair[columns]], count), part)
         for out, values in zip((ok, small, far), tested, strict=True):
             out[rows, columns] = values.reshape(count, columns.size)
-        columns = columns[~np.any(ok[rows, columns] | small[rows, columns], axis=0)]
+        going = ~np.any(ok[rows, columns] | small[rows, columns], axis=0)
+        columns, lo, hi, depth = columns[going], lo[-1, going], hi[-1, going], depth + count
+    A, B, ok, small, far = (v[:depth - 1] for v in (A, B, ok, small, far))
     done = ok | small
-    done[-1] = True  # the guard (MAX_DEPTH cuts), or every interval is short by now
+    done[-1] = True  # the guard: MAX_DEPTH cuts
     stop = np.argmax(done, axis=0)  # the first depth that is done
     column = np.arange(pair.size)
     last_a, last_b, rule = A[stop, column], B[stop, column], ok[stop, column]
@@ -284,19 +282,37 @@ def _singular_chains(panels, panel, copies, pair, a, b, end, ruled, logs, part):
     parent_a = np.vstack([a[go][None, :], A[:-1]])
     parent_b = np.vstack([b[go][None, :], B[:-1]])
     cut = np.arange(depth - 1)[:, None] <= stop[None, :]  # the parents of depths 1 ... stop
-    reg_a = np.where(end == -1, B, parent_a)[cut]
-    reg_b = np.where(end == -1, parent_b, A)[cut]
+    reg_a = np.where(left, B, parent_a)[cut]
+    reg_b = np.where(left, parent_b, A)[cut]
     return np.broadcast_to(pair, A.shape)[cut], reg_a, reg_b
 
 
-def _accepted(panels, panel, a, b, end, copies, part):
-    """(ok, small, far) per interval: accepted (its rule integrates ``part`` of the kernel),
-    an interval ending at its target that is LOG_FRACTION short (module docstring), and
-    one ending at its target that takes the far log rule (the free part, its axis mirror
-    LOG_FAR lengths away)."""
-    xm, zm, length = _intervals(panels, panel, a, b)
-    distance = np.hypot(copies[:, 0] - xm, copies[:, 1] - zm)  # (copies, intervals)
-    regular = end == 0
+def _chain_depths(lo, hi, left, count):
+    """The next ``count`` depths of chains ending at [lo, hi]: each interval cut to the third
+    next to its target (at lo where ``left``, else at hi); (count, chains) each."""
+    A, B = [], []
+    for _ in range(count):
+        third = (hi - lo) / 3.0
+        lo, hi = np.where(left, lo, hi - third), np.where(left, lo + third, hi)
+        A.append(lo)
+        B.append(hi)
+    return np.array(A), np.array(B)
+
+
+def _accepted(panels, panel, a, b, copies, part):
+    """Per interval away from its target (the halving's): accepted when every copy of the
+    target where ``part`` is singular is ACCEPT lengths from its midpoint (PART_ACCEPT for
+    the image part), its QUAD_NODES-point rule then integrating the part."""
+    distance, length = _distances(panels, panel, a, b, copies)
+    return np.min(distance, axis=0) >= PART_ACCEPT.get(part, ACCEPT) * length
+
+
+def _log_accepted(panels, panel, a, b, copies, part):
+    """(ok, small, far) per interval ending at its target (the chains'): it takes the log
+    rule (the target's other copies LOG_ACCEPT lengths away, and the guard of the part's
+    images), it is LOG_FRACTION short (module docstring), and it takes the far log rule
+    (the free part, its axis mirror LOG_FAR lengths away)."""
+    distance, length = _distances(panels, panel, a, b, copies)
     if part == "both":  # LOG_MIN guards the log rule against a near image in its integrand
         wall = np.min(distance[1::2], axis=0) < panels.lengths[panel]  # the image is near
         guard = (b - a >= LOG_MIN) | ~wall
@@ -305,10 +321,16 @@ def _accepted(panels, panel, a, b, end, copies, part):
     else:  # the free part has no image; the image part no interval ending at its target
         guard = True
     others = np.min(distance[1:], axis=0)
-    ok = np.where(regular, np.min(distance, axis=0) >= PART_ACCEPT.get(part, ACCEPT) * length,
-                  (others >= LOG_ACCEPT * length) & guard)
-    small = ~regular & ((b - a) <= 2.0 * LOG_FRACTION)
-    return ok, small, ~regular & (others >= LOG_FAR * length) & (part == "free")
+    ok = (others >= LOG_ACCEPT * length) & guard
+    small = (b - a) <= 2.0 * LOG_FRACTION
+    return ok, small, (others >= LOG_FAR * length) & (part == "free")
+
+
+def _distances(panels, panel, a, b, copies):
+    """The distances from each interval's midpoint to the copies of its target (copies,
+    intervals), and the interval's length (:func:`_intervals`)."""
+    xm, zm, length = _intervals(panels, panel, a, b)
+    return np.hypot(copies[:, 0] - xm, copies[:, 1] - zm), length
 
 
 def _points(regular, ruled, logs):
@@ -317,48 +339,43 @@ def _points(regular, ruled, logs):
     intervals from the target that take the log rule. Last, the points' sigma as
     (centre, scale, template) per group of intervals, sigma = centre + scale * template
     interval by interval in the order of the points (the Lagrange basis is formed once
-    per distinct interval, :func:`dragkit.bem.operator._pattern_lagrange`)."""
+    per distinct interval, :func:`dragkit.bem.operator._pattern_lagrange`).
+
+    The halving and the chains hand their intervals over in many small batches; each
+    kind is joined first, so that its points are formed in one pass."""
     sigma_q, weight_q = gauss_rule(QUAD_NODES)
     v, wv = gauss_rule(LOG_NODES)
     v, wv = 0.5 * (v + 1.0), 0.5 * wv  # on [0, 1]
-    pairs, sigmas, weights, flags, log_pairs, log_lengths, log_signs = [], [], [], [], [], [], []
-    patterns = []
-    for pair, a, b in regular:
+    groups = []  # (pair, centre, scale, template, weights) of each group of intervals
+    if regular:
+        pair, a, b = _joined(regular)
         half = 0.5 * (b - a)
-        pairs.append(np.repeat(pair, QUAD_NODES))
-        sigmas.append((0.5 * (a + b) + half * sigma_q[:, None]).T.ravel())
-        patterns.append((0.5 * (a + b), half, sigma_q))
-        weights.append((half * weight_q[:, None]).T.ravel())
-        flags.append(np.zeros(pair.size * QUAD_NODES, dtype=bool))
-    rules = ((log_rule.X, log_rule.WEIGHTS), (log_rule.X_FAR, log_rule.WEIGHTS_FAR))
-    for far, (x, w) in enumerate(rules):  # one template's points consecutive (groups below)
-        for every in ruled:
-            pair, a, b, end = (column[every[4] == far] for column in every[:4])
-            start = np.where(end == -1, a, b)  # the target
-            sign = np.where(end == -1, 1.0, -1.0)  # the direction away from it
-            pairs.append(np.repeat(pair, x.size))
-            sigmas.append((start + sign * (b - a) * x[:, None]).T.ravel())
-            patterns.append((start, sign * (b - a), x))
-            weights.append(((b - a) * w[:, None]).T.ravel())
-            flags.append(np.zeros(pair.size * x.size, dtype=bool))
-    for pair, a, b, end in logs:
-        length = b - a
-        start = np.where(end == -1, a, b)  # the singular end
-        sign = np.where(end == -1, 1.0, -1.0)  # the direction away from it
-        log_pairs.append(pair)
-        log_lengths.append(length)
-        log_signs.append(sign)
-        flags.append(np.ones(pair.size * LOG_NODES, dtype=bool))
-        pairs.append(np.repeat(pair, LOG_NODES))
-        sigmas.append((start + sign * length * v[:, None]).T.ravel())
-        patterns.append((start, sign * length, v))
-        weights.append((length * wv[:, None]).T.ravel())
-    groups = {}  # the groups of one template as one (their points are consecutive)
-    for centre, scale, template in patterns:
-        groups.setdefault(id(template), (template, [], []))
-        groups[id(template)][1].append(centre)
-        groups[id(template)][2].append(scale)
-    patterns = [(np.concatenate(c), np.concatenate(k), t) for t, c, k in groups.values()]
-    return (np.concatenate(pairs), np.concatenate(sigmas), np.concatenate(weights),
-            np.concatenate(flags), np.concatenate(log_pairs), np.concatenate(log_lengths),
-            np.concatenate(log_signs), patterns)
+        groups.append((pair, 0.5 * (a + b), half, sigma_q, weight_q))
+    pair, a, b, end, far = _joined(ruled)
+    start = np.where(end == -1, a, b)  # the target
+    sign = np.where(end == -1, 1.0, -1.0)  # the direction away from it
+    for rule, (x, w) in enumerate(((log_rule.X, log_rule.WEIGHTS),
+                                   (log_rule.X_FAR, log_rule.WEIGHTS_FAR))):
+        mine = far == rule
+        groups.append((pair[mine], start[mine], sign[mine] * (b[mine] - a[mine]), x, w))
+    log_pair, a, b, end = _joined(logs)
+    log_length = b - a
+    log_sign = np.where(end == -1, 1.0, -1.0)  # the direction away from the singular end
+    groups.append((log_pair, np.where(end == -1, a, b), log_sign * log_length, v, wv))
+    flags = [np.zeros(pair.size * template.size, dtype=bool)
+             for pair, _, _, template, _ in groups[:-1]]
+    flags.append(np.ones(log_pair.size * LOG_NODES, dtype=bool))
+    return (np.concatenate([np.repeat(pair, template.size)
+                            for pair, _, _, template, _ in groups]),
+            np.concatenate([(centre[:, None] + scale[:, None] * template).ravel()
+                            for _, centre, scale, template, _ in groups]),
+            # the template's weights times |scale|, its interval's length per unit of it
+            np.concatenate([(np.abs(scale)[:, None] * weights).ravel()
+                            for _, _, scale, _, weights in groups]),
+            np.concatenate(flags), log_pair, log_length, log_sign,
+            [(centre, scale, template) for _, centre, scale, template, _ in groups])
+
+
+def _joined(batches):
+    """The columns of a list of batches of intervals, each joined over the batches."""
+    return tuple(np.concatenate(column) for column in zip(*batches, strict=True))
