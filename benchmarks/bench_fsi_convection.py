@@ -147,12 +147,15 @@ def _merge(path: Path, change) -> None:
     are dropped, with a note: their numbers describe no scene a user can run."""
     stored = change(json.loads(path.read_text()) if path.is_file() else {})
     if "runs" in stored:
+        kept = []
         for r in stored["runs"]:
-            if not current(r):
+            if current(r):
+                kept.append(r)
+            else:
                 print(f"dropped the run of {r['scene']} mu {r['mu']:g} {r['variant']}: that "
                       "scene is no longer shipped as it ran", flush=True)
-        stored["runs"] = [r for r in stored["runs"] if current(r)]
-        stored["changes"] = changes(stored["runs"])
+        stored["runs"] = kept
+        stored["changes"] = changes(kept)
     harness.write_result(path, stored)
 
 
