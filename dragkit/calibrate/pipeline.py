@@ -120,9 +120,10 @@ def calibrate(scene_path, out_dir, *, mapping: str = "driving-point", rtol: floa
     Raises InputError/SpecError for bad input (exit 2), SolverError when the full
     model cannot run or no run finished (exit 1).
     """
+    from ..fsi.io.ladder import is_level
+
     scene = read_fsi_scene(scene_path)
-    if fsi_level is not None and (isinstance(fsi_level, bool) or not isinstance(fsi_level, int)
-                                  or not 0 <= fsi_level <= 3):
+    if fsi_level is not None and not is_level(fsi_level):
         raise InputError(f"`fsi_level` must be a ladder level 0 ... 3, or None for the "
                          f"scene's own runs; got {fsi_level!r}.")
     out = Path(out_dir)
@@ -154,7 +155,6 @@ def _fsi_runs(scene, out: Path, driver: str | None, jobs: int, level: int | None
 
     if level is not None:
         scene = ladder_scene(scene, [level])
-
     driver = driver or DRIVER
     try:
         resolve_driver(driver)

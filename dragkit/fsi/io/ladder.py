@@ -36,10 +36,12 @@ from .output import ESTIMATED, summary
 from .runs import FSIRun, simulate
 from .scene import FSIScene
 
-__all__ = ["DEFAULT_LEVELS", "MIN_RTOL", "SAFETY", "Estimate", "estimate", "ladder_scene",
-           "ladder_rows", "levels_for", "meets", "run_ladder", "sampling_uncertainty"]
+__all__ = ["DEFAULT_LEVELS", "FINEST_LEVEL", "MIN_RTOL", "SAFETY", "Estimate", "estimate",
+           "is_level", "ladder_scene", "ladder_rows", "levels_for", "meets", "run_ladder",
+           "sampling_uncertainty"]
 
 DEFAULT_LEVELS = (0, 1, 2)  # the ladder of --rtol: 3 levels, 6x the cost of level 1
+FINEST_LEVEL = 3  # run.resolution's finest level (0 coarse ... 3 finest)
 # multiplies the ladder's error. Calibrated (benchmarks/results/fsi_ladder.json): the
 # distance to the better answer over the estimate was at most 0.41 (the rigid limit's h, with
 # its observed order 1.3), 0.13 on the paper's run on fixed meshes and 0.95 with run.adapt
@@ -109,6 +111,11 @@ def sampling_uncertainty(result) -> dict:
     return out
 
 
+def is_level(k) -> bool:
+    """Whether ``k`` is a resolution level, an int 0 ... FINEST_LEVEL (not a bool)."""
+    return isinstance(k, int) and not isinstance(k, bool) and 0 <= k <= FINEST_LEVEL
+
+
 def levels_for(rtol: float | None, levels: Sequence[int] | None) -> tuple[int, ...]:
     """The levels to run: ``levels`` as given, else DEFAULT_LEVELS for ``rtol``; InputError
     for an rtol below what the ladder reaches (MIN_RTOL) or levels that are no ladder."""
@@ -123,7 +130,7 @@ def levels_for(rtol: float | None, levels: Sequence[int] | None) -> tuple[int, .
         return DEFAULT_LEVELS
     levels = tuple(levels)
     if len(levels) < 2 or list(levels) != sorted(set(levels)) or \
-            not all(isinstance(k, int) and 0 <= k <= 3 for k in levels):
+            not all(is_level(k) for k in levels):
         raise InputError(f"`levels` must be two or more resolutions 0 ... 3 in increasing "
                          f"order; got {list(levels)}.")
     return levels
