@@ -32,7 +32,7 @@ MAX_DEPTH = 4  # deepest heading level; below it nested dicts are flattened to d
 
 # Which page a results file belongs on; a file not named here goes to Verification.
 PERFORMANCE = ("speed", "bench_fsi", "bench_fsi_inertia", "convergence-", "bench_drag",
-               "bench_ode", "bench_table", "peer_ngsolve")
+               "bench_ode", "bench_table", "peer_ngsolve", "fsi_linear")
 # One line per known file: what it holds (no numbers: those come from the file).
 DESCRIPTIONS = {
     "bad_inputs": "Bad or extreme CLI inputs, each in a fresh process under time and memory "
@@ -75,6 +75,8 @@ DESCRIPTIONS = {
                  "damping sensitivity.",
     "fsi_convergence": "The paper's full-model run at successive resolutions: h_min, its time "
                        "and the restitution per level.",
+    "fsi_linear": "The full model's coupled Jacobians factorized by SuperLU and by PARDISO "
+                  "(fresh, and on a held analysis): where PARDISO should begin.",
     "fsi_newton": "The full model's coupled Newton solves near contact: failures by cause "
                   "and step size, iterations, and what a scaling of the solid's pressure "
                   "changes (issue 28, the solid's soft mode).",

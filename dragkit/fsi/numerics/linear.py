@@ -2,9 +2,11 @@
 
 The coupled Jacobian is not symmetric (the solid's discrete-gradient tangent is not, and
 the interface rows carry 1/dt factors). Small systems go to SuperLU (COLAMD, threshold
-pivoting), larger ones to PARDISO in its real unsymmetric mode 11 when pypardiso is
-installed: measured under load on 2 cores, SuperLU took 0.034 s against PARDISO's 0.096 s
-at 1.7e3 unknowns, 0.08 s against 0.41 s at 3.7e3, and 0.45 s against 0.33 s at 7.9e3.
+pivoting), the others to PARDISO in its real unsymmetric mode 11 when pypardiso is
+installed. PARDISO keeps its analysis for a refactorization of the same pattern (within a
+Newton solve, and from step to step on a moved mesh), which costs about a quarter of
+SuperLU's factorization at every size the runs meet; a fresh analysis costs about as much
+as SuperLU (``PARDISO_ABOVE``; ``benchmarks/bench_fsi_linear.py``).
 Every solve is checked as the drag solver's are (:mod:`dragkit.stokes.linear`):
 componentwise backward error <= 1e-12 after at most three steps of iterative refinement;
 a PARDISO solve that misses it is redone with SuperLU, and a SuperLU one that misses it
@@ -23,7 +25,13 @@ import scipy.sparse.linalg as spla
 from ...errors import SolverError
 from ...stokes.linear import SaddleSystem, note_fallback, pardiso_available, refined_solve
 
-PARDISO_ABOVE = 6000  # unknowns from which PARDISO is used (when installed)
+# Unknowns from which PARDISO is used (when installed). On the coupled Jacobians of the level-0
+# runs at mu = 1e-3 (1.4e3-6.8e3 unknowns, N = 2 and 3; benchmarks/results/fsi_linear.json) a
+# refactorization on a held analysis took 0.22-0.24 of SuperLU's time and a fresh one
+# 0.86-0.92, so that PARDISO from 1.5e3 on halved their factorization time against the
+# earlier 6e3 (set before the analysis was kept). Smaller systems (the coarse test scenes)
+# were not measured and stay with SuperLU.
+PARDISO_ABOVE = 1500
 
 
 PARDISO_IPARM = {
