@@ -43,7 +43,7 @@ from pathlib import Path
 
 import numpy as np
 
-from dragkit.fileio import write_csv_table
+from dragkit.fileio import read_csv_table, write_csv_table
 from dragkit.fsi.control.records import LEGACY_GEOMETRY_TOL
 from dragkit.fsi.control.regime import legendre_restitution
 from dragkit.fsi.io.figures import write_figures
@@ -66,7 +66,27 @@ COLUMNS = ["dim", "mu", "h_min", "t_min", "restitution", "energy_lost", "a_at_h_
            "reynolds", "stokes", "elastic_gap", "drainage_gap", "turning_gap",
            "hertz_indentation",
            "hertz_contact_radius", "hertz_contact_time", "hertz_peak_pressure", "flat_radius",
-           "time_near_wall", "peak_film_pressure"]
+           "time_near_wall", "peak_film_pressure",
+           # when the minimum's position reached, and last left, its outermost (NECK_PLATEAU)
+           "neck_arrival", "neck_departure"]
+NECK_PLATEAU = 0.97  # of the largest x_min: the neck's outermost position, the flat's rim
+
+
+def neck_plateau(series: Path) -> dict:
+    """When the minimum gap's position x_min (the neck) first reached NECK_PLATEAU of its
+    largest value and when it last left it, from a run's series.csv: the span in which the
+    neck sits at the rim of the flat, between the contact's spreading and its retraction.
+    A rim minimum at ``neck_arrival`` comes as the edge arrives; the turning gap
+    (dragkit.fsi.control.regime.turning_gap) assumes one near the middle of the span, where
+    the edge turns. Empty without the file (a run folder not kept here)."""
+    if series is None or not series.is_file():
+        return {}
+    columns, _ = read_csv_table(series)
+    t, x = columns["t"], columns["x_min"]
+    if not x.size or x.max() <= 0:
+        return {}
+    near = np.flatnonzero(x >= NECK_PLATEAU * x.max())
+    return {"neck_arrival": float(t[near[0]]), "neck_departure": float(t[near[-1]])}
 
 
 def scaling(rows: list[dict]) -> dict:
@@ -107,8 +127,19 @@ def _slopes(rows: list[dict], key: str) -> dict:
                      # against the neck's scale when the contact's edge turns: constant
                      # where the rim's gap is set there, mu^(3/4)
                      "over_turning_gap": _over_gap(r, key, "turning_gap"),
+                     # when the minimum came within the neck's plateau (0 its arrival at
+                     # the rim, 1 its departure): ~1/2 where it is set as the edge turns
+                     "in_neck_plateau": _in_plateau(r, TIME_OF[key]),
                      "carried": bool(r.get("carried"))} for r in good]}
     return out
+
+
+TIME_OF = {"h_min": "t_min", "h_axis": "t_axis", "h_rim": "t_rim"}
+
+
+def _in_plateau(row: dict, time_key: str) -> float | None:
+    start, end, t = row.get("neck_arrival"), row.get("neck_departure"), row.get(time_key)
+    return (t - start) / (end - start) if None not in (start, end, t) and end > start else None
 
 
 def _over_gap(row: dict, key: str, gap_name: str) -> float | None:
@@ -190,13 +221,14 @@ def _ladder_rows(dim: int, args, previous: dict) -> list[dict]:
     else:
         runs, found = run_ladder(scene, levels, args.out, jobs=args.jobs,
                                  resume=not args.fresh, driver=args.driver)
-    finest = {run.result.parameters.mu: run.result for run in runs
+    finest = {run.result.parameters.mu: run for run in runs
               if run.result.parameters.resolution == levels[-1]}
     reduced = _reduced_restitution(scene)
     rows = [r | {"dim": dim, "scene": scene.name,
-                 "passed_minimum": finest[r["mu"]].passed_minimum,
+                 "passed_minimum": finest[r["mu"]].result.passed_minimum,
                  "seconds_per_step": r["seconds"] / max(r["steps"], 1),
-                 "reduced_restitution": reduced.get(r["mu"])} for r in found]
+                 "reduced_restitution": reduced.get(r["mu"])}
+            | neck_plateau(_series(finest[r["mu"]])) for r in found]
     return rows + carried
 
 
@@ -219,6 +251,10 @@ def _single_rows(dim: int, args, previous: dict) -> list[dict]:
             "dim": dim, "scene": scene.name, "passed_minimum": run.result.passed_minimum}
             for run in runs}
     return [by_mu[p.mu] for p in listed.parameters if p.mu in by_mu]
+
+
+def _series(run) -> Path | None:
+    return None if run.run_dir is None else Path(run.run_dir) / "series.csv"
 
 
 def _reduced_restitution(scene) -> dict:
