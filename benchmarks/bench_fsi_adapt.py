@@ -3,7 +3,10 @@
 Issue 28's test of "the same scene for every viscosity": each case is a shipped sweep scene
 (scenes/fsi-sweep.toml for N = 2, scenes/fsi-sweep-3d.toml for N = 3) as shipped, with only
 ``fluid.mu`` set to one value and, where the case says so, ``run.resolution`` and
-``run.damping`` (the damping sensitivity of item 4: 0 against 0.05 at the same level). The
+``run.damping`` (the damping sensitivity of item 4: 0 against 0.05 at the same level), or
+``run.frames`` (FRAMES: two more frame times before the contact, so another time grid for the
+same physics; how far that moves the results is the runs' noise, which a ladder's estimate
+must cover). The
 derived scene is written beside its run (out/benchmarks/fsi_adapt/CASE.toml) and its text is
 stored in the row, so every row can be run again as it was.
 
@@ -47,12 +50,21 @@ CASES = {
     "n2-mu1e-3-r2": ("fsi-sweep", 1e-3, 2, None),  # the sweep ladder's level 2, as a case
     "n2-mu1e-3-r2-damped": ("fsi-sweep", 1e-3, 2, 0.05),
     "n2-mu3e-4-r0": ("fsi-sweep", 3e-4, 0, None),
+    "n3-mu1e-2-r0": ("fsi-sweep-3d", 1e-2, 0, None),  # a ladder timed alone (the cost)
+    "n3-mu1e-2-r1": ("fsi-sweep-3d", 1e-2, 1, None),
+    "n3-mu1e-2-r2": ("fsi-sweep-3d", 1e-2, 2, None),
+    "n3-mu1e-2-r0-frames": ("fsi-sweep-3d", 1e-2, 0, None),  # the same, another time grid
+    "n3-mu1e-2-r1-frames": ("fsi-sweep-3d", 1e-2, 1, None),
+    "n3-mu1e-2-r2-frames": ("fsi-sweep-3d", 1e-2, 2, None),
     "n3-mu1e-3-r0": ("fsi-sweep-3d", 1e-3, 0, None),
     "n3-mu1e-3-r0-damped": ("fsi-sweep-3d", 1e-3, 0, 0.05),
     "n3-mu1e-3-r1": ("fsi-sweep-3d", 1e-3, 1, None),
     "n3-mu1e-3-r2": ("fsi-sweep-3d", 1e-3, 2, None),  # the sweep ladder's level 2, as a case
     "n3-mu1e-3-r2-damped": ("fsi-sweep-3d", 1e-3, 2, 0.05),
 }
+# the frame times of the "-frames" cases: the shipped ones with 0.3 and 0.45 added (before
+# the contact at t ~ 0.6; a frame ends a step on its time, so the steps after it differ)
+FRAMES = "[0.2, 0.3, 0.4, 0.45, 0.5, 0.55, 0.6, 0.65, 0.7, 0.8, 1.0, 1.2, 1.6, 2.0]"
 KEYS = ("status", "message", "h_min", "t_min", "x_min", "h_axis", "t_axis", "h_rim", "t_rim",
         "x_rim", "restitution", "impact_restitution", "energy_lost", "energy",
         "energy_residual", "refinements", "dissipation_check", "steps", "remeshes", "seconds",
@@ -75,6 +87,9 @@ def derived_scene(name: str, work: Path) -> Path:
     text = re.sub(r"(?m)^resolution = \d+", f"resolution = {resolution}", text)
     if damping is not None:
         text = re.sub(r"(?m)^\[run\]\n", f"[run]\ndamping = {damping!r}\n", text)
+    if name.endswith("-frames"):
+        text, count = re.subn(r"(?m)^frames = \[.*?\]", f"frames = {FRAMES}", text)
+        assert count == 1, f"{scene}.toml has no one-line run.frames to replace"
     text = re.sub(r"(?ms)^\[compare\][^\n]*\n.*?(?=^\[|\Z)", "", text)  # no figures: the runs only
     work.mkdir(parents=True, exist_ok=True)
     path = work / f"{name}.toml"
@@ -112,6 +127,70 @@ def damping_sensitivity(rows: dict) -> list[dict]:
         for key in ("h_min", "h_axis", "h_rim", "restitution", "impact_restitution"):
             a, b = row.get(key), damped.get(key)
             entry[f"{key}_change"] = (b / a - 1.0) if a and b else None
+        found.append(entry)
+    return found
+
+
+def frame_sensitivity(rows: dict) -> list[dict]:
+    """Per "-frames" case with its unperturbed partner: the relative change of the minima
+    and the restitutions (h_min, h_rim, h_axis, restitution, impact_restitution)."""
+    found = []
+    for name, row in rows.items():
+        base = rows.get(name.removesuffix("-frames"))
+        if not name.endswith("-frames") or base is None:
+            continue
+        entry = {"case": name, "mu": row["mu"], "dim": row["dim"],
+                 "resolution": row["resolution"]}
+        for key in ("h_min", "h_axis", "h_rim", "restitution", "impact_restitution"):
+            a, b = base.get(key), row.get(key)
+            entry[f"{key}_change"] = (b / a - 1.0) if a and b else None
+        found.append(entry)
+    return found
+
+
+def ladder_estimates(rows: dict) -> list[dict]:
+    """Per complete ladder of undamped cases (levels 0, 1, 2 of one scene and viscosity, on
+    either time grid): each result's finest value and the ladder's error of it
+    (dragkit.fsi.io.ladder.estimate, without the finest run's sampling term), so that two
+    time grids' ladders can be set against each other."""
+    from dragkit.fsi.io.ladder import estimate
+
+    found = []
+    for name, row in rows.items():
+        if row["resolution"] != 1 or row["damping"] or "-r1" not in name:
+            continue
+        levels = [rows.get(name.replace("-r1", f"-r{k}")) for k in (0, 1, 2)]
+        if any(level is None or level["damping"] for level in levels):
+            continue
+        entry = {"ladder": name.replace("-r1", ""), "mu": row["mu"], "dim": row["dim"]}
+        for key in ("h_min", "h_rim", "h_axis", "t_min", "restitution", "impact_restitution",
+                    "energy_lost"):
+            found_estimate = estimate([level.get(key) for level in levels])
+            entry[key] = {"levels": [level.get(key) for level in levels],
+                          "value": found_estimate.value, "error": found_estimate.error,
+                          "observed_order": found_estimate.observed_order,
+                          "method": found_estimate.method}
+        found.append(entry)
+    return found
+
+
+def ladder_costs(rows: dict) -> list[dict]:
+    """Per scene and viscosity with undamped rows of levels 0, 1 and 2 that this benchmark
+    ran (not adopted: those were timed by the sweep, on a shared machine): the ladder's
+    seconds against the single run at the default level 1, in CPU and in wall time."""
+    found = []
+    for name, row in rows.items():
+        if row["resolution"] != 1 or row["damping"] or row.get("source") \
+                or name.endswith("-frames"):  # run beside another case: not timed alone
+            continue
+        levels = [rows.get(name.replace("-r1", f"-r{k}")) for k in (0, 1, 2)]
+        if any(level is None or level.get("source") or level["damping"] for level in levels):
+            continue
+        entry = {"case": name.replace("-r1", ""), "mu": row["mu"], "dim": row["dim"]}
+        for kind in ("cpu_seconds", "wall_seconds"):
+            seconds = [level[kind] for level in levels]
+            entry[kind] = seconds
+            entry[f"{kind.split('_')[0]}_over_level_1"] = sum(seconds) / seconds[1]
         found.append(entry)
     return found
 
@@ -178,6 +257,9 @@ def _write(out: Path, new: dict) -> dict:
     harness.write_result(out, {
         "runs": [rows[k] for k in sorted(rows, key=_order)],
         "damping_sensitivity": damping_sensitivity(rows),
+        "ladder_costs": ladder_costs(rows),
+        "frame_sensitivity": frame_sensitivity(rows),
+        "ladder_estimates": ladder_estimates(rows),
         "ok": all(r["status"] == "ok" for r in rows.values())})
     return rows
 
