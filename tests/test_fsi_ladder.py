@@ -23,15 +23,26 @@ def test_converging_levels_give_the_geometric_tail_of_their_differences():
         assert found.value == values[-1]
 
 
-def test_an_order_above_the_trusted_range_is_read_as_a_coarse_level_off_the_trend():
+def test_an_order_above_the_trusted_range_is_bounded_by_the_spread_not_the_last_difference():
+    # h_axis of the N = 3 ladder at mu = 1e-2 (benchmarks/results/fsi_adapt.json, rows
+    # n3-mu1e-2-r0 ... r2 of the sweep's runs): observed order 4.6. Level 2 on another time
+    # grid (two more frame times, n3-mu1e-2-r2-frames) gave 7.1224e-5: 8.5e-7 away, where the
+    # tail at order 1 (SAFETY |q_2 - q_1| = 1.6e-7) fell short; the spread bound covers it
+    values = [7.232606261167729e-05, 7.045613828976505e-05, 7.037642655918774e-05]
+    other_grid = 7.122395939809789e-05
+    found = ladder.estimate(values)
+    assert found.method == "spread" and found.observed_order is None
+    assert found.error == pytest.approx(ladder.SAFETY * (values[0] - values[1]), rel=1e-12)
+    assert found.error > abs(values[-1] - other_grid) > ladder.SAFETY * (values[1] - values[2])
     # the energy lost of the paper's run with run.adapt (benchmarks/results/fsi_ladder.json):
-    # levels 0.627304, 0.627699, 0.627714, observed order 4.7; taken at order 1, the error is
-    # SAFETY |q_2 - q_1|, which covers the 2.9e-5 to level 3 that order 3 (4.3e-6) missed
+    # levels 0.627304, 0.627699, 0.627714, order 4.7; covers the 2.9e-5 to level 3
     values = [0.6273035374369488, 0.6276991814449034, 0.6277143096439521]
     found = ladder.estimate(values)
-    assert found.method == "ladder" and found.observed_order == ladder.P_OFF_TREND
-    assert found.error == pytest.approx(ladder.SAFETY * (values[2] - values[1]), rel=1e-12)
+    assert found.method == "spread"
     assert found.error > abs(values[-1] - 0.6277430468571625)
+    # at order 3, the edge of the trusted range, the tail is still the ladder's
+    values = [1.0 + 0.3 * 2.0 ** (-3.0 * k) for k in range(3)]
+    assert ladder.estimate(values).method == "ladder"
 
 
 def test_levels_that_do_not_converge_are_bounded_by_their_spread():
@@ -45,9 +56,10 @@ def test_levels_that_do_not_converge_are_bounded_by_their_spread():
 
 
 def test_the_ladder_refuses_what_it_cannot_reach_before_any_work():
-    with pytest.raises(InputError, match="reaches rtol >= 0.01"):
-        ladder.levels_for(1e-3, None)
-    assert ladder.levels_for(0.02, None) == ladder.DEFAULT_LEVELS
+    for unreachable in (1e-3, 0.02):
+        with pytest.raises(InputError, match="reaches rtol >= 0.03"):
+            ladder.levels_for(unreachable, None)
+    assert ladder.levels_for(0.05, None) == ladder.DEFAULT_LEVELS
     for bad in ((1,), (2, 1), (0, 0, 1), (0, 4), (0, 1.0)):
         with pytest.raises(InputError, match="`levels` must be"):
             ladder.levels_for(None, bad)
@@ -105,7 +117,7 @@ def test_an_unreachable_rtol_is_a_usage_error_before_any_run(capsys, tmp_path, f
     scene, _ = _scene(tmp_path)
     code = main(["simulate", str(scene), "--rtol", "1e-6"])
     err = capsys.readouterr().err
-    assert code == 2 and "reaches rtol >= 0.01" in err and fake.CALLS == []
+    assert code == 2 and "reaches rtol >= 0.03" in err and fake.CALLS == []
     code = main(["simulate", str(scene), "--levels", "0,x"])
     assert code == 2 and "--levels" in capsys.readouterr().err
 

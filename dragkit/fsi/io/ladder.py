@@ -12,10 +12,10 @@ restitution, ...), the ladder's values q_0, q_1, q_2 (coarsest first) give
 
 * the observed order p = log2((q_1 - q_0) / (q_2 - q_1)) when the differences shrink
   with one sign, at least P_MIN (the levels refine several things at once, and no single
-  nominal order applies) and taken as 1 above P_MAX (a coarse level off the trend), and the
-  error of the finest value SAFETY |q_2 - q_1| / (2^p - 1), the geometric tail of the
-  remaining differences;
-* otherwise (differences of both signs or growing, or two levels only) the more
+  nominal order applies), and the error of the finest value SAFETY |q_2 - q_1| / (2^p - 1),
+  the geometric tail of the remaining differences;
+* otherwise (differences of both signs or growing, two levels only, or an observed order
+  above P_MAX: a last difference that small is the runs' noise, not convergence) the more
   pessimistic SAFETY max |q_k - q_(k-1)|;
 
 plus the sampling uncertainty of the finest run (:func:`sampling_uncertainty`: where its
@@ -40,7 +40,7 @@ __all__ = ["DEFAULT_LEVELS", "FINEST_LEVEL", "MIN_RTOL", "SAFETY", "Estimate", "
            "is_level", "ladder_scene", "ladder_rows", "levels_for", "meets", "run_ladder",
            "sampling_uncertainty"]
 
-DEFAULT_LEVELS = (0, 1, 2)  # the ladder of --rtol: 3 levels, 6x the cost of level 1
+DEFAULT_LEVELS = (0, 1, 2)  # the ladder of --rtol: 3 levels, 2-7x the cost of level 1
 FINEST_LEVEL = 3  # run.resolution's finest level (0 coarse ... 3 finest)
 # multiplies the ladder's error. Calibrated (benchmarks/results/fsi_ladder.json): the
 # distance to the better answer over the estimate was at most 0.41 (the rigid limit's h, with
@@ -49,15 +49,16 @@ FINEST_LEVEL = 3  # run.resolution's finest level (0 coarse ... 3 finest)
 # others at most 0.18) for h_min, t_min, the restitution, the energy lost, h_axis, t_axis
 SAFETY = 2.0
 P_MIN, P_MAX = 0.5, 3.0  # the observed order is clipped below at P_MIN; above P_MAX ...
-# ... it says that a coarse level lies off the trend rather than that the levels converge that
-# fast, and the tail is taken at order 1, |q_2 - q_1|: the paper's run with run.adapt had its
-# energy lost at an observed order 4.7 (differences 4.0e-4, 1.5e-5), and at order 3 the
-# estimate (4.3e-6) fell 6.6 times short of the distance to level 3
-P_OFF_TREND = 1.0
+# ... the last difference has fallen below the runs' noise, and neither it nor its tail bounds
+# the error: the spread bound does. Measured (benchmarks/results/fsi_adapt.json, ladder_estimates):
+# the N = 3 ladder at mu = 1e-2 had h_axis at levels 7.2326, 7.0456, 7.0376e-5 (order 4.6),
+# and level 2 on another time grid (two more frame times) gave 7.1224e-5, 1.2 % away, where
+# the tail at order 1 claimed 0.23 %; at order 3 the paper's energy lost (order 4.7) fell 6.6
+# times short of its distance to level 3
 # the smallest rtol a ladder of levels 0 ... 2 is known to reach on h_min: the paper's run,
-# whose level 0 lies off the trend (the spread bound: 4.0e-6 of h_min = 4.2e-4, 0.94 %;
-# benchmarks/results/fsi_ladder.json)
-MIN_RTOL = 1e-2
+# whose level 0 lies off the trend (the spread bound: 8.7e-6 of h_min = 4.2e-4, 2.1 %, with
+# run.adapt; 4.0e-6, 0.94 %, on fixed meshes; benchmarks/results/fsi_ladder.json)
+MIN_RTOL = 3e-2
 
 
 @dataclasses.dataclass(frozen=True)
@@ -77,9 +78,9 @@ def estimate(values: Sequence[float | None], noise: float = 0.0) -> Estimate:
         return Estimate(last, None, None, "unknown")
     finest = float(values[-1])
     d = [b - a for a, b in zip(values[:-1], values[1:])]
-    if len(d) >= 2 and d[-2] * d[-1] > 0 and abs(d[-1]) < abs(d[-2]):
-        observed = math.log2(d[-2] / d[-1])
-        p = P_OFF_TREND if observed > P_MAX else max(observed, P_MIN)
+    if len(d) >= 2 and d[-2] * d[-1] > 0 and abs(d[-1]) < abs(d[-2]) \
+            and math.log2(d[-2] / d[-1]) <= P_MAX:
+        p = max(math.log2(d[-2] / d[-1]), P_MIN)
         return Estimate(finest, SAFETY * abs(d[-1]) / (2.0**p - 1.0) + noise, p, "ladder")
     return Estimate(finest, SAFETY * max(abs(x) for x in d) + noise, None, "spread")
 
@@ -125,7 +126,7 @@ def levels_for(rtol: float | None, levels: Sequence[int] | None) -> tuple[int, .
         if not (isinstance(rtol, int | float) and MIN_RTOL <= rtol < 1):
             raise InputError(f"`rtol` = {rtol!r}: the full model's ladder of levels "
                              f"{DEFAULT_LEVELS} reaches rtol >= {MIN_RTOL:g} on h_min (the "
-                             "paper's run, benchmarks/results/fsi_convergence.json); ask for "
+                             "paper's run, benchmarks/results/fsi_ladder.json); ask for "
                              f"{MIN_RTOL:g} or more.")
         return DEFAULT_LEVELS
     levels = tuple(levels)
