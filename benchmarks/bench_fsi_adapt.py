@@ -97,14 +97,19 @@ def derived_scene(name: str, work: Path) -> Path:
     return path
 
 
-def run_case(name: str, quick: bool = False) -> dict:
+def run_case(name: str, quick: bool = False, fresh: bool = False) -> dict:
+    """Run one case; resume it from its checkpoint unless ``fresh`` (then it starts over:
+    a finished run's checkpoint holds its end, and resuming it would time nothing)."""
     work = harness.QUICK / "fsi_adapt" if quick else WORK
     path = derived_scene(name, work)
     (params,) = load_scene(path).parameters
     if quick:
         params = dataclasses.replace(params, t_end=QUICK_T_END)
     wall, cpu = time.perf_counter(), time.process_time()
-    result = driver.run(params, checkpoint=work / f"{name}.ckpt", resume=not quick)
+    checkpoint = work / f"{name}.ckpt"
+    if fresh:
+        checkpoint.unlink(missing_ok=True)
+    result = driver.run(params, checkpoint=checkpoint, resume=not quick)
     row = _row(name, params, path, summary(result), date=harness.provenance()["date"],
                wall_seconds=time.perf_counter() - wall,
                cpu_seconds=time.process_time() - cpu)
@@ -205,7 +210,7 @@ def run(args) -> dict:
     for name in args.cases[:1] if args.quick else args.cases:
         if name in rows | adopted and not (args.fresh or args.quick):
             continue
-        row = run_case(name, args.quick)
+        row = run_case(name, args.quick, fresh=args.fresh)
         # stored after every case, merged into the file as it is now: a long benchmark
         # keeps what it has done, and two processes running other cases keep each other's
         rows = _write(args.out, {name: row} | adopted)
