@@ -1,4 +1,4 @@
-"""Benchmark of the full model: the paper's §4.2 run (scenes/fsi-paper.toml), target <= 10 min.
+"""Benchmark of the full model: the paper's §4.2 run (scenes/fsi-paper.toml), target <= 2 min.
 
 One run of the elastic disk (N = 2, mu = 0.1, the 0.8 x 0.8 box, t in (0, 1.2)) in this
 process, with every output file (series, VTU frames, profiles, Figs. 7-9 and Fig. 2 against
@@ -29,7 +29,7 @@ from dragkit.fsi.io.scene import load_scene
 from . import harness
 from ._fsi import SCENES, parser, publish, quick_scene, results_dir, row
 
-TARGET_SECONDS = 600.0
+TARGET_SECONDS = 120.0  # issue 28: the paper's run at the default level in 2 min
 
 
 def options():
