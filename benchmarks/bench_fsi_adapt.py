@@ -56,6 +56,12 @@ CASES = {
     "n3-mu1e-2-r0-frames": ("fsi-sweep-3d", 1e-2, 0, None),  # the same, another time grid
     "n3-mu1e-2-r1-frames": ("fsi-sweep-3d", 1e-2, 1, None),
     "n3-mu1e-2-r2-frames": ("fsi-sweep-3d", 1e-2, 2, None),
+    "n3-mu1e-1-r0": ("fsi-sweep-3d", 0.1, 0, None),  # the sweep's ladder, adopted
+    "n3-mu1e-1-r1": ("fsi-sweep-3d", 0.1, 1, None),
+    "n3-mu1e-1-r2": ("fsi-sweep-3d", 0.1, 2, None),
+    "n3-mu1e-1-r0-frames": ("fsi-sweep-3d", 0.1, 0, None),  # ... on another time grid
+    "n3-mu1e-1-r1-frames": ("fsi-sweep-3d", 0.1, 1, None),
+    "n3-mu1e-1-r2-frames": ("fsi-sweep-3d", 0.1, 2, None),
     "n3-mu1e-3-r0": ("fsi-sweep-3d", 1e-3, 0, None),
     "n3-mu1e-3-r0-damped": ("fsi-sweep-3d", 1e-3, 0, 0.05),
     "n3-mu1e-3-r1": ("fsi-sweep-3d", 1e-3, 1, None),
