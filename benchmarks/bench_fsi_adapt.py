@@ -32,6 +32,7 @@ from pathlib import Path
 
 from dragkit.fsi.control import driver
 from dragkit.fsi.control.records import parameters_digest
+from dragkit.fsi.io.ladder import estimate
 from dragkit.fsi.io.output import summary
 from dragkit.fsi.io.scene import load_scene
 
@@ -125,38 +126,51 @@ def run_case(name: str, quick: bool = False, fresh: bool = False) -> dict:
     return row
 
 
-def damping_sensitivity(rows: dict) -> list[dict]:
-    """Per scene, viscosity and level with both a damped and an undamped row: how far
-    run.damping = 0.05 moves h_min, the rim and axis gaps and the restitution (relative)."""
+SENSITIVE = ("h_min", "h_axis", "h_rim", "restitution", "impact_restitution")
+
+
+def _changes(rows: dict, suffix: str) -> list[dict]:
+    """Per case NAME with a row NAME + suffix (``compared``): the relative change of
+    SENSITIVE from the first to the second (None where either lacks the result)."""
     found = []
     for name, row in rows.items():
-        damped = rows.get(f"{name}-damped")
-        if damped is None or name.endswith("-damped"):
+        other = rows.get(name + suffix)
+        if other is None or name.endswith(suffix):
             continue
-        entry = {"case": name, "mu": row["mu"], "dim": row["dim"],
+        entry = {"case": name, "compared": name + suffix, "mu": row["mu"], "dim": row["dim"],
                  "resolution": row["resolution"]}
-        for key in ("h_min", "h_axis", "h_rim", "restitution", "impact_restitution"):
-            a, b = row.get(key), damped.get(key)
+        for key in SENSITIVE:
+            a, b = row.get(key), other.get(key)
             entry[f"{key}_change"] = (b / a - 1.0) if a and b else None
         found.append(entry)
     return found
+
+
+def damping_sensitivity(rows: dict) -> list[dict]:
+    """Per scene, viscosity and level with both a damped and an undamped row: how far
+    run.damping = 0.05 moves h_min, the rim and axis gaps and the restitution (relative)."""
+    return _changes(rows, "-damped")
 
 
 def frame_sensitivity(rows: dict) -> list[dict]:
     """Per "-frames" case with its unperturbed partner: the relative change of the minima
-    and the restitutions (h_min, h_rim, h_axis, restitution, impact_restitution)."""
-    found = []
+    and the restitutions."""
+    return _changes(rows, "-frames")
+
+
+def _ladders(rows: dict, timed_alone: bool = False):
+    """(label, level-1 row, [rows of levels 0, 1, 2]) of every complete undamped ladder;
+    ``timed_alone``: only the ladders this benchmark ran one at a time (not adopted from the
+    sweep, which timed on a shared machine, and not the "-frames" ones, run side by side)."""
     for name, row in rows.items():
-        base = rows.get(name.removesuffix("-frames"))
-        if not name.endswith("-frames") or base is None:
+        if row["resolution"] != 1 or row["damping"] or "-r1" not in name \
+                or (timed_alone and name.endswith("-frames")):
             continue
-        entry = {"case": name, "mu": row["mu"], "dim": row["dim"],
-                 "resolution": row["resolution"]}
-        for key in ("h_min", "h_axis", "h_rim", "restitution", "impact_restitution"):
-            a, b = base.get(key), row.get(key)
-            entry[f"{key}_change"] = (b / a - 1.0) if a and b else None
-        found.append(entry)
-    return found
+        levels = [rows.get(name.replace("-r1", f"-r{k}")) for k in (0, 1, 2)]
+        if any(level is None or level["damping"] or (timed_alone and level.get("source"))
+               for level in levels):
+            continue
+        yield name.replace("-r1", ""), row, levels
 
 
 def ladder_estimates(rows: dict) -> list[dict]:
@@ -164,21 +178,15 @@ def ladder_estimates(rows: dict) -> list[dict]:
     either time grid): each result's finest value and the ladder's error of it
     (dragkit.fsi.io.ladder.estimate, without the finest run's sampling term), so that two
     time grids' ladders can be set against each other."""
-    from dragkit.fsi.io.ladder import estimate
-
     found = []
-    for name, row in rows.items():
-        if row["resolution"] != 1 or row["damping"] or "-r1" not in name:
-            continue
-        levels = [rows.get(name.replace("-r1", f"-r{k}")) for k in (0, 1, 2)]
-        if any(level is None or level["damping"] for level in levels):
-            continue
-        entry = {"ladder": name.replace("-r1", ""), "mu": row["mu"], "dim": row["dim"]}
+    for label, row, levels in _ladders(rows):
+        entry = {"ladder": label, "mu": row["mu"], "dim": row["dim"]}
         for key in ("h_min", "h_rim", "h_axis", "t_min", "restitution", "impact_restitution",
                     "energy_lost"):
-            found_estimate = estimate([level.get(key) for level in levels])
-            entry[key] = {"levels": [level.get(key) for level in levels],
-                          "value": found_estimate.value, "error": found_estimate.error,
+            values = [level.get(key) for level in levels]
+            found_estimate = estimate(values)
+            entry[key] = {"levels": values, "value": found_estimate.value,
+                          "error": found_estimate.error,
                           "observed_order": found_estimate.observed_order,
                           "method": found_estimate.method}
         found.append(entry)
@@ -186,18 +194,11 @@ def ladder_estimates(rows: dict) -> list[dict]:
 
 
 def ladder_costs(rows: dict) -> list[dict]:
-    """Per scene and viscosity with undamped rows of levels 0, 1 and 2 that this benchmark
-    ran (not adopted: those were timed by the sweep, on a shared machine): the ladder's
-    seconds against the single run at the default level 1, in CPU and in wall time."""
+    """Per ladder timed alone (:func:`_ladders`): its seconds against the single run at the
+    default level 1, in CPU and in wall time."""
     found = []
-    for name, row in rows.items():
-        if row["resolution"] != 1 or row["damping"] or row.get("source") \
-                or name.endswith("-frames"):  # run beside another case: not timed alone
-            continue
-        levels = [rows.get(name.replace("-r1", f"-r{k}")) for k in (0, 1, 2)]
-        if any(level is None or level.get("source") or level["damping"] for level in levels):
-            continue
-        entry = {"case": name.replace("-r1", ""), "mu": row["mu"], "dim": row["dim"]}
+    for label, row, levels in _ladders(rows, timed_alone=True):
+        entry = {"case": label, "mu": row["mu"], "dim": row["dim"]}
         for kind in ("cpu_seconds", "wall_seconds"):
             seconds = [level[kind] for level in levels]
             entry[kind] = seconds
