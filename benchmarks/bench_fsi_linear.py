@@ -28,7 +28,6 @@ Usage: python -m benchmarks.bench_fsi_linear [--cases NAME ...]
 from __future__ import annotations
 
 import dataclasses
-import time
 
 import numpy as np
 import scipy.sparse as sp
@@ -51,12 +50,7 @@ THRESHOLDS = (0, 1000, 1500, 2000, 3000, 6000)  # 6000: the module's threshold b
 
 
 def _best(call) -> float:
-    best = np.inf
-    for _ in range(REPEATS):
-        start = time.perf_counter()
-        call()
-        best = min(best, time.perf_counter() - start)
-    return best
+    return harness.best_seconds(call, REPEATS)
 
 
 def _kept_jacobians(name: str, quick: bool) -> tuple[list[tuple[sp.csr_matrix, bool]], dict]:

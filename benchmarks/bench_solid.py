@@ -34,12 +34,7 @@ R, RHO, G = 0.2, 1001.0, 5e4  # the paper's §4.2
 
 
 def cpu_best(call, repeat: int = 20) -> float:
-    best = np.inf
-    for _ in range(repeat):
-        start = time.process_time()
-        call()
-        best = min(best, time.process_time() - start)
-    return best
+    return harness.best_seconds(call, repeat, clock=time.process_time)
 
 
 def cost(dim: int, resolution: int) -> dict:

@@ -35,6 +35,7 @@ import os
 import platform
 import resource
 import sys
+import time
 from pathlib import Path
 
 from dragkit.fileio import write_json
@@ -139,6 +140,17 @@ def provenance_lines() -> dict[str, str]:
             value = ", ".join(f"{name} {item}" for name, item in value.items())
         lines[key] = " ".join(value) if isinstance(value, list) else str(value)
     return lines
+
+
+def best_seconds(call, repeats: int, clock=time.perf_counter) -> float:
+    """The shortest of ``repeats`` timings of ``call()`` by ``clock`` (wall time by default;
+    time.process_time for CPU time)."""
+    best = float("inf")
+    for _ in range(repeats):
+        start = clock()
+        call()
+        best = min(best, clock() - start)
+    return best
 
 
 def peak_rss_mb() -> float:

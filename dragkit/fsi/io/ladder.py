@@ -78,9 +78,9 @@ def estimate(values: Sequence[float | None], noise: float = 0.0) -> Estimate:
         return Estimate(last, None, None, "unknown")
     finest = float(values[-1])
     d = [b - a for a, b in zip(values[:-1], values[1:])]
-    if len(d) >= 2 and d[-2] * d[-1] > 0 and abs(d[-1]) < abs(d[-2]) \
-            and math.log2(d[-2] / d[-1]) <= P_MAX:
-        p = max(math.log2(d[-2] / d[-1]), P_MIN)
+    observed = math.log2(d[-2] / d[-1]) if len(d) >= 2 and d[-2] * d[-1] > 0 else -math.inf
+    if 0.0 < observed <= P_MAX:  # the differences shrink with one sign, not suspiciously fast
+        p = max(observed, P_MIN)
         return Estimate(finest, SAFETY * abs(d[-1]) / (2.0**p - 1.0) + noise, p, "ladder")
     return Estimate(finest, SAFETY * max(abs(x) for x in d) + noise, None, "spread")
 
