@@ -24,16 +24,20 @@ Usage: python -m benchmarks.bench_fsi_adapt [--cases NAME ...] [--fresh] [--list
 
 from __future__ import annotations
 
+import contextlib
 import dataclasses
 import json
 import re
 import time
 from pathlib import Path
 
-from dragkit.fsi.control import driver
+import numpy as np
+
+from dragkit.fsi.control import adapt, driver
+from dragkit.fsi.control.history import RIM_X
 from dragkit.fsi.control.records import parameters_digest
-from dragkit.fsi.io.ladder import estimate
-from dragkit.fsi.io.output import summary
+from dragkit.fsi.io.ladder import estimate, noise_floor
+from dragkit.fsi.io.output import ESTIMATED, summary
 from dragkit.fsi.io.scene import load_scene
 
 from . import harness
@@ -50,7 +54,22 @@ CASES = {
     "n2-mu1e-3-r1-damped": ("fsi-sweep", 1e-3, 1, 0.05),
     "n2-mu1e-3-r2": ("fsi-sweep", 1e-3, 2, None),  # the sweep ladder's level 2, as a case
     "n2-mu1e-3-r2-damped": ("fsi-sweep", 1e-3, 2, 0.05),
+    "n2-mu1e-3-r2-frames": ("fsi-sweep", 1e-3, 2, None),  # the noise at low viscosity
+    "n2-mu3e-3-r2": ("fsi-sweep", 3e-3, 2, None),  # the sweep's level 2, adopted, and ...
+    "n2-mu3e-3-r2-frames": ("fsi-sweep", 3e-3, 2, None),  # ... the noise floor's check
     "n2-mu3e-4-r0": ("fsi-sweep", 3e-4, 0, None),
+    "n2-mu1e-1-r0": ("fsi-sweep", 0.1, 0, None),  # the sweep's N = 2 ladders, adopted ...
+    "n2-mu1e-1-r1": ("fsi-sweep", 0.1, 1, None),
+    "n2-mu1e-1-r2": ("fsi-sweep", 0.1, 2, None),
+    "n2-mu1e-1-r0-frames": ("fsi-sweep", 0.1, 0, None),  # ... and on another time grid
+    "n2-mu1e-1-r1-frames": ("fsi-sweep", 0.1, 1, None),
+    "n2-mu1e-1-r2-frames": ("fsi-sweep", 0.1, 2, None),
+    "n2-mu1e-2-r0": ("fsi-sweep", 1e-2, 0, None),
+    "n2-mu1e-2-r1": ("fsi-sweep", 1e-2, 1, None),
+    "n2-mu1e-2-r2": ("fsi-sweep", 1e-2, 2, None),
+    "n2-mu1e-2-r0-frames": ("fsi-sweep", 1e-2, 0, None),
+    "n2-mu1e-2-r1-frames": ("fsi-sweep", 1e-2, 1, None),
+    "n2-mu1e-2-r2-frames": ("fsi-sweep", 1e-2, 2, None),
     "n3-mu1e-2-r0": ("fsi-sweep-3d", 1e-2, 0, None),  # a ladder timed alone (the cost)
     "n3-mu1e-2-r1": ("fsi-sweep-3d", 1e-2, 1, None),
     "n3-mu1e-2-r2": ("fsi-sweep-3d", 1e-2, 2, None),
@@ -63,6 +82,14 @@ CASES = {
     "n3-mu1e-1-r0-frames": ("fsi-sweep-3d", 0.1, 0, None),  # ... on another time grid
     "n3-mu1e-1-r1-frames": ("fsi-sweep-3d", 0.1, 1, None),
     "n3-mu1e-1-r2-frames": ("fsi-sweep-3d", 0.1, 2, None),
+    "n3-mu3e-2-r2": ("fsi-sweep-3d", 0.03, 2, None),  # the sweep's level 2, adopted, and ...
+    "n3-mu3e-2-r2-frames": ("fsi-sweep-3d", 0.03, 2, None),  # ... the noise floor's check
+    "n3-mu3e-3-r2": ("fsi-sweep-3d", 3e-3, 2, None),
+    "n3-mu3e-3-r2-frames": ("fsi-sweep-3d", 3e-3, 2, None),
+    # the noise's cause: the same pair with the refinements' sizes rounded (ROUNDED), so that
+    # both time grids get the same meshes
+    "n3-mu1e-2-r1-rounded": ("fsi-sweep-3d", 1e-2, 1, None),
+    "n3-mu1e-2-r1-rounded-frames": ("fsi-sweep-3d", 1e-2, 1, None),
     "n3-mu1e-3-r0": ("fsi-sweep-3d", 1e-3, 0, None),
     "n3-mu1e-3-r0-damped": ("fsi-sweep-3d", 1e-3, 0, 0.05),
     "n3-mu1e-3-r1": ("fsi-sweep-3d", 1e-3, 1, None),
@@ -72,6 +99,21 @@ CASES = {
 # the frame times of the "-frames" cases: the shipped ones with 0.3 and 0.45 added (before
 # the contact at t ~ 0.6; a frame ends a step on its time, so the steps after it differ)
 FRAMES = "[0.2, 0.3, 0.4, 0.45, 0.5, 0.55, 0.6, 0.65, 0.7, 0.8, 1.0, 1.2, 1.6, 2.0]"
+# "-rounded" cases: a diagnostic variant of dragkit.fsi.control.adapt.requests, whose sizes
+# are rounded down to powers of 2^(-1/2) of the edge's length. Two time grids that refine a
+# step apart then ask for the same sizes, and so get the same meshes (the batches agree to
+# the last digit), which tells the meshes' share of the noise from the time grid's.
+ROUNDED = "-rounded"
+
+
+def _rounded_requests(fraction, reference):
+    a, m, b = reference[:, 0:-2:2], reference[:, 1::2], reference[:, 2::2]
+    length = np.hypot(*(b - a))
+    chosen = np.flatnonzero(fraction > 1.0)
+    ratio = 2.0 ** (np.ceil(2.0 * np.log2(fraction[chosen])) / 2.0)
+    return np.vstack([m[:, chosen], length[chosen] / ratio])
+
+
 KEYS = ("status", "message", "h_min", "t_min", "x_min", "h_axis", "t_axis", "h_rim", "t_rim",
         "x_rim", "restitution", "impact_restitution", "energy_lost", "energy",
         "energy_residual", "refinements", "dissipation_check", "steps", "remeshes", "seconds",
@@ -94,7 +136,7 @@ def derived_scene(name: str, work: Path) -> Path:
     text = re.sub(r"(?m)^resolution = \d+", f"resolution = {resolution}", text)
     if damping is not None:
         text = re.sub(r"(?m)^\[run\]\n", f"[run]\ndamping = {damping!r}\n", text)
-    if name.endswith("-frames"):
+    if name.endswith("-frames"):  # also "-rounded-frames"
         text, count = re.subn(r"(?m)^frames = \[.*?\]", f"frames = {FRAMES}", text)
         assert count == 1, f"{scene}.toml has no one-line run.frames to replace"
     text = re.sub(r"(?ms)^\[compare\][^\n]*\n.*?(?=^\[|\Z)", "", text)  # no figures: the runs only
@@ -116,7 +158,8 @@ def run_case(name: str, quick: bool = False, fresh: bool = False) -> dict:
     checkpoint = work / f"{name}.ckpt"
     if fresh:
         checkpoint.unlink(missing_ok=True)
-    result = driver.run(params, checkpoint=checkpoint, resume=not quick)
+    with _rule(name):
+        result = driver.run(params, checkpoint=checkpoint, resume=not quick)
     row = _row(name, params, path, summary(result), date=harness.provenance()["date"],
                wall_seconds=time.perf_counter() - wall,
                cpu_seconds=time.process_time() - cpu)
@@ -126,7 +169,21 @@ def run_case(name: str, quick: bool = False, fresh: bool = False) -> dict:
     return row
 
 
-SENSITIVE = ("h_min", "h_axis", "h_rim", "restitution", "impact_restitution")
+@contextlib.contextmanager
+def _rule(name: str):
+    """The refinement rule of the case: the rounded variant for "-rounded" cases."""
+    if ROUNDED not in name:
+        yield
+        return
+    shipped = adapt.requests
+    adapt.requests = _rounded_requests
+    try:
+        yield
+    finally:
+        adapt.requests = shipped
+
+
+SENSITIVE = ESTIMATED  # every result with an error: the noise floor is calibrated on each
 
 
 def _changes(rows: dict, suffix: str) -> list[dict]:
@@ -142,8 +199,16 @@ def _changes(rows: dict, suffix: str) -> list[dict]:
         for key in SENSITIVE:
             a, b = row.get(key), other.get(key)
             entry[f"{key}_change"] = (b / a - 1.0) if a and b else None
+        # the ball's meshes of both runs, refinement by refinement: equal node counts (which
+        # the same meshes have; different counts are different meshes)
+        entry["same_node_counts"] = _node_counts(row) == _node_counts(other)
         found.append(entry)
     return found
+
+
+def _node_counts(row: dict) -> list[int]:
+    """The node counts of the ball's meshes after each refinement of the run."""
+    return [r["nodes_after"] for r in (row.get("refinements") or {}).get("records", [])]
 
 
 def damping_sensitivity(rows: dict) -> list[dict]:
@@ -156,6 +221,38 @@ def frame_sensitivity(rows: dict) -> list[dict]:
     """Per "-frames" case with its unperturbed partner: the relative change of the minima
     and the restitutions."""
     return _changes(rows, "-frames")
+
+
+def noise_check(rows: dict) -> dict:
+    """Does the ladder's noise floor (dragkit.fsi.io.ladder.noise_floor, of the unperturbed
+    row) cover what another time grid moved each result by, at levels 1 and 2? Per pair and
+    result the change over the floor; the floor is SAFETY times the largest change of the
+    ladders it was calibrated on, so those give at most 1 / SAFETY, and the other viscosities
+    check it. Each run's estimate adds its own sampling term of h_min and t_min (where the
+    vertex of the parabola through the lowest samples lies from its lowest sample), so the
+    allowance adds both runs' terms to the floor; a row has the term as the distance to the
+    lowest sample of the minimum's mechanism (h_axis or h_rim)."""
+    ratios = []
+    for entry in frame_sensitivity(rows):
+        if entry["resolution"] not in (1, 2):
+            continue
+        row, other = rows[entry["case"]], rows[entry["compared"]]
+        (params,) = load_scene(derived_scene(entry["case"], WORK)).parameters
+        floor = noise_floor(row, params.dim, params.radius)
+        for run in (row, other):
+            rim = (run.get("x_min") or 0.0) > RIM_X * params.radius
+            for key, sample in (("h_min", "h_rim" if rim else "h_axis"),
+                                ("t_min", "t_rim" if rim else "t_axis")):
+                if run.get(key) is not None and run.get(sample) is not None:
+                    floor[key] += abs(run[key] - run[sample])
+        for key in SENSITIVE:
+            a, b = row.get(key), other.get(key)
+            if a is not None and b is not None and floor[key] > 0:
+                ratios.append({"case": entry["case"], "result": key,
+                               "change_over_floor": abs(b - a) / floor[key]})
+    worst = max(ratios, key=lambda r: r["change_over_floor"], default=None)
+    return {"ok": worst is None or worst["change_over_floor"] <= 1.0, "largest": worst,
+            "ratios": ratios}
 
 
 def _ladders(rows: dict, timed_alone: bool = False):
@@ -240,7 +337,7 @@ def adopted_rows(names, rows: dict) -> dict:
         scene, mu, resolution, damping = CASES[name]
         run_json = harness.ROOT / "benchmarks" / "results" / "fsi" \
             / f"{scene}_mu{mu:g}_r{resolution}" / "run.json"
-        if name in rows or damping is not None or not run_json.is_file():
+        if name in rows or damping is not None or ROUNDED in name or not run_json.is_file():
             continue
         stored = json.loads(run_json.read_text(encoding="utf-8"))
         path = derived_scene(name, WORK)
@@ -272,7 +369,8 @@ def _write(out: Path, new: dict) -> dict:
         "ladder_costs": ladder_costs(rows),
         "frame_sensitivity": frame_sensitivity(rows),
         "ladder_estimates": ladder_estimates(rows),
-        "ok": all(r["status"] == "ok" for r in rows.values())})
+        "noise_check": (check := noise_check(rows)),
+        "ok": all(r["status"] == "ok" for r in rows.values()) and check["ok"]})
     return rows
 
 

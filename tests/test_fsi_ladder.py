@@ -45,6 +45,37 @@ def test_an_order_above_the_trusted_range_is_bounded_by_the_spread_not_the_last_
     assert ladder.estimate(values).method == "ladder"
 
 
+def test_the_noise_floor_covers_a_smooth_ladder_that_another_time_grid_moves():
+    # h_axis of the N = 3 ladder at mu = 0.1 on the time grid with two more frame times
+    # (benchmarks/results/fsi_adapt.json, n3-mu1e-1-r0 ... r2-frames) converges at order 2.4
+    # to an estimate of 7.3e-8; the shipped grid's level 2 (n3-mu1e-1-r2) lies 1.3e-6 away.
+    # One of the ladders the floor was calibrated on: this pins that the floor is added
+    values = [0.00022312658438847222, 0.00022229765095171938, 0.00022214080088053811]
+    other_grid = 0.00022083113890059014
+    bare = ladder.estimate(values)
+    assert bare.method == "ladder" and bare.error < abs(values[-1] - other_grid) / 10
+    row = {"h_axis": values[-1], "h_min": values[-1], "x_min": 0.0}
+    floor = ladder.noise_floor(row, 3, 0.2)
+    assert ladder.estimate(values, floor["h_axis"]).error > abs(values[-1] - other_grid)
+    assert floor["h_min"] == floor["h_axis"]  # the lowest point is on the axis
+
+
+def test_the_noise_floor_is_that_of_the_minimum_s_mechanism():
+    radius = 0.2
+    axis = {"h_min": 1e-4, "t_min": 0.7, "x_min": 0.0, "h_rim": 2e-4, "restitution": 0.9}
+    floor = ladder.noise_floor(axis, 3, radius)
+    noise = ladder.NOISE[3]
+    assert floor["h_min"] == pytest.approx(ladder.SAFETY * noise["h_axis"] * 1e-4)
+    assert floor["t_min"] == pytest.approx(ladder.SAFETY * noise["t_axis"] * 0.7)
+    assert floor["h_rim"] == pytest.approx(ladder.SAFETY * noise["h_rim"] * 2e-4)
+    assert floor["restitution"] == pytest.approx(ladder.SAFETY * noise["restitution"] * 0.9)
+    assert floor["x_min"] == 0.0 and floor["h_axis"] == 0.0  # on the axis; a missing value
+    rim = axis | {"x_min": 0.07}  # beyond RIM_X R = 0.01: the rim's noise
+    floor = ladder.noise_floor(rim, 2, radius)
+    assert floor["h_min"] == pytest.approx(ladder.SAFETY * ladder.NOISE[2]["h_rim"] * 1e-4)
+    assert floor["x_min"] == pytest.approx(ladder.SAFETY * ladder.NOISE[2]["x_rim"] * 0.07)
+
+
 def test_levels_that_do_not_converge_are_bounded_by_their_spread():
     # differences of both signs (the sampling noise of h_min at level 0 did this) or two
     # levels only: SAFETY x the largest difference, no order

@@ -20,7 +20,6 @@ WAVE_POINTS = 5  # bottom_wave: each vertex against the quadratic through its WA
 # ... whose residual at the middle of an alternating +-eps pattern is 48/35 eps (equal spacing:
 # the normal equations of the 5-point quadratic): the measure is divided by it
 WAVE_GAIN = 48.0 / 35.0
-RIM_X = 0.05  # a lowest point further than RIM_X R from the axis is at the rim (not the axis)
 
 
 def gap(interface: np.ndarray) -> float:

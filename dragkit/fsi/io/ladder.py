@@ -19,10 +19,13 @@ restitution, ...), the ladder's values q_0, q_1, q_2 (coarsest first) give
   pessimistic SAFETY max |q_k - q_(k-1)|;
 
 plus the sampling uncertainty of the finest run (:func:`sampling_uncertainty`: where its
-samples fall decides h_min, t_min and the restitution to within a step). The value
-reported is the finest level's: no extrapolation, whose gain the noise would not carry.
-SAFETY is calibrated on runs finer than their ladders (``python -m benchmarks.bench_fsi_ladder``,
-results in benchmarks/results/fsi_ladder.json).
+samples fall decides h_min, t_min and the restitution to within a step), plus the runs'
+noise floor (:func:`noise_floor`): what another time grid moves the finest level by, which
+three levels of one time grid need not show. The value reported is the finest level's: no
+extrapolation, whose gain the noise would not carry. SAFETY is calibrated on runs finer
+than their ladders (``python -m benchmarks.bench_fsi_ladder``, results in
+benchmarks/results/fsi_ladder.json), the floor on ladders run on two time grids
+(``python -m benchmarks.bench_fsi_adapt``, results in benchmarks/results/fsi_adapt.json).
 """
 
 from __future__ import annotations
@@ -32,13 +35,14 @@ import math
 from collections.abc import Sequence
 
 from ...errors import InputError
+from ..control.history import RIM_X
 from .output import ESTIMATED, summary
 from .runs import FSIRun, simulate
 from .scene import FSIScene
 
-__all__ = ["DEFAULT_LEVELS", "FINEST_LEVEL", "MIN_RTOL", "SAFETY", "Estimate", "estimate",
-           "is_level", "ladder_scene", "ladder_rows", "levels_for", "meets", "run_ladder",
-           "sampling_uncertainty"]
+__all__ = ["DEFAULT_LEVELS", "FINEST_LEVEL", "MIN_RTOL", "NOISE", "SAFETY", "Estimate",
+           "estimate", "is_level", "ladder_scene", "ladder_rows", "levels_for", "meets",
+           "noise_floor", "run_ladder", "sampling_uncertainty"]
 
 DEFAULT_LEVELS = (0, 1, 2)  # the ladder of --rtol: 3 levels, 2-7x the cost of level 1
 FINEST_LEVEL = 3  # run.resolution's finest level (0 coarse ... 3 finest)
@@ -56,9 +60,26 @@ P_MIN, P_MAX = 0.5, 3.0  # the observed order is clipped below at P_MIN; above P
 # the tail at order 1 claimed 0.23 %; at order 3 the paper's energy lost (order 4.7) fell 6.6
 # times short of its distance to level 3
 # the smallest rtol a ladder of levels 0 ... 2 is known to reach on h_min: the paper's run,
-# whose level 0 lies off the trend (the spread bound: 8.7e-6 of h_min = 4.2e-4, 2.1 %, with
-# run.adapt; 4.0e-6, 0.94 %, on fixed meshes; benchmarks/results/fsi_ladder.json)
+# whose level 0 lies off the trend (the spread bound and the noise floor: 1.08e-5 of h_min =
+# 4.2e-4, 2.6 %, with run.adapt; benchmarks/results/fsi_ladder.json)
 MIN_RTOL = 3e-2
+# The runs' noise, relative, per dimension: the largest |change| of levels 1 and 2 when two
+# frame times are added before the contact (benchmarks/results/fsi_adapt.json,
+# frame_sensitivity; N = 2 at mu = 0.1, 1e-2 and 1e-3, N = 3 at 0.1 and 1e-2; noise_check
+# tests the floor on the other viscosities run so). Nothing else changes, and the runs agree
+# to 1e-6 until the contact. Two events amplify the difference: the axis gap's minimum comes
+# as the receding contact closes in on the axis (t_axis, after the contact), by 1-2 % in N = 3;
+# the N = 2 rim at mu = 1e-3, whose minimum comes as the edge arrives, moved 1.9 % (0.02 % at
+# 1e-2). The ball's meshes are not the cause: with the refinements' sizes rounded, both grids
+# built the same meshes, and h_axis still moved 2.3 % at level 1 (the "-rounded" cases).
+# The floor is SAFETY times this, times the value; h_min, t_min and x_min take the noise of
+# the mechanism their point belongs to (axis or rim, :data:`.history.RIM_X`).
+NOISE = {
+    2: {"h_axis": 3.0e-3, "t_axis": 2.8e-5, "h_rim": 2.0e-2, "t_rim": 1.1e-3, "x_rim": 1.2e-3,
+        "restitution": 5.9e-5, "impact_restitution": 5.4e-5, "energy_lost": 1.1e-3},
+    3: {"h_axis": 2.0e-2, "t_axis": 3.7e-5, "h_rim": 3.7e-3, "t_rim": 1.3e-3, "x_rim": 3.3e-3,
+        "restitution": 3.7e-5, "impact_restitution": 4.5e-5, "energy_lost": 3.9e-4},
+}
 
 
 @dataclasses.dataclass(frozen=True)
@@ -83,6 +104,22 @@ def estimate(values: Sequence[float | None], noise: float = 0.0) -> Estimate:
         p = max(observed, P_MIN)
         return Estimate(finest, SAFETY * abs(d[-1]) / (2.0**p - 1.0) + noise, p, "ladder")
     return Estimate(finest, SAFETY * max(abs(x) for x in d) + noise, None, "spread")
+
+
+def noise_floor(row: dict, dim: int, radius: float) -> dict:
+    """SAFETY NOISE[dim] |value| per ESTIMATED result of a run's summary ``row`` (0 where the
+    value is missing); h_min, t_min and x_min by the mechanism of the lowest point, the
+    axis's within RIM_X ``radius`` of it, else the rim's."""
+    rim = (row.get("x_min") or 0.0) > RIM_X * radius
+    mechanism = {"h_min": "h_rim" if rim else "h_axis", "t_min": "t_rim" if rim else "t_axis",
+                 "x_min": "x_rim" if rim else None}
+    noise = NOISE[dim]
+    out = {}
+    for key in ESTIMATED:
+        value = row.get(key)
+        relative = noise.get(mechanism.get(key, key), 0.0)
+        out[key] = SAFETY * relative * abs(value) if value is not None else 0.0
+    return out
 
 
 def sampling_uncertainty(result) -> dict:
@@ -172,7 +209,9 @@ def ladder_row(runs: Sequence[FSIRun]) -> dict:
     """One viscosity's row from its runs (coarsest first)."""
     summaries = [summary(run.result) for run in runs]
     finest = runs[-1].result
-    noise = sampling_uncertainty(finest)
+    p = finest.parameters
+    floor = noise_floor(summaries[-1], p.dim, p.radius)
+    noise = {key: value + floor[key] for key, value in sampling_uncertainty(finest).items()}
     row = {"label": runs[-1].label, **summaries[-1], "levels": [
         {"resolution": run.result.parameters.resolution, "label": run.label, **s}
         for run, s in zip(runs, summaries)]}
