@@ -33,7 +33,7 @@ from pathlib import Path
 
 import numpy as np
 
-from dragkit.fsi.control import adapt, driver
+from dragkit.fsi.control import adapt, checkpoint, driver
 from dragkit.fsi.control.history import RIM_X
 from dragkit.fsi.control.records import parameters_digest
 from dragkit.fsi.io.ladder import estimate, noise_floor
@@ -219,8 +219,40 @@ def damping_sensitivity(rows: dict) -> list[dict]:
 
 def frame_sensitivity(rows: dict) -> list[dict]:
     """Per "-frames" case with its unperturbed partner: the relative change of the minima
-    and the restitutions."""
-    return _changes(rows, "-frames")
+    and the restitutions; for the "-rounded" pairs, how long their meshes stayed the same."""
+    found = _changes(rows, "-frames")
+    for entry in found:
+        if ROUNDED in entry["case"]:
+            entry |= same_meshes(entry["case"], entry["compared"])
+    return found
+
+
+def same_meshes(name: str, other: str) -> dict:
+    """How far two runs' ball meshes agreed, from their checkpoints (out/benchmarks/
+    fsi_adapt): the refinements whose requests were the same to the last digit, the time of
+    the first that differed, and the relative distance of the two axis gaps h_axis(t) at that
+    time (the samples of ``other`` interpolated to the first run's last sample before it).
+    Empty without both checkpoints."""
+    runs = []
+    for case in (name, other):
+        path = WORK / f"{case}.ckpt"
+        if not path.is_file():
+            return {}
+        (params,) = load_scene(derived_scene(case, WORK)).parameters
+        runs.append(checkpoint.load(path, params))
+    a, b = runs
+    same = 0
+    while same < min(len(a.batches), len(b.batches)) and \
+            np.array_equal(a.batches[same], b.batches[same]):
+        same += 1
+    if same == len(a.history.refinements):
+        return {"same_refinements": same, "refinements": same}
+    t = a.history.refinements[same]["t"]
+    before = [s for s in a.history.samples if s.t < t][-1]
+    other_axis = np.interp(before.t, [s.t for s in b.history.samples],
+                           [s.h_axis for s in b.history.samples])
+    return {"same_refinements": same, "refinements": len(a.history.refinements),
+            "meshes_differ_at": t, "h_axis_distance_then": float(other_axis / before.h_axis - 1)}
 
 
 def noise_check(rows: dict) -> dict:

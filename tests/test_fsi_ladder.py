@@ -137,6 +137,21 @@ def test_rtol_runs_each_level_as_a_run_of_its_own_with_errors_in_the_json(capsys
     assert code == 0 and len(fake.CALLS) == 6
 
 
+def test_an_rtol_below_the_noise_floor_says_no_finer_ladder_reaches_it(capsys, tmp_path,
+                                                                      fake, monkeypatch):
+    # a floor of SAFETY x 10 % on the axis (the stand-in's minimum is there): the estimate
+    # misses rtol 0.05, and the remedy is a looser rtol, not more levels
+    monkeypatch.setitem(ladder.NOISE, 2, ladder.NOISE[2] | {"h_axis": 0.1})
+    scene, _ = _scene(tmp_path)
+    code = main(["simulate", str(scene), "--rtol", "0.05", "--json"])
+    captured = capsys.readouterr()
+    rows = json.loads(captured.out)
+    assert code == 1
+    assert all(row["noise_floor"]["h_min"] == pytest.approx(0.2 * row["h_min"]) for row in rows)
+    assert "noise floor alone is 0.2 of it" in captured.err
+    assert "ask for rtol >= 0.2" in captured.err and "--levels 1,2,3" not in captured.err
+
+
 def test_a_single_run_reports_its_errors_as_unknown(capsys, tmp_path, fake):
     scene, _ = _scene(tmp_path)
     assert main(["simulate", str(scene), "--json"]) == 0

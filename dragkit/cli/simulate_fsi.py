@@ -69,9 +69,14 @@ def run_fsi(data: dict, scene_path: Path, *, as_json: bool, out_dir: Path | None
     _note_old_tolerances(runs)
     missed = [row for row in rows if rtol is not None and not meets(row, rtol)]
     for row in missed:
+        floor = (row.get("noise_floor") or {}).get("h_min", 0.0) / abs(row["h_min"]) \
+            if row.get("h_min") else 0.0
+        remedy = (f"the runs' noise floor alone is {floor:.2g} of it, which no finer ladder "
+                  f"lowers: ask for rtol >= {floor:.2g}") if floor >= rtol else \
+            "a finer ladder (--levels 1,2,3) costs about 8x more"
         click.echo(f"dragkit: {row['label']}: the estimate of h_min is "
-                   f"{row.get('h_min_error')!r}, more than rtol = {rtol:g} of h_min; a finer "
-                   "ladder (--levels 1,2,3) costs about 8x more", err=True)
+                   f"{row.get('h_min_error')!r}, more than rtol = {rtol:g} of h_min; {remedy}",
+                   err=True)
     failed = [run for run in runs if not run.ok]
     for run in failed:
         status = run.result.status

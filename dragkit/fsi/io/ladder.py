@@ -70,8 +70,9 @@ MIN_RTOL = 3e-2
 # to 1e-6 until the contact. Two events amplify the difference: the axis gap's minimum comes
 # as the receding contact closes in on the axis (t_axis, after the contact), by 1-2 % in N = 3;
 # the N = 2 rim at mu = 1e-3, whose minimum comes as the edge arrives, moved 1.9 % (0.02 % at
-# 1e-2). The ball's meshes are not the cause: with the refinements' sizes rounded, both grids
-# built the same meshes, and h_axis still moved 2.3 % at level 1 (the "-rounded" cases).
+# 1e-2). The ball's meshes are not the cause: with the refinements' sizes rounded (the
+# "-rounded" cases, level 1), both grids built the same meshes up to t = 0.68, their axis
+# gaps were 0.55 % apart by then, and h_axis moved 2.3 %.
 # The floor is SAFETY times this, times the value; h_min, t_min and x_min take the noise of
 # the mechanism their point belongs to (axis or rim, :data:`.history.RIM_X`).
 NOISE = {
@@ -214,7 +215,7 @@ def ladder_row(runs: Sequence[FSIRun]) -> dict:
     noise = {key: value + floor[key] for key, value in sampling_uncertainty(finest).items()}
     row = {"label": runs[-1].label, **summaries[-1], "levels": [
         {"resolution": run.result.parameters.resolution, "label": run.label, **s}
-        for run, s in zip(runs, summaries)]}
+        for run, s in zip(runs, summaries)], "noise_floor": floor}
     complete = all(run.result.success for run in runs)
     for key in ESTIMATED:
         found = estimate([s[key] for s in summaries], noise[key]) if complete else \
