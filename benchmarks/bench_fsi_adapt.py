@@ -33,8 +33,9 @@ from pathlib import Path
 
 import numpy as np
 
+from dragkit.fileio import read_csv_table
 from dragkit.fsi.control import adapt, checkpoint, driver
-from dragkit.fsi.control.history import RIM_X
+from dragkit.fsi.control.history import RIM_X, neck_plateau
 from dragkit.fsi.control.records import parameters_digest
 from dragkit.fsi.io.ladder import estimate, noise_floor
 from dragkit.fsi.io.output import ESTIMATED, summary
@@ -257,20 +258,22 @@ def same_meshes(name: str, other: str) -> dict:
 
 def noise_check(rows: dict) -> dict:
     """Does the ladder's noise floor (dragkit.fsi.io.ladder.noise_floor, of the unperturbed
-    row) cover what another time grid moved each result by, at levels 1 and 2? Per pair and
-    result the change over the floor; the floor is SAFETY times the largest change of the
-    ladders it was calibrated on, so those give at most 1 / SAFETY, and the other viscosities
-    check it. Each run's estimate adds its own sampling term of h_min and t_min (where the
-    vertex of the parabola through the lowest samples lies from its lowest sample), so the
-    allowance adds both runs' terms to the floor; a row has the term as the distance to the
-    lowest sample of the minimum's mechanism (h_axis or h_rim)."""
-    ratios = []
+    run, with its rim's wiggle) cover what another time grid moved each result by, at levels
+    1 and 2? Per pair and result the change over the floor; the calibrated part of the floor
+    is SAFETY times the largest change of the ladders it was calibrated on, so those give at
+    most 1 / SAFETY there, and the other viscosities check it. Each run's estimate adds its
+    own sampling term of h_min and t_min (where the vertex of the parabola through the lowest
+    samples lies from its lowest sample), so the allowance adds both runs' terms to the
+    floor; a row has the term as the distance to the lowest sample of the minimum's mechanism
+    (h_axis or h_rim). ``wiggles``: the rim's change over the run's neck_wiggle."""
+    ratios, wiggles = [], []
     for entry in frame_sensitivity(rows):
         if entry["resolution"] not in (1, 2):
             continue
         row, other = rows[entry["case"]], rows[entry["compared"]]
         (params,) = load_scene(derived_scene(entry["case"], WORK)).parameters
-        floor = noise_floor(row, params.dim, params.radius)
+        wiggle = ringing(entry["case"], params).get("neck_wiggle", 0.0)
+        floor = noise_floor(row, params.dim, params.radius, wiggle)
         for run in (row, other):
             rim = (run.get("x_min") or 0.0) > RIM_X * params.radius
             for key, sample in (("h_min", "h_rim" if rim else "h_axis"),
@@ -282,9 +285,31 @@ def noise_check(rows: dict) -> dict:
             if a is not None and b is not None and floor[key] > 0:
                 ratios.append({"case": entry["case"], "result": key,
                                "change_over_floor": abs(b - a) / floor[key]})
+        if wiggle and row.get("h_rim") and other.get("h_rim"):
+            wiggles.append({"case": entry["case"], "neck_wiggle": wiggle,
+                            "h_rim_change_over_wiggle":
+                                abs(other["h_rim"] / row["h_rim"] - 1.0) / wiggle})
     worst = max(ratios, key=lambda r: r["change_over_floor"], default=None)
     return {"ok": worst is None or worst["change_over_floor"] <= 1.0, "largest": worst,
-            "ratios": ratios}
+            "ratios": ratios, "wiggles": wiggles}
+
+
+def ringing(name: str, params) -> dict:
+    """The neck's plateau of the case's run (dragkit.fsi.control.history.neck_plateau), from
+    its checkpoint here or, for a run adopted from the sweep, its series.csv there."""
+    path = WORK / f"{name}.ckpt"
+    if path.is_file():
+        samples = checkpoint.load(path, params).history.samples
+        t, h, x = ([getattr(s, k) for s in samples] for k in ("t", "h", "x_min"))
+    else:
+        scene, mu, resolution, _ = CASES[name]
+        series = harness.ROOT / "benchmarks" / "results" / "fsi" \
+            / f"{scene}_mu{mu:g}_r{resolution}" / "series.csv"
+        if not series.is_file():
+            return {}
+        columns, _ = read_csv_table(series)
+        t, h, x = columns["t"], columns["h"], columns["x_min"]
+    return neck_plateau(t, h, x)
 
 
 def _ladders(rows: dict, timed_alone: bool = False):

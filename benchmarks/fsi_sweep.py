@@ -44,6 +44,7 @@ from pathlib import Path
 import numpy as np
 
 from dragkit.fileio import read_csv_table, write_csv_table
+from dragkit.fsi.control import history
 from dragkit.fsi.control.records import LEGACY_GEOMETRY_TOL
 from dragkit.fsi.control.regime import legendre_restitution
 from dragkit.fsi.io.figures import write_figures
@@ -67,42 +68,16 @@ COLUMNS = ["dim", "mu", "h_min", "t_min", "restitution", "energy_lost", "a_at_h_
            "hertz_indentation",
            "hertz_contact_radius", "hertz_contact_time", "hertz_peak_pressure", "flat_radius",
            "time_near_wall", "peak_film_pressure",
-           # when the minimum's position reached, and last left, its outermost (NECK_PLATEAU)
-           "neck_arrival", "neck_departure",
-           # how the gap rings within that span (neck_plateau): its local minima, and its
-           # samples' RMS distance from a cubic in t over the lowest sample
-           "neck_dips", "neck_wiggle"]
-NECK_PLATEAU = 0.97  # of the largest x_min: the neck's outermost position, the flat's rim
-WIGGLE_DEGREE = 3  # the smooth trend of the gap within the plateau (its fall and rise)
-
-
+           # when the minimum's position reached, and last left, its outermost, and how the
+           # gap rings in between (dragkit.fsi.control.history.neck_plateau)
+           "neck_arrival", "neck_departure", "neck_dips", "neck_wiggle"]
 def neck_plateau(series: Path) -> dict:
-    """When the minimum gap's position x_min (the neck) first reached NECK_PLATEAU of its
-    largest value and when it last left it, from a run's series.csv: the span in which the
-    neck sits at the rim of the flat, between the contact's spreading and its retraction.
-    A rim minimum at ``neck_arrival`` comes as the edge arrives; the turning gap
-    (dragkit.fsi.control.regime.turning_gap) assumes one near the middle of the span, where
-    the edge turns. Within the span, ``neck_dips`` counts the gap's local minima and
-    ``neck_wiggle`` is the RMS distance of its samples from a cubic in t, over the lowest
-    sample: how much the ringing ball moves the gap about its trend. Empty without the file
-    (a run folder not kept here)."""
+    """:func:`dragkit.fsi.control.history.neck_plateau` of a run's series.csv (empty without
+    the file: a run folder not kept here)."""
     if series is None or not series.is_file():
         return {}
     columns, _ = read_csv_table(series)
-    t, x = columns["t"], columns["x_min"]
-    if not x.size or x.max() <= 0:
-        return {}
-    near = np.flatnonzero(x >= NECK_PLATEAU * x.max())
-    found = {"neck_arrival": float(t[near[0]]), "neck_departure": float(t[near[-1]])}
-    span = slice(near[0], near[-1] + 1)
-    tt, h = t[span], columns["h"][span]
-    if tt.size > WIGGLE_DEGREE + 1:
-        # the ringing of the undamped ball: several dips where the rim's minimum is the
-        # deepest of them, and a wiggle about the trend that moves which dip wins
-        trend = np.polynomial.Polynomial.fit(tt, h, WIGGLE_DEGREE)(tt)
-        found["neck_dips"] = int(np.sum((h[1:-1] < h[:-2]) & (h[1:-1] < h[2:])))
-        found["neck_wiggle"] = float(np.sqrt(np.mean((h - trend) ** 2)) / h.min())
-    return found
+    return history.neck_plateau(columns["t"], columns["h"], columns["x_min"])
 
 
 def scaling(rows: list[dict]) -> dict:

@@ -4,6 +4,7 @@ import json
 import math
 
 import fsi_fake
+import numpy as np
 import pytest
 
 from dragkit.cli import main
@@ -74,6 +75,31 @@ def test_the_noise_floor_is_that_of_the_minimum_s_mechanism():
     floor = ladder.noise_floor(rim, 2, radius)
     assert floor["h_min"] == pytest.approx(ladder.SAFETY * ladder.NOISE[2]["h_rim"] * 1e-4)
     assert floor["x_min"] == pytest.approx(ladder.SAFETY * ladder.NOISE[2]["x_rim"] * 0.07)
+
+
+def test_a_ringing_rim_widens_its_own_floor():
+    # the rim's floor is the larger of the calibrated share and the run's wiggle
+    from dragkit.fsi.control.history import neck_plateau
+
+    t = np.linspace(0.0, 1.0, 201)
+    x = np.where((t > 0.2) & (t < 0.8), 0.07, 0.0)  # the neck at the rim in 0.2 < t < 0.8
+    trend = 1e-4 * (1.0 + (t - 0.5) ** 2)
+    ringing = trend * (1.0 + 0.03 * np.sin(2 * np.pi * 12 * t))  # 3 % ringing, 12 periods
+    found = neck_plateau(t, ringing, x)
+    assert found["neck_arrival"] == pytest.approx(0.205) and found["neck_departure"] == \
+        pytest.approx(0.795)
+    assert found["neck_dips"] == 7  # the ringing's minima within the span
+    # a sine's RMS is its amplitude over sqrt 2 (the cubic takes the trend, not the ringing)
+    assert found["neck_wiggle"] == pytest.approx(0.03 / 2**0.5, rel=0.1)
+    smooth = neck_plateau(t, trend, x)  # one dip, the trend's own minimum, and no wiggle
+    assert smooth["neck_dips"] == 1 and smooth["neck_wiggle"] < 1e-12
+    row = {"h_min": 1e-4, "x_min": 0.07, "h_rim": 1e-4, "h_axis": 2e-4}
+    floor = ladder.noise_floor(row, 3, 0.2, found["neck_wiggle"])
+    assert floor["h_rim"] == floor["h_min"] == pytest.approx(
+        ladder.SAFETY * found["neck_wiggle"] * 1e-4)
+    assert floor["h_axis"] == ladder.noise_floor(row, 3, 0.2)["h_axis"]  # the axis: unchanged
+    quiet = ladder.noise_floor(row, 3, 0.2, 1e-6)  # below the calibrated share: that one
+    assert quiet["h_rim"] == pytest.approx(ladder.SAFETY * ladder.NOISE[3]["h_rim"] * 1e-4)
 
 
 def test_levels_that_do_not_converge_are_bounded_by_their_spread():

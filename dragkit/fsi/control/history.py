@@ -119,6 +119,43 @@ def minima_by_mechanism(samples: list[Sample], radius: float) -> dict:
     return out
 
 
+NECK_PLATEAU = 0.97  # of the largest x_min: the neck's outermost position, the flat's rim
+WIGGLE_DEGREE = 3  # the smooth trend of the gap within the plateau (its fall and rise)
+
+
+def neck_plateau(t: np.ndarray, h: np.ndarray, x_min: np.ndarray) -> dict:
+    """When the lowest point's distance from the axis (the neck, ``x_min``) first reached
+    NECK_PLATEAU of its largest value and when it last left it: the span in which the neck
+    sits at the rim of the flat, between the contact's spreading and its retraction, and how
+    the gap ``h`` rings in it (samples at times ``t``; empty where the lowest point never
+    leaves the axis):
+
+    neck_arrival, neck_departure   the span; a rim minimum at the arrival comes as the edge
+                                   arrives, the turning gap (:func:`.regime.turning_gap`)
+                                   assumes one near its middle, where the edge turns
+    neck_dips                      the gap's local minima in the span (1: a smooth fall
+                                   and rise)
+    neck_wiggle                    the RMS distance of its samples from a cubic in t (the
+                                   trend of its fall and rise), over the lowest of them
+
+    The undamped ball rings: at low viscosity the rim's minimum is the deepest of several
+    dips, and the wiggle about the trend decides which dip wins and by how much, which is
+    why it enters the ladder's noise (:func:`dragkit.fsi.io.ladder.noise_floor`).
+    """
+    t, h, x_min = (np.asarray(a, dtype=float) for a in (t, h, x_min))
+    if not x_min.size or x_min.max() <= 0:
+        return {}
+    near = np.flatnonzero(x_min >= NECK_PLATEAU * x_min.max())
+    found = {"neck_arrival": float(t[near[0]]), "neck_departure": float(t[near[-1]])}
+    span = slice(near[0], near[-1] + 1)
+    t, h = t[span], h[span]
+    if t.size > WIGGLE_DEGREE + 1:
+        trend = np.polynomial.Polynomial.fit(t, h, WIGGLE_DEGREE)(t)
+        found["neck_dips"] = int(np.sum((h[1:-1] < h[:-2]) & (h[1:-1] < h[2:])))
+        found["neck_wiggle"] = float(np.sqrt(np.mean((h - trend) ** 2)) / h.min())
+    return found
+
+
 IMPACT_GAP = 0.1  # the impact restitution is taken at this gap, in units of R
 
 

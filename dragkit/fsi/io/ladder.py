@@ -35,7 +35,7 @@ import math
 from collections.abc import Sequence
 
 from ...errors import InputError
-from ..control.history import RIM_X
+from ..control.history import RIM_X, neck_plateau
 from .output import ESTIMATED, summary
 from .runs import FSIRun, simulate
 from .scene import FSIScene
@@ -107,14 +107,20 @@ def estimate(values: Sequence[float | None], noise: float = 0.0) -> Estimate:
     return Estimate(finest, SAFETY * max(abs(x) for x in d) + noise, None, "spread")
 
 
-def noise_floor(row: dict, dim: int, radius: float) -> dict:
+def noise_floor(row: dict, dim: int, radius: float, wiggle: float = 0.0) -> dict:
     """SAFETY NOISE[dim] |value| per ESTIMATED result of a run's summary ``row`` (0 where the
     value is missing); h_min, t_min and x_min by the mechanism of the lowest point, the
-    axis's within RIM_X ``radius`` of it, else the rim's."""
+    axis's within RIM_X ``radius`` of it, else the rim's. The rim's gap takes the run's own
+    ``wiggle`` (:func:`.history.neck_plateau`) where that is larger: at low viscosity the
+    ringing ball's rim dips several times, and the dips' wiggle sets how far another time
+    grid moves the deepest (benchmarks/results/fsi_adapt.json, noise_check's wiggles: at
+    most 0.65 of it over the 11 pairs of levels 1 and 2, N = 2 and 3, mu = 0.1 ... 1e-3; the
+    N = 2 rim at 1e-3 moved 1.9 %, 0.55 of its wiggle, where a floor calibrated on
+    mu >= 1e-2 alone fell 40-fold short)."""
     rim = (row.get("x_min") or 0.0) > RIM_X * radius
     mechanism = {"h_min": "h_rim" if rim else "h_axis", "t_min": "t_rim" if rim else "t_axis",
                  "x_min": "x_rim" if rim else None}
-    noise = NOISE[dim]
+    noise = NOISE[dim] | {"h_rim": max(NOISE[dim]["h_rim"], wiggle)}
     out = {}
     for key in ESTIMATED:
         value = row.get(key)
@@ -211,7 +217,10 @@ def ladder_row(runs: Sequence[FSIRun]) -> dict:
     summaries = [summary(run.result) for run in runs]
     finest = runs[-1].result
     p = finest.parameters
-    floor = noise_floor(summaries[-1], p.dim, p.radius)
+    samples = finest.samples
+    ringing = neck_plateau([s.t for s in samples], [s.h for s in samples],
+                           [s.x_min for s in samples]).get("neck_wiggle", 0.0)
+    floor = noise_floor(summaries[-1], p.dim, p.radius, ringing)
     noise = {key: value + floor[key] for key, value in sampling_uncertainty(finest).items()}
     row = {"label": runs[-1].label, **summaries[-1], "levels": [
         {"resolution": run.result.parameters.resolution, "label": run.label, **s}
