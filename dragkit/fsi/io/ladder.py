@@ -69,14 +69,15 @@ MIN_RTOL = 3e-2
 # tests the floor on the other viscosities run so). Nothing else changes, and the runs agree
 # to 1e-6 until the contact. Two events amplify the difference: the axis gap's minimum comes
 # as the receding contact closes in on the axis (t_axis, after the contact), by 1-2 % in N = 3;
-# the N = 2 rim at mu = 1e-3, whose minimum comes as the edge arrives, moved 1.9 % (0.02 % at
-# 1e-2). The ball's meshes are not the cause: with the refinements' sizes rounded (the
-# "-rounded" cases, level 1), both grids built the same meshes up to t = 0.68, their axis
-# gaps were 0.55 % apart by then, and h_axis moved 2.3 %.
+# the N = 2 rim at mu = 1e-3 moved 1.9 % (0.02 % at 1e-2): there the ringing ball's rim dips
+# several times, and the rim's floor is the run's own wiggle (:func:`noise_floor`), so its
+# share here is that of mu >= 1e-2. The ball's meshes are not the cause: with the
+# refinements' sizes rounded (the "-rounded" cases, level 1), both grids built the same
+# meshes up to t = 0.68, their axis gaps were 0.55 % apart by then, and h_axis moved 2.3 %.
 # The floor is SAFETY times this, times the value; h_min, t_min and x_min take the noise of
 # the mechanism their point belongs to (axis or rim, :data:`.history.RIM_X`).
 NOISE = {
-    2: {"h_axis": 3.0e-3, "t_axis": 2.8e-5, "h_rim": 2.0e-2, "t_rim": 1.1e-3, "x_rim": 1.2e-3,
+    2: {"h_axis": 3.0e-3, "t_axis": 2.8e-5, "h_rim": 2.4e-4, "t_rim": 1.1e-3, "x_rim": 1.2e-3,
         "restitution": 5.9e-5, "impact_restitution": 5.4e-5, "energy_lost": 1.1e-3},
     3: {"h_axis": 2.0e-2, "t_axis": 3.7e-5, "h_rim": 3.7e-3, "t_rim": 1.3e-3, "x_rim": 3.3e-3,
         "restitution": 3.7e-5, "impact_restitution": 4.5e-5, "energy_lost": 3.9e-4},
