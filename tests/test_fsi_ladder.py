@@ -93,6 +93,8 @@ def test_a_ringing_rim_widens_its_own_floor():
     assert found["neck_wiggle"] == pytest.approx(0.03 / 2**0.5, rel=0.1)
     smooth = neck_plateau(t, trend, x)  # one dip, the trend's own minimum, and no wiggle
     assert smooth["neck_dips"] == 1 and smooth["neck_wiggle"] < 1e-12
+    # the trend (1 + (t - 0.5)^2) is lowest at t = 0.5, the middle of 0.205 ... 0.795
+    assert smooth["neck_trend_lowest"] == pytest.approx(0.5, abs=2e-3)
     row = {"h_min": 1e-4, "x_min": 0.07, "h_rim": 1e-4, "h_axis": 2e-4}
     floor = ladder.noise_floor(row, 3, 0.2, found["neck_wiggle"])
     assert floor["h_rim"] == floor["h_min"] == pytest.approx(

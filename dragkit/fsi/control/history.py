@@ -121,6 +121,7 @@ def minima_by_mechanism(samples: list[Sample], radius: float) -> dict:
 
 NECK_PLATEAU = 0.97  # of the largest x_min: the neck's outermost position, the flat's rim
 WIGGLE_DEGREE = 3  # the smooth trend of the gap within the plateau (its fall and rise)
+TREND_POINTS = 1001  # where the trend is lowest: to 1e-3 of the plateau
 
 
 def neck_plateau(t: np.ndarray, h: np.ndarray, x_min: np.ndarray) -> dict:
@@ -137,6 +138,8 @@ def neck_plateau(t: np.ndarray, h: np.ndarray, x_min: np.ndarray) -> dict:
                                    and rise)
     neck_wiggle                    the RMS distance of its samples from a cubic in t (the
                                    trend of its fall and rise), over the lowest of them
+    neck_trend_lowest              where in the span that trend is lowest (0 the arrival,
+                                   1 the departure)
 
     The undamped ball rings: at low viscosity the rim's minimum is the deepest of several
     dips, and the wiggle about the trend decides which dip wins and by how much, which is
@@ -150,9 +153,11 @@ def neck_plateau(t: np.ndarray, h: np.ndarray, x_min: np.ndarray) -> dict:
     span = slice(near[0], near[-1] + 1)
     t, h = t[span], h[span]
     if t.size > WIGGLE_DEGREE + 1:
-        trend = np.polynomial.Polynomial.fit(t, h, WIGGLE_DEGREE)(t)
+        fit = np.polynomial.Polynomial.fit(t, h, WIGGLE_DEGREE)
         found["neck_dips"] = int(np.sum((h[1:-1] < h[:-2]) & (h[1:-1] < h[2:])))
-        found["neck_wiggle"] = float(np.sqrt(np.mean((h - trend) ** 2)) / h.min())
+        found["neck_wiggle"] = float(np.sqrt(np.mean((h - fit(t)) ** 2)) / h.min())
+        share = np.linspace(0.0, 1.0, TREND_POINTS)
+        found["neck_trend_lowest"] = float(share[np.argmin(fit(t[0] + share * (t[-1] - t[0])))])
     return found
 
 
