@@ -272,8 +272,9 @@ def noise_check(rows: dict) -> dict:
             continue
         row, other = rows[entry["case"]], rows[entry["compared"]]
         (params,) = load_scene(derived_scene(entry["case"], WORK)).parameters
-        wiggle = ringing(entry["case"], params).get("neck_wiggle", 0.0)
-        floor = noise_floor(row, params.dim, params.radius, wiggle)
+        neck = ringing(entry["case"], params)
+        wiggle = neck.get("neck_wiggle", 0.0)
+        floor = noise_floor(row, params.dim, params.radius, neck)
         for run in (row, other):
             rim = (run.get("x_min") or 0.0) > RIM_X * params.radius
             for key, sample in (("h_min", "h_rim" if rim else "h_axis"),

@@ -96,12 +96,17 @@ def test_a_ringing_rim_widens_its_own_floor():
     # the trend (1 + (t - 0.5)^2) is lowest at t = 0.5, the middle of 0.205 ... 0.795
     assert smooth["neck_trend_lowest"] == pytest.approx(0.5, abs=2e-3)
     row = {"h_min": 1e-4, "x_min": 0.07, "h_rim": 1e-4, "h_axis": 2e-4}
-    floor = ladder.noise_floor(row, 3, 0.2, found["neck_wiggle"])
+    floor = ladder.noise_floor(row, 3, 0.2, found)
     assert floor["h_rim"] == floor["h_min"] == pytest.approx(
         ladder.SAFETY * found["neck_wiggle"] * 1e-4)
     assert floor["h_axis"] == ladder.noise_floor(row, 3, 0.2)["h_axis"]  # the axis: unchanged
-    quiet = ladder.noise_floor(row, 3, 0.2, 1e-6)  # below the calibrated share: that one
+    quiet = ladder.noise_floor(row, 3, 0.2, found | {"neck_wiggle": 1e-6})  # below the share
     assert quiet["h_rim"] == pytest.approx(ladder.SAFETY * ladder.NOISE[3]["h_rim"] * 1e-4)
+    # a lowest point that never leaves the axis (no plateau: the rigid limit) has no contact
+    # closing in on the axis, and its axis takes no floor
+    rigid = ladder.noise_floor({"h_min": 0.16, "x_min": 0.0, "h_axis": 0.16}, 2, 0.2,
+                               neck_plateau(t, trend, np.zeros_like(t)))
+    assert rigid["h_min"] == rigid["h_axis"] == 0.0
 
 
 def test_levels_that_do_not_converge_are_bounded_by_their_spread():
@@ -167,9 +172,12 @@ def test_rtol_runs_each_level_as_a_run_of_its_own_with_errors_in_the_json(capsys
 
 def test_an_rtol_below_the_noise_floor_says_no_finer_ladder_reaches_it(capsys, tmp_path,
                                                                       fake, monkeypatch):
-    # a floor of SAFETY x 10 % on the axis (the stand-in's minimum is there): the estimate
-    # misses rtol 0.05, and the remedy is a looser rtol, not more levels
+    # a floor of SAFETY x 10 % on the axis (the stand-in's minimum is there, and its contact
+    # is taken to have closed in on it): the estimate misses rtol 0.05, and the remedy is a
+    # looser rtol, not more levels
     monkeypatch.setitem(ladder.NOISE, 2, ladder.NOISE[2] | {"h_axis": 0.1})
+    monkeypatch.setattr(ladder, "neck_plateau",
+                        lambda *series: {"neck_arrival": 0.5, "neck_departure": 0.6})
     scene, _ = _scene(tmp_path)
     code = main(["simulate", str(scene), "--rtol", "0.05", "--json"])
     captured = capsys.readouterr()

@@ -60,8 +60,8 @@ P_MIN, P_MAX = 0.5, 3.0  # the observed order is clipped below at P_MIN; above P
 # the tail at order 1 claimed 0.23 %; at order 3 the paper's energy lost (order 4.7) fell 6.6
 # times short of its distance to level 3
 # the smallest rtol a ladder of levels 0 ... 2 is known to reach on h_min: the paper's run,
-# whose level 0 lies off the trend (the spread bound and the noise floor: 1.08e-5 of h_min =
-# 4.2e-4, 2.6 %, with run.adapt; benchmarks/results/fsi_ladder.json)
+# whose level 0 lies off the trend (the spread bound and the noise floor: 1.12e-5 of h_min =
+# 4.2e-4, 2.7 %, with run.adapt; benchmarks/results/fsi_ladder.json)
 MIN_RTOL = 3e-2
 # The runs' noise, relative, per dimension: the largest |change| of levels 1 and 2 when two
 # frame times are added before the contact (benchmarks/results/fsi_adapt.json,
@@ -108,11 +108,14 @@ def estimate(values: Sequence[float | None], noise: float = 0.0) -> Estimate:
     return Estimate(finest, SAFETY * max(abs(x) for x in d) + noise, None, "spread")
 
 
-def noise_floor(row: dict, dim: int, radius: float, wiggle: float = 0.0) -> dict:
+def noise_floor(row: dict, dim: int, radius: float, neck: dict | None = None) -> dict:
     """SAFETY NOISE[dim] |value| per ESTIMATED result of a run's summary ``row`` (0 where the
     value is missing); h_min, t_min and x_min by the mechanism of the lowest point, the
-    axis's within RIM_X ``radius`` of it, else the rim's. The rim's gap takes the run's own
-    ``wiggle`` (:func:`.history.neck_plateau`) where that is larger: at low viscosity the
+    axis's within RIM_X ``radius`` of it, else the rim's. ``neck``: the run's
+    :func:`.history.neck_plateau` (None: not known, and the whole floor applies). Where it
+    is empty, the lowest point never left the axis: no contact closed in on it, and the
+    axis takes no floor (the rigid limit). The rim's gap takes the run's own wiggle where
+    that is larger than its share: at low viscosity the
     ringing ball's rim dips several times, and the dips' wiggle sets how far another time
     grid moves the deepest (benchmarks/results/fsi_adapt.json, noise_check's wiggles: at
     most 0.65 of it over the 11 pairs of levels 1 and 2, N = 2 and 3, mu = 0.1 ... 1e-3; the
@@ -121,7 +124,10 @@ def noise_floor(row: dict, dim: int, radius: float, wiggle: float = 0.0) -> dict
     rim = (row.get("x_min") or 0.0) > RIM_X * radius
     mechanism = {"h_min": "h_rim" if rim else "h_axis", "t_min": "t_rim" if rim else "t_axis",
                  "x_min": "x_rim" if rim else None}
+    wiggle = (neck or {}).get("neck_wiggle", 0.0)
     noise = NOISE[dim] | {"h_rim": max(NOISE[dim]["h_rim"], wiggle)}
+    if neck is not None and not neck:
+        noise |= {"h_axis": 0.0, "t_axis": 0.0}
     out = {}
     for key in ESTIMATED:
         value = row.get(key)
@@ -219,9 +225,9 @@ def ladder_row(runs: Sequence[FSIRun]) -> dict:
     finest = runs[-1].result
     p = finest.parameters
     samples = finest.samples
-    ringing = neck_plateau([s.t for s in samples], [s.h for s in samples],
-                           [s.x_min for s in samples]).get("neck_wiggle", 0.0)
-    floor = noise_floor(summaries[-1], p.dim, p.radius, ringing)
+    neck = neck_plateau([s.t for s in samples], [s.h for s in samples],
+                        [s.x_min for s in samples])
+    floor = noise_floor(summaries[-1], p.dim, p.radius, neck)
     noise = {key: value + floor[key] for key, value in sampling_uncertainty(finest).items()}
     row = {"label": runs[-1].label, **summaries[-1], "levels": [
         {"resolution": run.result.parameters.resolution, "label": run.label, **s}
