@@ -47,10 +47,11 @@ __all__ = ["DEFAULT_LEVELS", "FINEST_LEVEL", "MIN_RTOL", "NOISE", "SAFETY", "Est
 DEFAULT_LEVELS = (0, 1, 2)  # the ladder of --rtol: 3 levels, 2-7x the cost of level 1
 FINEST_LEVEL = 3  # run.resolution's finest level (0 coarse ... 3 finest)
 # multiplies the ladder's error. Calibrated (benchmarks/results/fsi_ladder.json): the
-# distance to the better answer over the estimate was at most 0.41 (the rigid limit's h, with
-# its observed order 1.3), 0.13 on the paper's run on fixed meshes and 0.95 with run.adapt
-# (its energy lost, against level 3 on fixed meshes, whose own error is of that order; the
-# others at most 0.18) for h_min, t_min, the restitution, the energy lost, h_axis, t_axis
+# distance to the better answer over the estimate is at most 0.41 (the rigid limit's h, with
+# its observed order 1.3, which takes no noise floor), 0.13 on the paper's run with run.adapt
+# (the restitution, against level 3 on fixed meshes) and 0.09 on fixed meshes, for h_min,
+# t_min, the restitution, the energy lost, h_axis, t_axis (0.15 and 0.13 before the floor;
+# 0.95 before an observed order above P_MAX took the spread bound)
 SAFETY = 2.0
 P_MIN, P_MAX = 0.5, 3.0  # the observed order is clipped below at P_MIN; above P_MAX ...
 # ... the last difference has fallen below the runs' noise, and neither it nor its tail bounds
