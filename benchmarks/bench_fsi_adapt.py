@@ -377,8 +377,9 @@ def run(args) -> dict:
         # keeps what it has done, and two processes running other cases keep each other's
         rows = _write(args.out, {name: row} | adopted)
         adopted = {}
-    if adopted:
-        rows = _write(args.out, adopted)
+    # the derived entries (sensitivities, ladders, noise_check) from the code as it is now,
+    # even where every case was stored already
+    rows = _write(args.out, adopted)
     return {"benchmark": "fsi-adapt", "cases": list(rows),
             "ok": all(r["status"] == "ok" for r in rows.values())}
 
