@@ -71,8 +71,10 @@ DESCRIPTIONS = {
                       "term.",
     "fsi_adapt": "The shipped sweep scenes with the resolution that follows the gap "
                  "(`run.adapt`), changed only in `fluid.mu`, the level and the damping: "
-                 "status, minima, restitutions, refinements and their energy, cost; and the "
-                 "damping sensitivity.",
+                 "status, minima, restitutions, refinements and their energy, cost; the "
+                 "damping sensitivity; what another time grid moves each result by "
+                 "(`frame_sensitivity`), and whether the ladder's noise floor covers it "
+                 "(`noise_check`).",
     "fsi_convergence": "The paper's full-model run at successive resolutions: h_min, its time "
                        "and the restitution per level.",
     "fsi_linear": "The full model's coupled Jacobians factorized by SuperLU and by PARDISO "
