@@ -59,6 +59,8 @@ CASES = {
     "n2-mu3e-3-r2": ("fsi-sweep", 3e-3, 2, None),  # the sweep's level 2, adopted, and ...
     "n2-mu3e-3-r2-frames": ("fsi-sweep", 3e-3, 2, None),  # ... the noise floor's check
     "n2-mu3e-4-r0": ("fsi-sweep", 3e-4, 0, None),
+    "n2-mu3e-4-r1": ("fsi-sweep", 3e-4, 1, None),  # the sweep's level 1, adopted, and ...
+    "n2-mu3e-4-r1-frames": ("fsi-sweep", 3e-4, 1, None),  # ... the floor's lowest viscosity
     "n2-mu1e-1-r0": ("fsi-sweep", 0.1, 0, None),  # the sweep's N = 2 ladders, adopted ...
     "n2-mu1e-1-r1": ("fsi-sweep", 0.1, 1, None),
     "n2-mu1e-1-r2": ("fsi-sweep", 0.1, 2, None),
@@ -94,6 +96,7 @@ CASES = {
     "n3-mu1e-3-r0": ("fsi-sweep-3d", 1e-3, 0, None),
     "n3-mu1e-3-r0-damped": ("fsi-sweep-3d", 1e-3, 0, 0.05),
     "n3-mu1e-3-r1": ("fsi-sweep-3d", 1e-3, 1, None),
+    "n3-mu1e-3-r1-frames": ("fsi-sweep-3d", 1e-3, 1, None),  # the floor at the lowest mu
     "n3-mu1e-3-r2": ("fsi-sweep-3d", 1e-3, 2, None),  # the sweep ladder's level 2, as a case
     "n3-mu1e-3-r2-damped": ("fsi-sweep-3d", 1e-3, 2, 0.05),
 }

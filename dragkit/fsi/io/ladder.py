@@ -119,7 +119,7 @@ def noise_floor(row: dict, dim: int, radius: float, neck: dict | None = None) ->
     that is larger than its share: at low viscosity the
     ringing ball's rim dips several times, and the dips' wiggle sets how far another time
     grid moves the deepest (benchmarks/results/fsi_adapt.json, noise_check's wiggles: at
-    most 0.65 of it over the 13 pairs of levels 1 and 2, N = 2 and 3, mu = 0.1 ... 1e-3; the
+    most 0.65 of it over the 15 pairs of levels 1 and 2, N = 2 and 3, mu = 0.1 ... 3e-4; the
     N = 2 rim at 1e-3 moved 1.9 %, 0.55 of its wiggle, where a floor calibrated on
     mu >= 1e-2 alone fell 40-fold short)."""
     rim = (row.get("x_min") or 0.0) > RIM_X * radius
