@@ -110,14 +110,6 @@ FRAMES = "[0.2, 0.3, 0.4, 0.45, 0.5, 0.55, 0.6, 0.65, 0.7, 0.8, 1.0, 1.2, 1.6, 2
 ROUNDED = "-rounded"
 
 
-def _rounded_requests(fraction, reference):
-    a, m, b = reference[:, 0:-2:2], reference[:, 1::2], reference[:, 2::2]
-    length = np.hypot(*(b - a))
-    chosen = np.flatnonzero(fraction > 1.0)
-    ratio = 2.0 ** (np.ceil(2.0 * np.log2(fraction[chosen])) / 2.0)
-    return np.vstack([m[:, chosen], length[chosen] / ratio])
-
-
 KEYS = ("status", "message", "h_min", "t_min", "x_min", "h_axis", "t_axis", "h_rim", "t_rim",
         "x_rim", "restitution", "impact_restitution", "energy_lost", "energy",
         "energy_residual", "refinements", "dissipation_check", "steps", "remeshes", "seconds",
@@ -180,7 +172,12 @@ def _rule(name: str):
         yield
         return
     shipped = adapt.requests
-    adapt.requests = _rounded_requests
+
+    def rounded(fraction, reference):  # the edges asking (f > 1) ask for length / 2^(k/2)
+        steps = np.ceil(2.0 * np.log2(np.maximum(fraction, 1.0))) / 2.0
+        return shipped(np.where(fraction > 1.0, 2.0**steps, fraction), reference)
+
+    adapt.requests = rounded
     try:
         yield
     finally:
@@ -203,16 +200,8 @@ def _changes(rows: dict, suffix: str) -> list[dict]:
         for key in SENSITIVE:
             a, b = row.get(key), other.get(key)
             entry[f"{key}_change"] = (b / a - 1.0) if a and b else None
-        # the ball's meshes of both runs, refinement by refinement: equal node counts (which
-        # the same meshes have; different counts are different meshes)
-        entry["same_node_counts"] = _node_counts(row) == _node_counts(other)
         found.append(entry)
     return found
-
-
-def _node_counts(row: dict) -> list[int]:
-    """The node counts of the ball's meshes after each refinement of the run."""
-    return [r["nodes_after"] for r in (row.get("refinements") or {}).get("records", [])]
 
 
 def damping_sensitivity(rows: dict) -> list[dict]:
@@ -237,14 +226,9 @@ def same_meshes(name: str, other: str) -> dict:
     the first that differed, and the relative distance of the two axis gaps h_axis(t) at that
     time (the samples of ``other`` interpolated to the first run's last sample before it).
     Empty without both checkpoints."""
-    runs = []
-    for case in (name, other):
-        path = WORK / f"{case}.ckpt"
-        if not path.is_file():
-            return {}
-        (params,) = load_scene(derived_scene(case, WORK)).parameters
-        runs.append(checkpoint.load(path, params))
-    a, b = runs
+    a, b = _checkpoint(name), _checkpoint(other)
+    if a is None or b is None:
+        return {}
     same = 0
     while same < min(len(a.batches), len(b.batches)) and \
             np.array_equal(a.batches[same], b.batches[same]):
@@ -259,7 +243,24 @@ def same_meshes(name: str, other: str) -> dict:
             "meshes_differ_at": t, "h_axis_distance_then": float(other_axis / before.h_axis - 1)}
 
 
-def noise_check(rows: dict) -> dict:
+def _params(name: str):
+    (params,) = load_scene(derived_scene(name, WORK)).parameters
+    return params
+
+
+def _checkpoint(name: str):
+    """The case's checkpoint here (out/benchmarks/fsi_adapt), None without one."""
+    path = WORK / f"{name}.ckpt"
+    return checkpoint.load(path, _params(name)) if path.is_file() else None
+
+
+def _sweep_run(name: str) -> Path:
+    """The folder of the sweep's run with the case's scene, viscosity and level."""
+    scene, mu, resolution, _ = CASES[name]
+    return harness.ROOT / "benchmarks" / "results" / "fsi" / f"{scene}_mu{mu:g}_r{resolution}"
+
+
+def noise_check(rows: dict, sensitivity: list[dict]) -> dict:
     """Does the ladder's noise floor (dragkit.fsi.io.ladder.noise_floor, of the unperturbed
     run, with its rim's wiggle) cover what another time grid moved each result by, at levels
     1 and 2? Per pair and result the change over the floor; the calibrated part of the floor
@@ -268,14 +269,15 @@ def noise_check(rows: dict) -> dict:
     own sampling term of h_min and t_min (where the vertex of the parabola through the lowest
     samples lies from its lowest sample), so the allowance adds both runs' terms to the
     floor; a row has the term as the distance to the lowest sample of the minimum's mechanism
-    (h_axis or h_rim). ``wiggles``: the rim's change over the run's neck_wiggle."""
+    (h_axis or h_rim). ``wiggles``: the rim's change over the run's neck_wiggle;
+    ``sensitivity``: :func:`frame_sensitivity` of the rows."""
     ratios, wiggles = [], []
-    for entry in frame_sensitivity(rows):
+    for entry in sensitivity:
         if entry["resolution"] not in (1, 2):
             continue
         row, other = rows[entry["case"]], rows[entry["compared"]]
-        (params,) = load_scene(derived_scene(entry["case"], WORK)).parameters
-        neck = ringing(entry["case"], params)
+        params = _params(entry["case"])
+        neck = ringing(entry["case"])
         wiggle = neck.get("neck_wiggle", 0.0)
         floor = noise_floor(row, params.dim, params.radius, neck)
         for run in (row, other):
@@ -298,17 +300,15 @@ def noise_check(rows: dict) -> dict:
             "ratios": ratios, "wiggles": wiggles}
 
 
-def ringing(name: str, params) -> dict:
+def ringing(name: str) -> dict:
     """The neck's plateau of the case's run (dragkit.fsi.control.history.neck_plateau), from
     its checkpoint here or, for a run adopted from the sweep, its series.csv there."""
-    path = WORK / f"{name}.ckpt"
-    if path.is_file():
-        samples = checkpoint.load(path, params).history.samples
+    stored = _checkpoint(name)
+    if stored is not None:
+        samples = stored.history.samples
         t, h, x = ([getattr(s, k) for s in samples] for k in ("t", "h", "x_min"))
     else:
-        scene, mu, resolution, _ = CASES[name]
-        series = harness.ROOT / "benchmarks" / "results" / "fsi" \
-            / f"{scene}_mu{mu:g}_r{resolution}" / "series.csv"
+        series = _sweep_run(name) / "series.csv"
         if not series.is_file():
             return {}
         columns, _ = read_csv_table(series)
@@ -396,9 +396,8 @@ def adopted_rows(names, rows: dict) -> dict:
     sensitivity reuses it rather than running it twice."""
     found = {}
     for name in names:
-        scene, mu, resolution, damping = CASES[name]
-        run_json = harness.ROOT / "benchmarks" / "results" / "fsi" \
-            / f"{scene}_mu{mu:g}_r{resolution}" / "run.json"
+        damping = CASES[name][3]
+        run_json = _sweep_run(name) / "run.json"
         if name in rows or damping is not None or ROUNDED in name or not run_json.is_file():
             continue
         stored = json.loads(run_json.read_text(encoding="utf-8"))
@@ -429,9 +428,9 @@ def _write(out: Path, new: dict) -> dict:
         "runs": [rows[k] for k in sorted(rows, key=_order)],
         "damping_sensitivity": damping_sensitivity(rows),
         "ladder_costs": ladder_costs(rows),
-        "frame_sensitivity": frame_sensitivity(rows),
+        "frame_sensitivity": (sensitivity := frame_sensitivity(rows)),
         "ladder_estimates": ladder_estimates(rows),
-        "noise_check": (check := noise_check(rows)),
+        "noise_check": (check := noise_check(rows, sensitivity)),
         "ok": all(r["status"] == "ok" for r in rows.values()) and check["ok"]})
     return rows
 

@@ -71,6 +71,8 @@ COLUMNS = ["dim", "mu", "h_min", "t_min", "restitution", "energy_lost", "a_at_h_
            # when the minimum's position reached, and last left, its outermost, and how the
            # gap rings in between (dragkit.fsi.control.history.neck_plateau)
            "neck_arrival", "neck_departure", "neck_dips", "neck_wiggle", "neck_trend_lowest"]
+
+
 def neck_plateau(series: Path) -> dict:
     """:func:`dragkit.fsi.control.history.neck_plateau` of a run's series.csv (empty without
     the file: a run folder not kept here)."""
