@@ -37,7 +37,7 @@ from dragkit.fileio import read_csv_table
 from dragkit.fsi.control import adapt, checkpoint, driver
 from dragkit.fsi.control.history import RIM_X, neck_plateau
 from dragkit.fsi.control.records import parameters_digest
-from dragkit.fsi.io.ladder import estimate, noise_floor
+from dragkit.fsi.io.ladder import estimate, noise_floor, retimed, retimed_changes
 from dragkit.fsi.io.output import ESTIMATED, summary
 from dragkit.fsi.io.scene import load_scene
 
@@ -99,9 +99,21 @@ CASES = {
     "n3-mu1e-3-r1-frames": ("fsi-sweep-3d", 1e-3, 1, None),  # the floor at the lowest mu
     "n3-mu1e-3-r2": ("fsi-sweep-3d", 1e-3, 2, None),  # the sweep ladder's level 2, as a case
     "n3-mu1e-3-r2-damped": ("fsi-sweep-3d", 1e-3, 2, 0.05),
+    # level 1 on another time grid at every other viscosity of the sweeps: the ladder's
+    # replicate (dragkit.fsi.io.ladder.replicate), with the sweep's level 1 adopted
+    "n2-mu3e-2-r1": ("fsi-sweep", 0.03, 1, None),
+    "n2-mu3e-2-r1-frames": ("fsi-sweep", 0.03, 1, None),
+    "n2-mu3e-3-r1": ("fsi-sweep", 3e-3, 1, None),
+    "n2-mu3e-3-r1-frames": ("fsi-sweep", 3e-3, 1, None),
+    "n2-mu1e-3-r1-frames": ("fsi-sweep", 1e-3, 1, None),
+    "n3-mu3e-2-r1": ("fsi-sweep-3d", 0.03, 1, None),
+    "n3-mu3e-2-r1-frames": ("fsi-sweep-3d", 0.03, 1, None),
+    "n3-mu3e-3-r1": ("fsi-sweep-3d", 3e-3, 1, None),
+    "n3-mu3e-3-r1-frames": ("fsi-sweep-3d", 3e-3, 1, None),
 }
 # the frame times of the "-frames" cases: the shipped ones with 0.3 and 0.45 added (before
-# the contact at t ~ 0.6; a frame ends a step on its time, so the steps after it differ)
+# the contact at t ~ 0.6; a frame ends a step on its time, so the steps after it differ):
+# the ladder's retimed run (dragkit.fsi.io.ladder.retimed; derived_scene checks it)
 FRAMES = "[0.2, 0.3, 0.4, 0.45, 0.5, 0.55, 0.6, 0.65, 0.7, 0.8, 1.0, 1.2, 1.6, 2.0]"
 # "-rounded" cases: a diagnostic variant of dragkit.fsi.control.adapt.requests, whose sizes
 # are rounded down to powers of 2^(-1/2) of the edge's length. Two time grids that refine a
@@ -139,6 +151,10 @@ def derived_scene(name: str, work: Path) -> Path:
     work.mkdir(parents=True, exist_ok=True)
     path = work / f"{name}.toml"
     path.write_text(text, encoding="utf-8")
+    if name.endswith("-frames"):  # the ladder's retimed run of its partner, by one rule
+        (perturbed,) = load_scene(path).parameters
+        (partner,) = load_scene(derived_scene(name.removesuffix("-frames"), work)).parameters
+        assert perturbed == retimed(partner), f"{name} is not the retimed run of its partner"
     return path
 
 
@@ -254,6 +270,17 @@ def _checkpoint(name: str):
     return checkpoint.load(path, _params(name)) if path.is_file() else None
 
 
+def retimed_checkpoint(params) -> Path | None:
+    """The checkpoint here of the "-frames" case whose parameters are ``params`` (a ladder's
+    retimed run, benchmarks.fsi_sweep adopts it), None without one."""
+    for name in CASES:
+        if name.endswith("-frames") and ROUNDED not in name and (WORK / f"{name}.ckpt").is_file():
+            (case,) = load_scene(derived_scene(name, WORK)).parameters
+            if case == params:
+                return WORK / f"{name}.ckpt"
+    return None
+
+
 def _sweep_run(name: str) -> Path:
     """The folder of the sweep's run with the case's scene, viscosity and level."""
     scene, mu, resolution, _ = CASES[name]
@@ -263,9 +290,13 @@ def _sweep_run(name: str) -> Path:
 def noise_check(rows: dict, sensitivity: list[dict]) -> dict:
     """Does the ladder's noise floor (dragkit.fsi.io.ladder.noise_floor, of the unperturbed
     run, with its rim's wiggle) cover what another time grid moved each result by, at levels
-    1 and 2? Per pair and result the change over the floor; the calibrated part of the floor
-    is SAFETY times the largest change of the ladders it was calibrated on, so those give at
-    most 1 / SAFETY there, and the other viscosities check it. Each run's estimate adds its
+    1 and 2? Per pair and result the change over the floor, as the ladder has it: the larger
+    of the calibrated share and the change of level 1 run again on another time grid (the
+    ladder's retimed run, the "-frames" case at level 1), where that pair is here. A level-1
+    pair is its own retimed run (``own``: at most 1 / SAFETY by construction); a level-2
+    pair checks the rule (``independent``). ``change_over_shares``: over the calibrated
+    shares alone, which are SAFETY times the largest change of the ladders they were
+    calibrated on (at most 1 / SAFETY there). Each run's estimate adds its
     own sampling term of h_min and t_min (where the vertex of the parabola through the lowest
     samples lies from its lowest sample), so the allowance adds both runs' terms to the
     floor; a row has the term as the distance to the lowest sample of the minimum's mechanism
@@ -273,30 +304,43 @@ def noise_check(rows: dict, sensitivity: list[dict]) -> dict:
     ``sensitivity``: :func:`frame_sensitivity` of the rows."""
     ratios, wiggles = [], []
     for entry in sensitivity:
-        if entry["resolution"] not in (1, 2):
+        if entry["resolution"] not in (1, 2) or ROUNDED in entry["case"]:
             continue
         row, other = rows[entry["case"]], rows[entry["compared"]]
         params = _params(entry["case"])
         neck = ringing(entry["case"])
         wiggle = neck.get("neck_wiggle", 0.0)
-        floor = noise_floor(row, params.dim, params.radius, neck)
+        level_1 = entry["case"].replace("-r2", "-r1")
+        changes = retimed_changes(rows[level_1], rows[level_1 + "-frames"]) \
+            if level_1 + "-frames" in rows else None
+        floor = noise_floor(row, params.dim, params.radius, neck, changes)
+        shares = noise_floor(row, params.dim, params.radius, neck)
+        sampling = dict.fromkeys(SENSITIVE, 0.0)
         for run in (row, other):
             rim = (run.get("x_min") or 0.0) > RIM_X * params.radius
             for key, sample in (("h_min", "h_rim" if rim else "h_axis"),
                                 ("t_min", "t_rim" if rim else "t_axis")):
                 if run.get(key) is not None and run.get(sample) is not None:
-                    floor[key] += abs(run[key] - run[sample])
+                    sampling[key] += abs(run[key] - run[sample])
         for key in SENSITIVE:
             a, b = row.get(key), other.get(key)
-            if a is not None and b is not None and floor[key] > 0:
+            if a is not None and b is not None and shares[key] + sampling[key] > 0:
                 ratios.append({"case": entry["case"], "result": key,
-                               "change_over_floor": abs(b - a) / floor[key]})
+                               "own": entry["resolution"] == 1 and changes is not None,
+                               "independent": entry["resolution"] == 2 and changes is not None,
+                               "change_over_floor": abs(b - a) / (floor[key] + sampling[key]),
+                               "change_over_shares": abs(b - a) / (shares[key] + sampling[key])})
         if wiggle and row.get("h_rim") and other.get("h_rim"):
             wiggles.append({"case": entry["case"], "neck_wiggle": wiggle,
                             "h_rim_change_over_wiggle":
                                 abs(other["h_rim"] / row["h_rim"] - 1.0) / wiggle})
     worst = max(ratios, key=lambda r: r["change_over_floor"], default=None)
+    checked = [r for r in ratios if r["independent"]]
     return {"ok": worst is None or worst["change_over_floor"] <= 1.0, "largest": worst,
+            "largest_independent": max(checked, key=lambda r: r["change_over_floor"],
+                                       default=None),
+            "largest_over_shares": max(ratios, key=lambda r: r["change_over_shares"],
+                                       default=None),
             "ratios": ratios, "wiggles": wiggles}
 
 

@@ -1,7 +1,8 @@
 """Is the full model's error estimate honest? Its ladder against runs finer than the ladder.
 
-The estimate of ``dragkit simulate --rtol`` (dragkit.fsi.io.ladder: levels 0, 1, 2) on two
-cases with a better answer than the ladder's finest level:
+The estimate of ``dragkit simulate --rtol`` (dragkit.fsi.io.ladder: levels 0, 1, 2, and
+level 1 again on another time grid, its retimed run) on two cases with a better answer than
+the ladder's finest level:
 
 * paper: the paper's §4.2 run (scenes/fsi-paper.toml: N = 2, R = 0.2, mu = 0.1), on to
   the restitution (t_end 2, stopping back at the initial gap), frames at t = 0.6, 0.7;
@@ -31,7 +32,7 @@ from __future__ import annotations
 import dataclasses
 import json
 
-from dragkit.fsi.io.ladder import DEFAULT_LEVELS, ladder_row, ladder_scene
+from dragkit.fsi.io.ladder import DEFAULT_LEVELS, ladder_rows, ladder_scene
 from dragkit.fsi.io.runs import simulate
 from dragkit.fsi.io.scene import load_scene
 from dragkit.testing.rigid_limit import rigid_gap, stiff_ball_parameters
@@ -77,9 +78,10 @@ def run(args) -> dict:
             case, lambda: rigid_scene(QUICK_T_END if args.quick else 0.3))()
         levels = (0, 1) if args.quick else DEFAULT_LEVELS
         runs = simulate(ladder_scene(scene, levels), folder, jobs=args.jobs, resume=True)
-        row = ladder_row(runs)
+        (row,) = ladder_rows(scene, runs)  # with the retimed level's change in its floor
         reference = _reference(case, scene, runs, folder, args)
-        cost = {f"r{run.result.parameters.resolution}": run.result.seconds for run in runs}
+        cost = {run.label.removeprefix(f"{scene.name}_mu{scene.parameters[0].mu:g}_"):
+                run.result.seconds for run in runs}
         cases[case] = {"levels": list(levels), "status": [run.result.status for run in runs],
                        "adapt": runs[-1].result.parameters.adapt,
                        "seconds": cost, "results": _compared(row, reference)}

@@ -39,6 +39,7 @@ from __future__ import annotations
 import dataclasses
 import json
 import math
+import shutil
 from pathlib import Path
 
 import numpy as np
@@ -50,12 +51,12 @@ from dragkit.fsi.control.regime import legendre_restitution
 from dragkit.fsi.io.figures import write_figures
 from dragkit.fsi.io.ladder import ladder_rows, ladder_scene, levels_for, run_ladder
 from dragkit.fsi.io.reduced_comparison import reduced_runs
-from dragkit.fsi.io.runs import ended, simulate, stored
+from dragkit.fsi.io.runs import checkpoint_dir, ended, run_label, simulate, stored
 from dragkit.fsi.io.scene import load_scene
 from dragkit.plots.fsi_restitution import plot_restitution
 
 from . import harness
-from ._fsi import SCENES, parser, publish, quick_scene, results_dir, row
+from ._fsi import SCENES, is_real, parser, publish, quick_scene, results_dir, row
 
 SCENE_OF_DIM = {2: "fsi-sweep.toml", 3: "fsi-sweep-3d.toml"}  # the shipped sweep scenes
 COLUMNS = ["dim", "mu", "h_min", "t_min", "restitution", "energy_lost", "a_at_h_min",
@@ -70,7 +71,10 @@ COLUMNS = ["dim", "mu", "h_min", "t_min", "restitution", "energy_lost", "a_at_h_
            "time_near_wall", "peak_film_pressure",
            # when the minimum's position reached, and last left, its outermost, and how the
            # gap rings in between (dragkit.fsi.control.history.neck_plateau)
-           "neck_arrival", "neck_departure", "neck_dips", "neck_wiggle", "neck_trend_lowest"]
+           "neck_arrival", "neck_departure", "neck_dips", "neck_wiggle", "neck_trend_lowest",
+           # the level run again on another time grid, whose changes enter the noise floor
+           # (dragkit.fsi.io.ladder.retimed; nan: none, the calibrated shares alone)
+           "retimed_level"]
 
 
 def neck_plateau(series: Path) -> dict:
@@ -212,6 +216,8 @@ def _ladder_rows(dim: int, args, previous: dict) -> list[dict]:
         scene = dataclasses.replace(scene, parameters=complete)
         found = ladder_rows(scene, runs)  # the complete viscosities' runs
     else:
+        if is_real(args) and not args.fresh:  # the real core's runs, not a stand-in's
+            adopt_retimed(scene, levels, args.out)
         runs, found = run_ladder(scene, levels, args.out, jobs=args.jobs,
                                  resume=not args.fresh, driver=args.driver)
     finest = {run.result.parameters.mu: run for run in runs
@@ -220,9 +226,38 @@ def _ladder_rows(dim: int, args, previous: dict) -> list[dict]:
     rows = [r | {"dim": dim, "scene": scene.name,
                  "passed_minimum": finest[r["mu"]].result.passed_minimum,
                  "seconds_per_step": r["seconds"] / max(r["steps"], 1),
-                 "reduced_restitution": reduced.get(r["mu"])}
+                 "reduced_restitution": reduced.get(r["mu"]),
+                 "retimed_level": r["retimed"]["resolution"] if r["retimed"]["changes"]
+                 else None}
             | neck_plateau(_series(finest[r["mu"]])) for r in found]
     return rows + carried
+
+
+def adopt_retimed(scene, levels, out: Path) -> list[str]:
+    """The ladder's retimed runs (dragkit.fsi.io.ladder.retimed) that benchmarks.
+    bench_fsi_adapt has made as its "-frames" cases, the same parameters: their checkpoints
+    are copied into the sweep's store, where the ladder resumes them (to their end, in no
+    step when they had finished) rather than running them twice. The labels adopted; a run
+    the store has already is left as it is."""
+    from dragkit.fileio import atomic_path
+
+    from .bench_fsi_adapt import retimed_checkpoint
+
+    ladder = ladder_scene(scene, levels)
+    store = checkpoint_dir(ladder, out)
+    adopted = []
+    for params in ladder.retimed:
+        label = run_label(ladder, params)
+        if any((store / f"{label}{end}").exists() for end in (".done", ".ckpt")):
+            continue
+        source = retimed_checkpoint(params)
+        if source is not None:
+            store.mkdir(parents=True, exist_ok=True)
+            with atomic_path(store / f"{label}.ckpt") as tmp:
+                shutil.copyfile(source, tmp)
+            adopted.append(label)
+            print(f"{label}: the checkpoint of {source.name} (bench_fsi_adapt), resumed")
+    return adopted
 
 
 def _single_rows(dim: int, args, previous: dict) -> list[dict]:

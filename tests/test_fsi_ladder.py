@@ -109,6 +109,45 @@ def test_a_ringing_rim_widens_its_own_floor():
     assert rigid["h_min"] == rigid["h_axis"] == 0.0
 
 
+def test_the_retimed_run_lands_two_more_steps_before_the_contact():
+    # the shipped sweeps' frames 0.2, 0.4, 0.5, ... take 0.3 and 0.45 (the contact starts at
+    # t ~ 0.6): the "-frames" cases the shares were calibrated on
+    import dataclasses
+
+    from dragkit.fsi.io.scene import load_scene
+    from dragkit.shipped import shipped_dir
+
+    for name in ("fsi-sweep.toml", "fsi-sweep-3d.toml"):
+        params = load_scene(shipped_dir("scenes") / name).parameters[-1]
+        again = ladder.retimed(params)
+        assert set(again.snapshot_times) - set(params.snapshot_times) == {0.3, 0.45}
+        assert again == dataclasses.replace(params, snapshot_times=again.snapshot_times)
+    # frames 1, 2, ... 7 of t_end = 8 take 1.5 and 2.5; a single frame takes the middle of
+    # what follows it, no frame the middle of the run
+    plain = dataclasses.replace(params, t_end=8.0, snapshot_times=tuple(range(1, 8)))
+    assert ladder.retimed(plain).snapshot_times == (1, 1.5, 2, 2.5, 3, 4, 5, 6, 7)
+    assert ladder.retimed(dataclasses.replace(plain, snapshot_times=(2.0,))).snapshot_times \
+        == (2.0, 5.0)
+    assert ladder.retimed(dataclasses.replace(plain, snapshot_times=())).snapshot_times == (4.0,)
+
+
+def test_a_retimed_run_that_moved_a_result_more_than_its_share_sets_its_floor():
+    # N = 3 at mu = 1e-3, level 1 and its retimed run (benchmarks/results/fsi_adapt.json,
+    # n3-mu1e-3-r1 and -frames): the restitution moved 2.0e-4 of itself, where the
+    # calibrated share is 3.7e-5; the energy lost moved less than its share of 3.9e-4
+    level = {"restitution": 0.98, "energy_lost": 0.03, "h_min": 1e-4, "x_min": 0.07}
+    other = level | {"restitution": 0.98 * (1 + 2.0e-4), "energy_lost": 0.03 * (1 + 1e-4)}
+    changes = ladder.retimed_changes(level, other)
+    assert changes["restitution"] == pytest.approx(2.0e-4)
+    assert changes["h_min"] == 0.0 and "h_axis" not in changes  # a missing result: none
+    floor = ladder.noise_floor(level, 3, 0.2, changes=changes)
+    assert floor["restitution"] == pytest.approx(ladder.SAFETY * 2.0e-4 * 0.98)
+    shares = ladder.noise_floor(level, 3, 0.2)
+    assert floor["energy_lost"] == shares["energy_lost"]  # the share, the larger
+    assert floor["h_min"] == shares["h_min"]
+    assert ladder.retimed_changes({"x_min": 0.0}, {"x_min": 0.01}) == {}  # no relative change
+
+
 def test_levels_that_do_not_converge_are_bounded_by_their_spread():
     # differences of both signs (the sampling noise of h_min at level 0 did this) or two
     # levels only: SAFETY x the largest difference, no order
@@ -160,14 +199,21 @@ def test_rtol_runs_each_level_as_a_run_of_its_own_with_errors_in_the_json(capsys
         for key in ("h_min", "t_min", "restitution", "energy_lost", "x_min"):
             assert f"{key}_error" in row
         assert row["h_min_error"] is not None and math.isfinite(row["h_min_error"])
+        # level 1 again on another time grid: two more frame times, its own run
+        assert row["retimed"]["label"].endswith("_r1_retimed")
+        assert row["retimed"]["status"] == "ok"
+        # the stand-in's bounce ignores the frame times: another grid moves nothing
+        assert row["retimed"]["changes"]["h_min"] == 0.0
     # one folder and one lock per level: the one-writer rule holds per level
     assert sorted(p.name for p in out.iterdir() if p.name.startswith("fake_mu0.1")) == [
-        "fake_mu0.1_r0", "fake_mu0.1_r1", "fake_mu0.1_r2"]
-    assert len(fake.CALLS) == 6
+        "fake_mu0.1_r0", "fake_mu0.1_r1", "fake_mu0.1_r1_retimed", "fake_mu0.1_r2"]
+    assert len(fake.CALLS) == 8
+    grids = {len(call["frame_times"]) for call in fake.CALLS}
+    assert len(grids) == 2 and max(grids) == min(grids) + 2
     # resumed: every level reused, none run again
     code = main(["simulate", str(scene), "--rtol", "0.05", "--out", str(out), "--json",
                  "--resume"])
-    assert code == 0 and len(fake.CALLS) == 6
+    assert code == 0 and len(fake.CALLS) == 8
 
 
 def test_an_rtol_below_the_noise_floor_says_no_finer_ladder_reaches_it(capsys, tmp_path,

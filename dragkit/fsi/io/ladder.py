@@ -5,7 +5,9 @@
 quarters the local error tolerance and refines the fluid mesh; :mod:`dragkit.fsi.control.
 driver`). Each level is a run of its own, labelled ``SCENE_muMU_rLEVEL``: the runs are
 independent tasks (``jobs``, ``scheduler``), each resumes after a kill, and the one-writer
-rule of :mod:`.runs` holds per level.
+rule of :mod:`.runs` holds per level. The finest level but one runs a second time on another
+time grid (:func:`retimed`, labelled ``SCENE_muMU_rLEVEL_retimed``): what that moves each
+result by is the run's own measure of its noise, which enters the floor below.
 
 For every estimated result q (:data:`dragkit.fsi.io.output.ESTIMATED`: h_min, t_min, the
 restitution, ...), the ladder's values q_0, q_1, q_2 (coarsest first) give
@@ -21,7 +23,8 @@ restitution, ...), the ladder's values q_0, q_1, q_2 (coarsest first) give
 plus the sampling uncertainty of the finest run (:func:`sampling_uncertainty`: where its
 samples fall decides h_min, t_min and the restitution to within a step), plus the runs'
 noise floor (:func:`noise_floor`): what another time grid moves the finest level by, which
-three levels of one time grid need not show. The value reported is the finest level's: no
+three levels of one time grid need not show, taken as the larger of a calibrated share and
+the retimed run's own change. The value reported is the finest level's: no
 extrapolation, whose gain the noise would not carry. SAFETY is calibrated on runs finer
 than their ladders (``python -m benchmarks.bench_fsi_ladder``, results in
 benchmarks/results/fsi_ladder.json), the floor on ladders run on two time grids
@@ -36,15 +39,18 @@ from collections.abc import Sequence
 
 from ...errors import InputError
 from ..control.history import RIM_X, neck_plateau
+from ..control.records import FSIParameters
 from .output import ESTIMATED, summary
 from .runs import FSIRun, simulate
 from .scene import FSIScene
 
 __all__ = ["DEFAULT_LEVELS", "FINEST_LEVEL", "MIN_RTOL", "NOISE", "SAFETY", "Estimate",
            "estimate", "is_level", "ladder_scene", "ladder_rows", "levels_for", "meets",
-           "noise_floor", "run_ladder", "sampling_uncertainty"]
+           "noise_floor", "retimed", "retimed_changes", "run_ladder", "sampling_uncertainty"]
 
-DEFAULT_LEVELS = (0, 1, 2)  # the ladder of --rtol: 3 levels, 2-7x the cost of level 1
+# the ladder of --rtol: 3 levels and level 1 again on another time grid, 3-8x the cost of
+# level 1 (benchmarks/results/fsi_adapt.json, ladder_costs: levels 0-2 are 5x at N = 3)
+DEFAULT_LEVELS = (0, 1, 2)
 FINEST_LEVEL = 3  # run.resolution's finest level (0 coarse ... 3 finest)
 # multiplies the ladder's error. Calibrated (benchmarks/results/fsi_ladder.json): the
 # distance to the better answer over the estimate is at most 0.41 (the rigid limit's h, with
@@ -76,7 +82,10 @@ MIN_RTOL = 3e-2
 # refinements' sizes rounded (the "-rounded" cases, level 1), both grids built the same
 # meshes up to t = 0.68, their axis gaps were 0.55 % apart by then, and h_axis moved 2.3 %.
 # The floor is SAFETY times this, times the value; h_min, t_min and x_min take the noise of
-# the mechanism their point belongs to (axis or rim, :data:`.history.RIM_X`).
+# the mechanism their point belongs to (axis or rim, :data:`.history.RIM_X`). Where the run's
+# own retimed level moved a result by more, that change is the share: at mu <= 1e-3 the
+# restitution, the energy lost and the N = 2 axis gap moved up to 2.6 times the floor of
+# these shares (noise_check there), and no one share covers mu = 0.1 and 1e-3 alike.
 NOISE = {
     2: {"h_axis": 3.0e-3, "t_axis": 2.8e-5, "h_rim": 2.4e-4, "t_rim": 1.1e-3, "x_rim": 1.2e-3,
         "restitution": 5.9e-5, "impact_restitution": 5.4e-5, "energy_lost": 1.1e-3},
@@ -109,10 +118,13 @@ def estimate(values: Sequence[float | None], noise: float = 0.0) -> Estimate:
     return Estimate(finest, SAFETY * max(abs(x) for x in d) + noise, None, "spread")
 
 
-def noise_floor(row: dict, dim: int, radius: float, neck: dict | None = None) -> dict:
+def noise_floor(row: dict, dim: int, radius: float, neck: dict | None = None,
+                changes: dict | None = None) -> dict:
     """SAFETY NOISE[dim] |value| per ESTIMATED result of a run's summary ``row`` (0 where the
     value is missing); h_min, t_min and x_min by the mechanism of the lowest point, the
-    axis's within RIM_X ``radius`` of it, else the rim's. ``neck``: the run's
+    axis's within RIM_X ``radius`` of it, else the rim's. ``changes``: the relative change
+    per result when a level was run again on another time grid (:func:`retimed_changes`),
+    the share instead where it is larger. ``neck``: the run's
     :func:`.history.neck_plateau` (None: not known, and the whole floor applies). Where it
     is empty, the lowest point never left the axis: no contact closed in on it, and the
     axis takes no floor (the rigid limit). The rim's gap takes the run's own wiggle where
@@ -132,8 +144,34 @@ def noise_floor(row: dict, dim: int, radius: float, neck: dict | None = None) ->
     out = {}
     for key in ESTIMATED:
         value = row.get(key)
-        relative = noise.get(mechanism.get(key, key), 0.0)
+        relative = max(noise.get(mechanism.get(key, key), 0.0), (changes or {}).get(key, 0.0))
         out[key] = SAFETY * relative * abs(value) if value is not None else 0.0
+    return out
+
+
+def retimed(params: FSIParameters) -> FSIParameters:
+    """The run on another time grid: the frame times (``snapshot_times``) and the midpoints
+    of the two intervals after the first frame time (of 0, the frame times and t_end; to 12
+    digits). A frame ends a step on its time, so every step after the first added frame lands
+    elsewhere, while the physics, the meshes' rule and the tolerances stay the run's. The
+    shipped sweeps' frames 0.2, 0.4, 0.5, ... take 0.3 and 0.45, before the contact at t ~ 0.6
+    (the "-frames" cases of benchmarks/bench_fsi_adapt.py, which calibrated NOISE); frames
+    only after the contact would leave it on the run's own grid."""
+    times = sorted({0.0, *params.snapshot_times, params.t_end})
+    intervals = list(zip(times, times[1:]))
+    added = {float(f"{0.5 * (a + b):.12g}") for a, b in intervals[1:3] or intervals[:1]}
+    return dataclasses.replace(
+        params, snapshot_times=tuple(sorted({*params.snapshot_times, *added})))
+
+
+def retimed_changes(level: dict, other: dict) -> dict:
+    """|other / level - 1| per ESTIMATED result of two summaries (the level and its retimed
+    run), where both have it and the level's is not 0."""
+    out = {}
+    for key in ESTIMATED:
+        a, b = level.get(key), other.get(key)
+        if a is not None and b is not None and math.isfinite(a) and math.isfinite(b) and a:
+            out[key] = abs(b / a - 1.0)
     return out
 
 
@@ -189,11 +227,15 @@ def levels_for(rtol: float | None, levels: Sequence[int] | None) -> tuple[int, .
     return levels
 
 
-def ladder_scene(scene: FSIScene, levels: Sequence[int]) -> FSIScene:
-    """The scene's runs at every level, each a run of its own (labelled by its level)."""
+def ladder_scene(scene: FSIScene, levels: Sequence[int], retime: bool = True) -> FSIScene:
+    """The scene's runs at every level, each a run of its own (labelled by its level), and
+    with ``retime`` (and two levels or more) the finest level but one again on another time
+    grid (:func:`retimed`)."""
     runs = tuple(dataclasses.replace(p, resolution=level) for p in scene.parameters
                  for level in levels)
-    return dataclasses.replace(scene, parameters=runs, ladder=True)
+    again = tuple(retimed(dataclasses.replace(p, resolution=levels[-2]))
+                  for p in scene.parameters) if retime and len(levels) >= 2 else ()
+    return dataclasses.replace(scene, parameters=runs + again, ladder=True, retimed=again)
 
 
 def run_ladder(scene: FSIScene, levels: Sequence[int], out_dir=None, **options
@@ -206,11 +248,17 @@ def run_ladder(scene: FSIScene, levels: Sequence[int], out_dir=None, **options
 
 
 def ladder_rows(scene: FSIScene, runs: Sequence[FSIRun]) -> list[dict]:
-    """One :func:`ladder_row` per viscosity of ``scene`` from the ladder's ``runs``."""
+    """One :func:`ladder_row` per viscosity of ``scene`` from the ladder's ``runs`` (its
+    levels, and its retimed run where there is one)."""
+    by_parameters = {run.result.parameters: run for run in runs}
     rows = []
     for params in scene.parameters:
-        mine = [run for run in runs if run.result.parameters.mu == params.mu]
-        rows.append(ladder_row(sorted(mine, key=lambda r: r.result.parameters.resolution)))
+        levels = sorted({run.result.parameters.resolution for run in runs})
+        mine = [by_parameters[p] for p in (dataclasses.replace(params, resolution=k)
+                                           for k in levels) if p in by_parameters]
+        again = [by_parameters[p] for p in (retimed(dataclasses.replace(params, resolution=k))
+                                            for k in levels) if p in by_parameters]
+        rows.append(ladder_row(mine, again[0] if again else None))
     return rows
 
 
@@ -220,19 +268,21 @@ def meets(row: dict, rtol: float) -> bool:
     return error is not None and value is not None and error <= rtol * abs(value)
 
 
-def ladder_row(runs: Sequence[FSIRun]) -> dict:
-    """One viscosity's row from its runs (coarsest first)."""
+def ladder_row(runs: Sequence[FSIRun], again: FSIRun | None = None) -> dict:
+    """One viscosity's row from its runs (coarsest first) and ``again``, a level's retimed
+    run (None: none, and the floor is the calibrated shares')."""
     summaries = [summary(run.result) for run in runs]
     finest = runs[-1].result
     p = finest.parameters
     samples = finest.samples
     neck = neck_plateau([s.t for s in samples], [s.h for s in samples],
                         [s.x_min for s in samples])
-    floor = noise_floor(summaries[-1], p.dim, p.radius, neck)
+    repeated = _retimed_record(runs, summaries, again)
+    floor = noise_floor(summaries[-1], p.dim, p.radius, neck, repeated["changes"])
     noise = {key: value + floor[key] for key, value in sampling_uncertainty(finest).items()}
     row = {"label": runs[-1].label, **summaries[-1], "levels": [
         {"resolution": run.result.parameters.resolution, "label": run.label, **s}
-        for run, s in zip(runs, summaries)], "noise_floor": floor}
+        for run, s in zip(runs, summaries)], "noise_floor": floor, "retimed": repeated}
     complete = all(run.result.success for run in runs)
     for key in ESTIMATED:
         found = estimate([s[key] for s in summaries], noise[key]) if complete else \
@@ -243,3 +293,18 @@ def ladder_row(runs: Sequence[FSIRun]) -> dict:
         row["message"] = (f"{row['message']}; no estimate: a level did not finish (status "
                           f"{', '.join(run.result.status for run in runs)})")
     return row
+
+
+def _retimed_record(runs: Sequence[FSIRun], summaries: Sequence[dict],
+                    again: FSIRun | None) -> dict:
+    """The row's ``retimed``: the retimed run's label, level and status, and ``changes``
+    (:func:`retimed_changes` against its level; None without a finished retimed run)."""
+    if again is None:
+        return {"label": None, "resolution": None, "status": None, "changes": None}
+    level = again.result.parameters.resolution
+    same = [s for run, s in zip(runs, summaries)
+            if run.result.parameters.resolution == level and run.result.success]
+    changes = retimed_changes(same[0], summary(again.result)) \
+        if same and again.result.success else None
+    return {"label": again.label, "resolution": level, "status": again.result.status,
+            "changes": changes}

@@ -35,7 +35,8 @@ from ..control.records import RunResult, parameters_digest
 from .scene import FSIScene
 from .worker import DRIVER, RunTask, run_task
 
-__all__ = ["FSIRun", "checkpoint_dir", "ended", "make_tasks", "run_label", "simulate", "stored"]
+__all__ = ["RETIMED", "FSIRun", "checkpoint_dir", "ended", "make_tasks", "run_label", "simulate",
+           "stored"]
 
 Progress = Callable[[str, float, float], None]  # progress(label, t, t_end)
 
@@ -55,11 +56,19 @@ class FSIRun:
         return self.result.success
 
 
+RETIMED = "retimed"  # marks the label of a ladder's level run again on another time grid
+
+
 def run_label(scene: FSIScene, params) -> str:
     """The run's name in files: ``SCENE_muMU``; ``SCENE_muMU_rLEVEL`` for a run of a ladder
-    of resolutions (:mod:`.ladder`: each level is a run of its own)."""
+    of resolutions (:mod:`.ladder`: each level is a run of its own), and
+    ``SCENE_muMU_rLEVEL_retimed`` for the ladder's level repeated on another time grid
+    (``scene.retimed``, :func:`.ladder.retimed`)."""
     label = f"{scene.name}_mu{params.mu:g}"
-    return f"{label}_r{params.resolution}" if scene.ladder else label
+    if not scene.ladder:
+        return label
+    label = f"{label}_r{params.resolution}"
+    return f"{label}_{RETIMED}" if params in scene.retimed else label
 
 
 def checkpoint_dir(scene: FSIScene, out_dir: str | Path | None) -> Path:

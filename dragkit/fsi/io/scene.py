@@ -196,6 +196,9 @@ class FSIScene(TitledScene):
     parameters: tuple[FSIParameters, ...]
     declared: frozenset[str]  # dotted keys present in the file ("effects.body_force", ...)
     ladder: bool = False  # the runs are the levels of a ladder of resolutions (.ladder)
+    # of a ladder: the runs that repeat a level on another time grid (.ladder.retimed), for
+    # the noise floor; labelled apart from the level they repeat
+    retimed: tuple[FSIParameters, ...] = ()
 
     model: ClassVar[str] = "fsi"
 
