@@ -226,6 +226,30 @@ def damping_sensitivity(rows: dict) -> list[dict]:
     return _changes(rows, "-damped")
 
 
+def rerun_sensitivity(rows: dict) -> list[dict]:
+    """Per case this benchmark ran itself (not adopted) whose sweep run has the same
+    parameters (their SHA-256): how far the sweep's run, made by an earlier version of the
+    code (before PARDISO took the larger solves, among others), lies from it, relative, and
+    its summary (``other``). Same physics, same time-step rule: another draw of the runs'
+    noise, from round-off, which noise_check tests the floor on as well."""
+    found = []
+    for name, row in rows.items():
+        run_json = _sweep_run(name) / "run.json"
+        if row.get("source") or CASES[name][3] is not None or "-frames" in name or \
+                ROUNDED in name or not run_json.is_file():
+            continue
+        stored = json.loads(run_json.read_text(encoding="utf-8"))
+        if stored.get("parameters_sha256") != parameters_digest(_params(name)):
+            continue
+        other = {key: stored.get(key) for key in SENSITIVE}
+        found.append({"case": name, "compared": f"the sweep's run {stored['run']}",
+                      "mu": row["mu"], "dim": row["dim"], "resolution": row["resolution"],
+                      "other": other, **{f"{key}_change": (other[key] / row[key] - 1.0)
+                                         if row.get(key) and other[key] else None
+                                         for key in SENSITIVE}})
+    return found
+
+
 def frame_sensitivity(rows: dict) -> list[dict]:
     """Per "-frames" case with its unperturbed partner: the relative change of the minima
     and the restitutions; for the "-rounded" pairs, how long their meshes stayed the same."""
@@ -287,26 +311,30 @@ def _sweep_run(name: str) -> Path:
     return harness.ROOT / "benchmarks" / "results" / "fsi" / f"{scene}_mu{mu:g}_r{resolution}"
 
 
-def noise_check(rows: dict, sensitivity: list[dict]) -> dict:
+def noise_check(rows: dict, sensitivity: list[dict], reruns: list[dict] = ()) -> dict:
     """Does the ladder's noise floor (dragkit.fsi.io.ladder.noise_floor, of the unperturbed
     run, with its rim's wiggle) cover what another time grid moved each result by, at levels
     1 and 2? Per pair and result the change over the floor, as the ladder has it: the larger
     of the calibrated share and the change of level 1 run again on another time grid (the
     ladder's retimed run, the "-frames" case at level 1), where that pair is here. A level-1
     pair is its own retimed run (``own``: at most 1 / SAFETY by construction); a level-2
-    pair checks the rule (``independent``). ``change_over_shares``: over the calibrated
-    shares alone, which are SAFETY times the largest change of the ladders they were
-    calibrated on (at most 1 / SAFETY there). Each run's estimate adds its
+    pair checks the rule (``independent``), and so does every pair of ``reruns``
+    (:func:`rerun_sensitivity`: the same run by an earlier version of the code) at level 1
+    or 2, whose floor takes the level-1 pair of another time grid. ``change_over_shares``:
+    over the calibrated shares alone, which are SAFETY times the largest change of the
+    ladders they were calibrated on (at most 1 / SAFETY there). Each run's estimate adds its
     own sampling term of h_min and t_min (where the vertex of the parabola through the lowest
     samples lies from its lowest sample), so the allowance adds both runs' terms to the
     floor; a row has the term as the distance to the lowest sample of the minimum's mechanism
     (h_axis or h_rim). ``wiggles``: the rim's change over the run's neck_wiggle;
     ``sensitivity``: :func:`frame_sensitivity` of the rows."""
     ratios, wiggles = [], []
-    for entry in sensitivity:
+    for entry in [*sensitivity, *reruns]:
         if entry["resolution"] not in (1, 2) or ROUNDED in entry["case"]:
             continue
-        row, other = rows[entry["case"]], rows[entry["compared"]]
+        rerun = "other" in entry
+        row = rows[entry["case"]]
+        other = entry["other"] if rerun else rows[entry["compared"]]
         params = _params(entry["case"])
         neck = ringing(entry["case"])
         wiggle = neck.get("neck_wiggle", 0.0)
@@ -325,9 +353,12 @@ def noise_check(rows: dict, sensitivity: list[dict]) -> dict:
         for key in SENSITIVE:
             a, b = row.get(key), other.get(key)
             if a is not None and b is not None and shares[key] + sampling[key] > 0:
-                ratios.append({"case": entry["case"], "result": key,
-                               "own": entry["resolution"] == 1 and changes is not None,
-                               "independent": entry["resolution"] == 2 and changes is not None,
+                ratios.append({"case": entry["case"], "compared": entry["compared"],
+                               "result": key,
+                               "own": entry["resolution"] == 1 and changes is not None
+                               and not rerun,
+                               "independent": (entry["resolution"] == 2 or rerun)
+                               and changes is not None,
                                "change_over_floor": abs(b - a) / (floor[key] + sampling[key]),
                                "change_over_shares": abs(b - a) / (shares[key] + sampling[key])})
         if wiggle and row.get("h_rim") and other.get("h_rim"):
@@ -473,8 +504,9 @@ def _write(out: Path, new: dict) -> dict:
         "damping_sensitivity": damping_sensitivity(rows),
         "ladder_costs": ladder_costs(rows),
         "frame_sensitivity": (sensitivity := frame_sensitivity(rows)),
+        "rerun_sensitivity": (reruns := rerun_sensitivity(rows)),
         "ladder_estimates": ladder_estimates(rows),
-        "noise_check": (check := noise_check(rows, sensitivity)),
+        "noise_check": (check := noise_check(rows, sensitivity, reruns)),
         "ok": all(r["status"] == "ok" for r in rows.values()) and check["ok"]})
     return rows
 

@@ -131,20 +131,32 @@ def test_the_retimed_run_lands_two_more_steps_before_the_contact():
     assert ladder.retimed(dataclasses.replace(plain, snapshot_times=())).snapshot_times == (4.0,)
 
 
-def test_a_retimed_run_that_moved_a_result_more_than_its_share_sets_its_floor():
+def test_a_retimed_run_noisier_than_the_calibrated_ladders_scales_every_share():
     # N = 3 at mu = 1e-3, level 1 and its retimed run (benchmarks/results/fsi_adapt.json,
-    # n3-mu1e-3-r1 and -frames): the restitution moved 2.0e-4 of itself, where the
-    # calibrated share is 3.7e-5; the energy lost moved less than its share of 3.9e-4
-    level = {"restitution": 0.98, "energy_lost": 0.03, "h_min": 1e-4, "x_min": 0.07}
+    # n3-mu1e-3-r1 and -frames): the restitution moved 2.0e-4 of itself, 5.4 times its
+    # calibrated share of 3.7e-5; the energy lost moved less than its share
+    level = {"restitution": 0.98, "energy_lost": 0.03, "h_min": 1e-4, "x_min": 0.07,
+             "h_rim": 1e-4}
     other = level | {"restitution": 0.98 * (1 + 2.0e-4), "energy_lost": 0.03 * (1 + 1e-4)}
     changes = ladder.retimed_changes(level, other)
     assert changes["restitution"] == pytest.approx(2.0e-4)
     assert changes["h_min"] == 0.0 and "h_axis" not in changes  # a missing result: none
+    shares, ringing = ladder.noise_shares(3)
+    scale = ladder.noise_scale(shares, changes)
+    assert scale == pytest.approx(2.0e-4 / ladder.NOISE[3]["restitution"])
     floor = ladder.noise_floor(level, 3, 0.2, changes=changes)
     assert floor["restitution"] == pytest.approx(ladder.SAFETY * 2.0e-4 * 0.98)
-    shares = ladder.noise_floor(level, 3, 0.2)
-    assert floor["energy_lost"] == shares["energy_lost"]  # the share, the larger
-    assert floor["h_min"] == shares["h_min"]
+    # every other share is scaled with it: the results move together
+    quiet = ladder.noise_floor(level, 3, 0.2)
+    for key in ("energy_lost", "h_min", "h_rim"):
+        assert floor[key] == pytest.approx(scale * quiet[key])
+    # a rim that rings more than the scaled share takes its wiggle, which no scale multiplies
+    neck = {"neck_arrival": 0.6, "neck_departure": 0.7, "neck_wiggle": 0.05}
+    ringing = ladder.noise_floor(level, 3, 0.2, neck, changes)
+    assert ringing["h_rim"] == ringing["h_min"] == pytest.approx(ladder.SAFETY * 0.05 * 1e-4)
+    # a retimed run that moved nothing beyond the shares leaves them as they are
+    assert ladder.noise_scale(shares, {"restitution": 1e-6}) == 1.0
+    assert ladder.noise_floor(level, 3, 0.2, changes={"restitution": 1e-6}) == quiet
     assert ladder.retimed_changes({"x_min": 0.0}, {"x_min": 0.01}) == {}  # no relative change
 
 

@@ -46,7 +46,8 @@ from .scene import FSIScene
 
 __all__ = ["DEFAULT_LEVELS", "FINEST_LEVEL", "MIN_RTOL", "NOISE", "SAFETY", "Estimate",
            "estimate", "is_level", "ladder_scene", "ladder_rows", "levels_for", "meets",
-           "noise_floor", "retimed", "retimed_changes", "run_ladder", "sampling_uncertainty"]
+           "noise_floor", "noise_scale", "noise_shares", "retimed", "retimed_changes",
+           "run_ladder", "sampling_uncertainty"]
 
 # the ladder of --rtol: 3 levels and level 1 again on another time grid, 3-8x the cost of
 # level 1 (benchmarks/results/fsi_adapt.json, ladder_costs: levels 0-2 are 5x at N = 3)
@@ -120,33 +121,57 @@ def estimate(values: Sequence[float | None], noise: float = 0.0) -> Estimate:
 
 def noise_floor(row: dict, dim: int, radius: float, neck: dict | None = None,
                 changes: dict | None = None) -> dict:
-    """SAFETY NOISE[dim] |value| per ESTIMATED result of a run's summary ``row`` (0 where the
-    value is missing); h_min, t_min and x_min by the mechanism of the lowest point, the
-    axis's within RIM_X ``radius`` of it, else the rim's. ``changes``: the relative change
-    per result when a level was run again on another time grid (:func:`retimed_changes`),
-    the share instead where it is larger. ``neck``: the run's
-    :func:`.history.neck_plateau` (None: not known, and the whole floor applies). Where it
-    is empty, the lowest point never left the axis: no contact closed in on it, and the
-    axis takes no floor (the rigid limit). The rim's gap takes the run's own wiggle where
-    that is larger than its share: at low viscosity the
-    ringing ball's rim dips several times, and the dips' wiggle sets how far another time
-    grid moves the deepest (benchmarks/results/fsi_adapt.json, noise_check's wiggles: at
-    most 0.65 of it over the 15 pairs of levels 1 and 2, N = 2 and 3, mu = 0.1 ... 3e-4; the
-    N = 2 rim at 1e-3 moved 1.9 %, 0.55 of its wiggle, where a floor calibrated on
-    mu >= 1e-2 alone fell 40-fold short)."""
+    """SAFETY x share x |value| per ESTIMATED result of a run's summary ``row`` (0 where the
+    value is missing). The share is the calibrated one (:func:`noise_shares`) times the
+    run's :func:`noise_scale`; the rim's gap takes the run's own wiggle where that is larger
+    (:func:`noise_shares`), and a result that the retimed run moved by more takes its own
+    change (``changes``, :func:`retimed_changes`). h_min, t_min and x_min take the share of
+    the lowest point's mechanism: the axis's within RIM_X ``radius`` of it, else the rim's."""
+    shares, ringing = noise_shares(dim, neck)
+    scale = noise_scale(shares | ringing, changes)
     rim = (row.get("x_min") or 0.0) > RIM_X * radius
     mechanism = {"h_min": "h_rim" if rim else "h_axis", "t_min": "t_rim" if rim else "t_axis",
                  "x_min": "x_rim" if rim else None}
-    wiggle = (neck or {}).get("neck_wiggle", 0.0)
-    noise = NOISE[dim] | {"h_rim": max(NOISE[dim]["h_rim"], wiggle)}
-    if neck is not None and not neck:
-        noise |= {"h_axis": 0.0, "t_axis": 0.0}
     out = {}
     for key in ESTIMATED:
-        value = row.get(key)
-        relative = max(noise.get(mechanism.get(key, key), 0.0), (changes or {}).get(key, 0.0))
+        value, share = row.get(key), mechanism.get(key, key)
+        relative = max(scale * shares.get(share, 0.0), ringing.get(share, 0.0),
+                       (changes or {}).get(key, 0.0))
         out[key] = SAFETY * relative * abs(value) if value is not None else 0.0
     return out
+
+
+def noise_shares(dim: int, neck: dict | None = None) -> tuple[dict, dict]:
+    """NOISE[dim], the calibrated share of each result, and what the run's own ringing
+    sets: ``neck``, the run's :func:`.history.neck_plateau` (None: not known, and every
+    share applies). Where it is empty, the lowest point never left the axis: no contact
+    closed in on it, and the axis takes no share (the rigid limit). The rim's gap takes the
+    run's own wiggle (the second dict) where that is larger: at low viscosity the ringing
+    ball's rim dips several times, and the dips' wiggle sets how far another time grid moves
+    the deepest (benchmarks/results/fsi_adapt.json, noise_check's wiggles: at most 0.65 of
+    it over the 19 pairs of levels 1 and 2, N = 2 and 3, mu = 0.1 ... 3e-4; the N = 2 rim at
+    1e-3 moved 1.9 %, 0.55 of its wiggle, where a share calibrated on mu >= 1e-2 alone fell
+    40-fold short). The wiggle is the run's own measure: no scale multiplies it."""
+    shares = dict(NOISE[dim])
+    if neck is not None and not neck:
+        shares |= {"h_axis": 0.0, "t_axis": 0.0}
+    wiggle = (neck or {}).get("neck_wiggle", 0.0)
+    return shares, ({"h_rim": wiggle} if wiggle > shares["h_rim"] else {})
+
+
+def noise_scale(shares: dict, changes: dict | None) -> float:
+    """How much noisier than the calibrated ladders the run is: the largest ratio of what
+    its retimed run moved a result by (``changes``, :func:`retimed_changes`) to that
+    result's share (``shares``, with the rim's wiggle, :func:`noise_shares`), at least 1 (1
+    without a retimed run). One draw of a result's noise is no bound on the next (at levels
+    1 and 2 of one viscosity the changes differed up to 200-fold), but the results move
+    together: at mu = 1e-3 in N = 3 the restitution, the energy lost and the axis gap moved
+    5.4, 3.7 and 1.3 times their shares on another time grid and 3.0, 4.1 and 2.8 times in a
+    rerun by an earlier version of the code (benchmarks/results/fsi_adapt.json, frame_ and
+    rerun_sensitivity). So the largest ratio scales every calibrated share."""
+    ratios = [changes[key] / share for key, share in shares.items()
+              if share > 0 and key in (changes or {})]
+    return max([1.0, *ratios])
 
 
 def retimed(params: FSIParameters) -> FSIParameters:
@@ -278,6 +303,8 @@ def ladder_row(runs: Sequence[FSIRun], again: FSIRun | None = None) -> dict:
     neck = neck_plateau([s.t for s in samples], [s.h for s in samples],
                         [s.x_min for s in samples])
     repeated = _retimed_record(runs, summaries, again)
+    shares, ringing = noise_shares(p.dim, neck)
+    repeated["noise_scale"] = noise_scale(shares | ringing, repeated["changes"])
     floor = noise_floor(summaries[-1], p.dim, p.radius, neck, repeated["changes"])
     noise = {key: value + floor[key] for key, value in sampling_uncertainty(finest).items()}
     row = {"label": runs[-1].label, **summaries[-1], "levels": [
@@ -298,7 +325,8 @@ def ladder_row(runs: Sequence[FSIRun], again: FSIRun | None = None) -> dict:
 def _retimed_record(runs: Sequence[FSIRun], summaries: Sequence[dict],
                     again: FSIRun | None) -> dict:
     """The row's ``retimed``: the retimed run's label, level and status, and ``changes``
-    (:func:`retimed_changes` against its level; None without a finished retimed run)."""
+    (:func:`retimed_changes` against its level; None without a finished retimed run); the
+    row adds the ``noise_scale`` they give (:func:`noise_scale`)."""
     if again is None:
         return {"label": None, "resolution": None, "status": None, "changes": None}
     level = again.result.parameters.resolution
