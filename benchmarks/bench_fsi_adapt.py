@@ -362,7 +362,8 @@ def noise_check(rows: dict, sensitivity: list[dict], reruns: list[dict] = ()) ->
                                "change_over_floor": abs(b - a) / (floor[key] + sampling[key]),
                                "change_over_shares": abs(b - a) / (shares[key] + sampling[key])})
         if wiggle and row.get("h_rim") and other.get("h_rim"):
-            wiggles.append({"case": entry["case"], "neck_wiggle": wiggle,
+            wiggles.append({"case": entry["case"], "compared": entry["compared"],
+                            "neck_wiggle": wiggle,
                             "h_rim_change_over_wiggle":
                                 abs(other["h_rim"] / row["h_rim"] - 1.0) / wiggle})
     worst = max(ratios, key=lambda r: r["change_over_floor"], default=None)

@@ -84,7 +84,9 @@ def run(args) -> dict:
                 run.result.seconds for run in runs}
         cases[case] = {"levels": list(levels), "status": [run.result.status for run in runs],
                        "adapt": runs[-1].result.parameters.adapt,
-                       "seconds": cost, "results": _compared(row, reference)}
+                       "seconds": cost, "noise_scale": row["retimed"].get("noise_scale"),
+                       "retimed_changes": row["retimed"]["changes"],
+                       "results": _compared(row, reference)}
         print(case, cases[case], flush=True)
     stored = {} if args.quick else _stored(args.out)
     cases = stored.get("cases", {}) | cases  # keep the cases not run now

@@ -141,8 +141,7 @@ def test_a_retimed_run_noisier_than_the_calibrated_ladders_scales_every_share():
     changes = ladder.retimed_changes(level, other)
     assert changes["restitution"] == pytest.approx(2.0e-4)
     assert changes["h_min"] == 0.0 and "h_axis" not in changes  # a missing result: none
-    shares, ringing = ladder.noise_shares(3)
-    scale = ladder.noise_scale(shares, changes)
+    scale = ladder.noise_scale(level, 3, 0.2, changes=changes)
     assert scale == pytest.approx(2.0e-4 / ladder.NOISE[3]["restitution"])
     floor = ladder.noise_floor(level, 3, 0.2, changes=changes)
     assert floor["restitution"] == pytest.approx(ladder.SAFETY * 2.0e-4 * 0.98)
@@ -154,8 +153,14 @@ def test_a_retimed_run_noisier_than_the_calibrated_ladders_scales_every_share():
     neck = {"neck_arrival": 0.6, "neck_departure": 0.7, "neck_wiggle": 0.05}
     ringing = ladder.noise_floor(level, 3, 0.2, neck, changes)
     assert ringing["h_rim"] == ringing["h_min"] == pytest.approx(ladder.SAFETY * 0.05 * 1e-4)
-    # a retimed run that moved nothing beyond the shares leaves them as they are
-    assert ladder.noise_scale(shares, {"restitution": 1e-6}) == 1.0
+    # a retimed run that moved nothing beyond the shares leaves them as they are; nor does
+    # a minimum's time or place (samples, which another grid moves by a step), or the gap of
+    # the mechanism that is not the minimum's (here the axis's)
+    assert ladder.noise_scale(level, 3, 0.2, changes={"restitution": 1e-6}) == 1.0
+    moved = {"t_rim": 100 * ladder.NOISE[3]["t_rim"], "x_rim": 1.0, "h_axis": 1.0}
+    assert ladder.noise_scale(level, 3, 0.2, changes=moved) == 1.0
+    moved = {"h_rim": 3 * ladder.NOISE[3]["h_rim"]}  # the minimum's gap: it scales
+    assert ladder.noise_scale(level, 3, 0.2, changes=moved) == pytest.approx(3.0)
     assert ladder.noise_floor(level, 3, 0.2, changes={"restitution": 1e-6}) == quiet
     assert ladder.retimed_changes({"x_min": 0.0}, {"x_min": 0.01}) == {}  # no relative change
 

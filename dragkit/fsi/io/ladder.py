@@ -23,8 +23,8 @@ restitution, ...), the ladder's values q_0, q_1, q_2 (coarsest first) give
 plus the sampling uncertainty of the finest run (:func:`sampling_uncertainty`: where its
 samples fall decides h_min, t_min and the restitution to within a step), plus the runs'
 noise floor (:func:`noise_floor`): what another time grid moves the finest level by, which
-three levels of one time grid need not show, taken as the larger of a calibrated share and
-the retimed run's own change. The value reported is the finest level's: no
+three levels of one time grid need not show, a calibrated share scaled by how much noisier
+the retimed run shows this run to be. The value reported is the finest level's: no
 extrapolation, whose gain the noise would not carry. SAFETY is calibrated on runs finer
 than their ladders (``python -m benchmarks.bench_fsi_ladder``, results in
 benchmarks/results/fsi_ladder.json), the floor on ladders run on two time grids
@@ -54,8 +54,9 @@ __all__ = ["DEFAULT_LEVELS", "FINEST_LEVEL", "MIN_RTOL", "NOISE", "SAFETY", "Est
 DEFAULT_LEVELS = (0, 1, 2)
 FINEST_LEVEL = 3  # run.resolution's finest level (0 coarse ... 3 finest)
 # multiplies the ladder's error. Calibrated (benchmarks/results/fsi_ladder.json): the
-# distance to the better answer over the estimate is at most 0.41 (the rigid limit's h, with
-# its observed order 1.3, which takes no noise floor), 0.13 on the paper's run with run.adapt
+# distance to the better answer over the estimate is at most 0.39 (the rigid limit's h, with
+# its observed order 1.3, which takes no calibrated share, only its retimed run's change;
+# 0.41 before the retimed run), 0.13 on the paper's run with run.adapt
 # (the restitution, against level 3 on fixed meshes) and 0.09 on fixed meshes, for h_min,
 # t_min, the restitution, the energy lost, h_axis, t_axis (0.15 and 0.13 before the floor;
 # 0.95 before an observed order above P_MAX took the spread bound)
@@ -84,9 +85,10 @@ MIN_RTOL = 3e-2
 # meshes up to t = 0.68, their axis gaps were 0.55 % apart by then, and h_axis moved 2.3 %.
 # The floor is SAFETY times this, times the value; h_min, t_min and x_min take the noise of
 # the mechanism their point belongs to (axis or rim, :data:`.history.RIM_X`). Where the run's
-# own retimed level moved a result by more, that change is the share: at mu <= 1e-3 the
-# restitution, the energy lost and the N = 2 axis gap moved up to 2.6 times the floor of
-# these shares (noise_check there), and no one share covers mu = 0.1 and 1e-3 alike.
+# own retimed level moved a result by more than its share, every share is scaled
+# (:func:`noise_scale`): at mu <= 3e-3 the restitution, the energy lost and the N = 2 rim's
+# position moved 2.9-5.4 times their shares (noise_check's change_over_shares), and no one
+# share covers mu = 0.1 and 1e-3 alike.
 NOISE = {
     2: {"h_axis": 3.0e-3, "t_axis": 2.8e-5, "h_rim": 2.4e-4, "t_rim": 1.1e-3, "x_rim": 1.2e-3,
         "restitution": 5.9e-5, "impact_restitution": 5.4e-5, "energy_lost": 1.1e-3},
@@ -128,10 +130,8 @@ def noise_floor(row: dict, dim: int, radius: float, neck: dict | None = None,
     change (``changes``, :func:`retimed_changes`). h_min, t_min and x_min take the share of
     the lowest point's mechanism: the axis's within RIM_X ``radius`` of it, else the rim's."""
     shares, ringing = noise_shares(dim, neck)
-    scale = noise_scale(shares | ringing, changes)
-    rim = (row.get("x_min") or 0.0) > RIM_X * radius
-    mechanism = {"h_min": "h_rim" if rim else "h_axis", "t_min": "t_rim" if rim else "t_axis",
-                 "x_min": "x_rim" if rim else None}
+    scale = noise_scale(row, dim, radius, neck, changes)
+    mechanism = _mechanism(row, radius)
     out = {}
     for key in ESTIMATED:
         value, share = row.get(key), mechanism.get(key, key)
@@ -141,6 +141,22 @@ def noise_floor(row: dict, dim: int, radius: float, neck: dict | None = None,
     return out
 
 
+def _mechanism(row: dict, radius: float) -> dict:
+    """The results h_min, t_min and x_min stand for: the axis's or the rim's (x_min within
+    RIM_X ``radius`` of the axis or beyond; on the axis x_min has no share)."""
+    rim = (row.get("x_min") or 0.0) > RIM_X * radius
+    return {"h_min": "h_rim" if rim else "h_axis", "t_min": "t_rim" if rim else "t_axis",
+            "x_min": "x_rim" if rim else None}
+
+
+# the results whose retimed change sets noise_scale, with the gap of the minimum's mechanism:
+# values that vary with the run. The times and positions of the minima are samples, which
+# another time grid moves by up to a step whatever the run's noise (the paper's run,
+# retimed with a frame inside its contact, moved t_axis by 11 times its share, h_axis by 1.0
+# times; benchmarks/results/fsi_ladder.json), and the other mechanism's gap is no minimum
+SCALED_BY = ("restitution", "impact_restitution", "energy_lost")
+
+
 def noise_shares(dim: int, neck: dict | None = None) -> tuple[dict, dict]:
     """NOISE[dim], the calibrated share of each result, and what the run's own ringing
     sets: ``neck``, the run's :func:`.history.neck_plateau` (None: not known, and every
@@ -148,10 +164,11 @@ def noise_shares(dim: int, neck: dict | None = None) -> tuple[dict, dict]:
     closed in on it, and the axis takes no share (the rigid limit). The rim's gap takes the
     run's own wiggle (the second dict) where that is larger: at low viscosity the ringing
     ball's rim dips several times, and the dips' wiggle sets how far another time grid moves
-    the deepest (benchmarks/results/fsi_adapt.json, noise_check's wiggles: at most 0.65 of
-    it over the 19 pairs of levels 1 and 2, N = 2 and 3, mu = 0.1 ... 3e-4; the N = 2 rim at
-    1e-3 moved 1.9 %, 0.55 of its wiggle, where a share calibrated on mu >= 1e-2 alone fell
-    40-fold short). The wiggle is the run's own measure: no scale multiplies it."""
+    the deepest (benchmarks/results/fsi_adapt.json, noise_check's wiggles: at most 0.77 of
+    it over the 23 pairs of levels 1 and 2, N = 2 and 3, mu = 0.1 ... 3e-4, on another time
+    grid or rerun by an earlier version of the code; the N = 2 rim at 1e-3 moved 1.9 %, 0.55
+    of its wiggle, where a share calibrated on mu >= 1e-2 alone fell 40-fold short). The
+    wiggle is the run's own measure: no scale multiplies it."""
     shares = dict(NOISE[dim])
     if neck is not None and not neck:
         shares |= {"h_axis": 0.0, "t_axis": 0.0}
@@ -159,18 +176,23 @@ def noise_shares(dim: int, neck: dict | None = None) -> tuple[dict, dict]:
     return shares, ({"h_rim": wiggle} if wiggle > shares["h_rim"] else {})
 
 
-def noise_scale(shares: dict, changes: dict | None) -> float:
-    """How much noisier than the calibrated ladders the run is: the largest ratio of what
-    its retimed run moved a result by (``changes``, :func:`retimed_changes`) to that
-    result's share (``shares``, with the rim's wiggle, :func:`noise_shares`), at least 1 (1
-    without a retimed run). One draw of a result's noise is no bound on the next (at levels
-    1 and 2 of one viscosity the changes differed up to 200-fold), but the results move
-    together: at mu = 1e-3 in N = 3 the restitution, the energy lost and the axis gap moved
-    5.4, 3.7 and 1.3 times their shares on another time grid and 3.0, 4.1 and 2.8 times in a
-    rerun by an earlier version of the code (benchmarks/results/fsi_adapt.json, frame_ and
-    rerun_sensitivity). So the largest ratio scales every calibrated share."""
-    ratios = [changes[key] / share for key, share in shares.items()
-              if share > 0 and key in (changes or {})]
+def noise_scale(row: dict, dim: int, radius: float, neck: dict | None = None,
+                changes: dict | None = None) -> float:
+    """How much noisier than the calibrated ladders the run of summary ``row`` is: the
+    largest ratio of what its retimed run moved a result of SCALED_BY or its minimum's gap
+    by (``changes``, :func:`retimed_changes`) to that result's share (:func:`noise_shares`,
+    the rim's with its wiggle), at least 1 (1 without a retimed run). One draw of a result's
+    noise is no bound on the next (at levels 1 and 2 of one viscosity the changes differed up
+    to 200-fold), but the results move together: at mu = 1e-3 in N = 3 the restitution, the
+    energy lost and the axis gap moved 5.4, 3.7 and 1.3 times their shares on another time
+    grid and 3.0, 4.1 and 2.8 times in a rerun by an earlier version of the code
+    (benchmarks/results/fsi_adapt.json, frame_ and rerun_sensitivity). So the largest ratio
+    scales every calibrated share."""
+    shares, ringing = noise_shares(dim, neck)
+    effective = shares | ringing
+    keys = (*SCALED_BY, _mechanism(row, radius)["h_min"])
+    ratios = [changes[key] / effective[key] for key in keys
+              if key in (changes or {}) and effective.get(key, 0.0) > 0]
     return max([1.0, *ratios])
 
 
@@ -303,8 +325,8 @@ def ladder_row(runs: Sequence[FSIRun], again: FSIRun | None = None) -> dict:
     neck = neck_plateau([s.t for s in samples], [s.h for s in samples],
                         [s.x_min for s in samples])
     repeated = _retimed_record(runs, summaries, again)
-    shares, ringing = noise_shares(p.dim, neck)
-    repeated["noise_scale"] = noise_scale(shares | ringing, repeated["changes"])
+    repeated["noise_scale"] = noise_scale(summaries[-1], p.dim, p.radius, neck,
+                                          repeated["changes"])
     floor = noise_floor(summaries[-1], p.dim, p.radius, neck, repeated["changes"])
     noise = {key: value + floor[key] for key, value in sampling_uncertainty(finest).items()}
     row = {"label": runs[-1].label, **summaries[-1], "levels": [
