@@ -73,8 +73,9 @@ DESCRIPTIONS = {
                  "(`run.adapt`), changed only in `fluid.mu`, the level and the damping: "
                  "status, minima, restitutions, refinements and their energy, cost; the "
                  "damping sensitivity; what another time grid moves each result by "
-                 "(`frame_sensitivity`), and whether the ladder's noise floor covers it "
-                 "(`noise_check`).",
+                 "(`frame_sensitivity`) and what a rerun by an earlier version of the "
+                 "code does (`rerun_sensitivity`), and whether the ladder's noise floor, "
+                 "with its retimed level-1 run, covers them (`noise_check`).",
     "fsi_convergence": "The paper's full-model run at successive resolutions: h_min, its time "
                        "and the restitution per level.",
     "fsi_linear": "The full model's coupled Jacobians factorized by SuperLU and by PARDISO "
@@ -84,8 +85,8 @@ DESCRIPTIONS = {
                   "changes (issue 28, the solid's soft mode).",
     "fsi_rigid": "The full model's fluid around a rigid ball against the exact drags.",
     "fsi_ladder": "How honest the full model's error estimate is: the ladder of resolutions "
-                  "0, 1, 2 against the paper's run at level 3 and the exact rigid limit "
-                  "(ratio = distance / estimate, <= 1 when honest).",
+                  "0, 1, 2 (and level 1 retimed) against the paper's run at level 3 and "
+                  "the exact rigid limit (ratio = distance / estimate, <= 1 when honest).",
     "fsi_sweep": "The full model's viscosity sweeps (N = 2 and N = 3): per viscosity the "
                  "minima by mechanism, the restitutions and the energy lost, each with its "
                  "error where a ladder of resolutions gave one, and their local slopes "
