@@ -61,6 +61,8 @@ CASES = {
     "n2-mu3e-4-r0": ("fsi-sweep", 3e-4, 0, None),
     "n2-mu3e-4-r1": ("fsi-sweep", 3e-4, 1, None),  # the sweep's level 1, adopted, and ...
     "n2-mu3e-4-r1-frames": ("fsi-sweep", 3e-4, 1, None),  # ... the floor's lowest viscosity
+    "n2-mu3e-4-r2": ("fsi-sweep", 3e-4, 2, None),  # the sweep's level 2, adopted, and ...
+    "n2-mu3e-4-r2-frames": ("fsi-sweep", 3e-4, 2, None),  # ... the floor's check there
     "n2-mu1e-1-r0": ("fsi-sweep", 0.1, 0, None),  # the sweep's N = 2 ladders, adopted ...
     "n2-mu1e-1-r1": ("fsi-sweep", 0.1, 1, None),
     "n2-mu1e-1-r2": ("fsi-sweep", 0.1, 2, None),
@@ -99,6 +101,7 @@ CASES = {
     "n3-mu1e-3-r1-frames": ("fsi-sweep-3d", 1e-3, 1, None),  # the floor at the lowest mu
     "n3-mu1e-3-r2": ("fsi-sweep-3d", 1e-3, 2, None),  # the sweep ladder's level 2, as a case
     "n3-mu1e-3-r2-damped": ("fsi-sweep-3d", 1e-3, 2, 0.05),
+    "n3-mu1e-3-r2-frames": ("fsi-sweep-3d", 1e-3, 2, None),  # the floor's check there
     # level 1 on another time grid at every other viscosity of the sweeps: the ladder's
     # replicate (dragkit.fsi.io.ladder.replicate), with the sweep's level 1 adopted
     "n2-mu3e-2-r1": ("fsi-sweep", 0.03, 1, None),
