@@ -251,6 +251,19 @@ def test_an_rtol_below_the_noise_floor_says_no_finer_ladder_reaches_it(capsys, t
     assert "ask for rtol >= 0.2" in captured.err and "--levels 1,2,3" not in captured.err
 
 
+def test_a_run_noisier_than_the_calibrated_ladders_is_noted(capsys, tmp_path, fake,
+                                                           monkeypatch):
+    # the stand-in's retimed run moves nothing; a scale of 3 stands for one that did
+    monkeypatch.setattr(ladder, "noise_scale", lambda *args: 3.0)
+    scene, _ = _scene(tmp_path)
+    assert main(["simulate", str(scene), "--rtol", "0.5", "--json"]) == 0
+    captured = capsys.readouterr()
+    rows = json.loads(captured.out)
+    assert all(row["retimed"]["noise_scale"] == 3.0 for row in rows)
+    assert captured.err.count("moved its results 3 times as far") == 2
+    assert "fake_mu0.1_r1_retimed" in captured.err
+
+
 def test_a_single_run_reports_its_errors_as_unknown(capsys, tmp_path, fake):
     scene, _ = _scene(tmp_path)
     assert main(["simulate", str(scene), "--json"]) == 0

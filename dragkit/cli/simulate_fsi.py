@@ -67,6 +67,7 @@ def run_fsi(data: dict, scene_path: Path, *, as_json: bool, out_dir: Path | None
         for path in written:
             click.echo(f"wrote {path}")
     _note_old_tolerances(runs)
+    _note_noise(rows)
     missed = [row for row in rows if rtol is not None and not meets(row, rtol)]
     for row in missed:
         floor = (row.get("noise_floor") or {}).get("h_min", 0.0) / abs(row["h_min"]) \
@@ -103,6 +104,23 @@ def _note_inertia(scene) -> None:
             click.echo(f"dragkit: note: mu = {p.mu:g}: the bulk Reynolds number rho_f U R / mu "
                        f"is {Re:.3g} > 1, and this run has the fluid's unsteady term only; "
                        "effects.fluid_convection = true adds its convective term", err=True)
+
+
+def _note_noise(rows) -> None:
+    """One line on stderr per ladder row whose retimed run showed it noisier than the
+    ladders the noise floor was calibrated on (its noise_scale above 1)."""
+    for row in rows:
+        retimed = row.get("retimed") or {}
+        scale = retimed.get("noise_scale") or 1.0
+        if scale > 1.0:
+            click.echo(f"dragkit: note: {row['label']}: another time grid "
+                       f"({retimed['label']}) moved its results {scale:.3g} times as far as "
+                       "on the calibrated ladders, and its noise floor is scaled by that "
+                       "(typical of a ringing ball at low viscosity)", err=True)
+        elif retimed.get("label") and retimed.get("changes") is None:
+            click.echo(f"dragkit: note: {row['label']}: its retimed run "
+                       f"{retimed['label']} did not finish ({retimed['status']}); the noise "
+                       "floor is the calibrated one alone", err=True)
 
 
 def _note_old_tolerances(runs) -> None:
