@@ -9,6 +9,7 @@ import pytest
 
 from dragkit.cli import main
 from dragkit.errors import InputError
+from dragkit.fileio import read_csv_table
 from dragkit.fsi.io import ladder
 
 
@@ -225,6 +226,9 @@ def test_rtol_runs_each_level_as_a_run_of_its_own_with_errors_in_the_json(capsys
     assert sorted(p.name for p in out.iterdir() if p.name.startswith("fake_mu0.1")) == [
         "fake_mu0.1_r0", "fake_mu0.1_r1", "fake_mu0.1_r1_retimed", "fake_mu0.1_r2"]
     assert len(fake.CALLS) == 8
+    # Fig. 2's distance table: one row per viscosity, the finest level's
+    distance, _ = read_csv_table(out / "fake-fig2-distance.csv")
+    assert list(distance["mu"]) == [0.1, 0.01]
     grids = {len(call["frame_times"]) for call in fake.CALLS}
     assert len(grids) == 2 and max(grids) == min(grids) + 2
     # resumed: every level reused, none run again

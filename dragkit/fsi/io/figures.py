@@ -8,6 +8,9 @@ and writes its curves and the distance table (:mod:`dragkit.fsi.io.reduced_compa
     OUT/SCENE-fig2-h.png                 h(t) of every run (and the reduced model)
     OUT/SCENE-reduced_muMU.csv           the reduced model's t, h
     OUT/SCENE-fig2-distance.csv          sup |h_fsi - h_reduced| and more, per mu
+
+Of a ladder (:mod:`.ladder`) Fig. 2 draws the finest level per viscosity, the one its row
+reports; every level and the retimed run have their own Figs. 7-9.
 """
 
 from __future__ import annotations
@@ -33,8 +36,23 @@ def write_figures(scene, runs, out_dir: str | Path) -> list[Path]:
         written.append(plot_pressure(run.run_dir, run.run_dir / "fig8-pressure.png"))
         written.append(plot_exponent(run.run_dir, run.run_dir / "fig9-exponent.png"))
     if drawn:
-        written += _figure_2(scene, drawn, out_dir)
+        written += _figure_2(scene, _finest(drawn), out_dir)
     return [path for path in written if path is not None]
+
+
+def _finest(runs) -> list:
+    """Per viscosity, in the runs' order, the run of the highest resolution that is not a
+    ladder's retimed run (a single run per viscosity: every run)."""
+    from .runs import RETIMED
+
+    best: dict[float, object] = {}
+    for run in runs:
+        p = run.result.parameters
+        if run.label.endswith(f"_{RETIMED}"):
+            continue
+        if p.mu not in best or p.resolution > best[p.mu].result.parameters.resolution:
+            best[p.mu] = run
+    return list(best.values())
 
 
 def _figure_2(scene, runs, out_dir: Path) -> list[Path]:
