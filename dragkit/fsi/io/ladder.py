@@ -165,7 +165,7 @@ def noise_shares(dim: int, neck: dict | None = None) -> tuple[dict, dict]:
     run's own wiggle (the second dict) where that is larger: at low viscosity the ringing
     ball's rim dips several times, and the dips' wiggle sets how far another time grid moves
     the deepest (benchmarks/results/fsi_adapt.json, noise_check's wiggles: at most 0.77 of
-    it over the 23 pairs of levels 1 and 2, N = 2 and 3, mu = 0.1 ... 3e-4, on another time
+    it over the 24 pairs of levels 1 and 2, N = 2 and 3, mu = 0.1 ... 3e-4, on another time
     grid or rerun by an earlier version of the code; the N = 2 rim at 1e-3 moved 1.9 %, 0.55
     of its wiggle, where a share calibrated on mu >= 1e-2 alone fell 40-fold short). The
     wiggle is the run's own measure: no scale multiplies it."""
