@@ -26,6 +26,7 @@ from __future__ import annotations
 
 import contextlib
 import dataclasses
+import functools
 import json
 import re
 import time
@@ -103,7 +104,7 @@ CASES = {
     "n3-mu1e-3-r2-damped": ("fsi-sweep-3d", 1e-3, 2, 0.05),
     "n3-mu1e-3-r2-frames": ("fsi-sweep-3d", 1e-3, 2, None),  # the floor's check there
     # level 1 on another time grid at every other viscosity of the sweeps: the ladder's
-    # replicate (dragkit.fsi.io.ladder.replicate), with the sweep's level 1 adopted
+    # retimed run (dragkit.fsi.io.ladder.retimed), with the sweep's level 1 adopted
     "n2-mu3e-2-r1": ("fsi-sweep", 0.03, 1, None),
     "n2-mu3e-2-r1-frames": ("fsi-sweep", 0.03, 1, None),
     "n2-mu3e-3-r1": ("fsi-sweep", 3e-3, 1, None),
@@ -300,12 +301,15 @@ def _checkpoint(name: str):
 def retimed_checkpoint(params) -> Path | None:
     """The checkpoint here of the "-frames" case whose parameters are ``params`` (a ladder's
     retimed run, benchmarks.fsi_sweep adopts it), None without one."""
-    for name in CASES:
-        if name.endswith("-frames") and ROUNDED not in name and (WORK / f"{name}.ckpt").is_file():
-            (case,) = load_scene(derived_scene(name, WORK)).parameters
-            if case == params:
-                return WORK / f"{name}.ckpt"
-    return None
+    return _frames_checkpoints().get(params)
+
+
+@functools.cache
+def _frames_checkpoints() -> dict:
+    """{parameters: checkpoint} of the "-frames" cases (not "-rounded") with one here."""
+    return {_params(name): WORK / f"{name}.ckpt" for name in CASES
+            if name.endswith("-frames") and ROUNDED not in name
+            and (WORK / f"{name}.ckpt").is_file()}
 
 
 def _sweep_run(name: str) -> Path:

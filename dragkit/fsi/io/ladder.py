@@ -298,9 +298,9 @@ def ladder_rows(scene: FSIScene, runs: Sequence[FSIRun]) -> list[dict]:
     """One :func:`ladder_row` per viscosity of ``scene`` from the ladder's ``runs`` (its
     levels, and its retimed run where there is one)."""
     by_parameters = {run.result.parameters: run for run in runs}
+    levels = sorted({run.result.parameters.resolution for run in runs})
     rows = []
     for params in scene.parameters:
-        levels = sorted({run.result.parameters.resolution for run in runs})
         mine = [by_parameters[p] for p in (dataclasses.replace(params, resolution=k)
                                            for k in levels) if p in by_parameters]
         again = [by_parameters[p] for p in (retimed(dataclasses.replace(params, resolution=k))
