@@ -70,8 +70,10 @@ COLUMNS = ["dim", "mu", "h_min", "t_min", "restitution", "energy_lost", "a_at_h_
            "hertz_contact_radius", "hertz_contact_time", "hertz_peak_pressure", "flat_radius",
            "time_near_wall", "peak_film_pressure",
            # when the minimum's position reached, and last left, its outermost, and how the
-           # gap rings in between (dragkit.fsi.control.history.neck_plateau)
+           # gap rings in between, and where in that span the ball turns, with the gap then
+           # over the span's lowest (dragkit.fsi.control.history.neck_plateau)
            "neck_arrival", "neck_departure", "neck_dips", "neck_wiggle", "neck_trend_lowest",
+           "neck_turn", "neck_at_turn",
            # the level run again on another time grid, whose changes enter the noise floor
            # (dragkit.fsi.io.ladder.retimed; nan: none, the calibrated shares alone)
            "retimed_level"]
@@ -83,7 +85,7 @@ def neck_plateau(series: Path) -> dict:
     if series is None or not series.is_file():
         return {}
     columns, _ = read_csv_table(series)
-    return history.neck_plateau(columns["t"], columns["h"], columns["x_min"])
+    return history.neck_plateau(columns["t"], columns["h"], columns["x_min"], columns["w_c"])
 
 
 def scaling(rows: list[dict]) -> dict:

@@ -110,6 +110,23 @@ def test_a_ringing_rim_widens_its_own_floor():
     assert rigid["h_min"] == rigid["h_axis"] == 0.0
 
 
+def test_the_neck_plateau_places_the_turn_and_the_gap_then():
+    # the centre of mass turns (w_c rises through 0) at t = 0.35, a quarter into the span
+    # 0.205 ... 0.795; a neck thinning on after it to its lowest at t = 0.5 has, at the turn,
+    # 1 + 0.15^2 of its lowest gap (the trend 1 + (t - 0.5)^2 of the test above)
+    from dragkit.fsi.control.history import neck_plateau
+
+    t = np.linspace(0.0, 1.0, 201)
+    x = np.where((t > 0.2) & (t < 0.8), 0.07, 0.0)
+    trend = 1e-4 * (1.0 + (t - 0.5) ** 2)
+    found = neck_plateau(t, trend, x, w_c=t - 0.35)
+    assert found["neck_turn"] == pytest.approx((0.35 - 0.205) / 0.59)
+    assert found["neck_at_turn"] == pytest.approx(1.0 + 0.15**2, rel=1e-3)
+    # without the velocity, or with a ball that never turns, neither is reported
+    assert "neck_turn" not in neck_plateau(t, trend, x)
+    assert "neck_turn" not in neck_plateau(t, trend, x, w_c=-np.ones_like(t))
+
+
 def test_the_retimed_run_lands_two_more_steps_before_the_contact():
     # the shipped sweeps' frames 0.2, 0.4, 0.5, ... take 0.3 and 0.45 (the contact starts at
     # t ~ 0.6): the "-frames" cases the shares were calibrated on

@@ -124,7 +124,8 @@ WIGGLE_DEGREE = 3  # the smooth trend of the gap within the plateau (its fall an
 TREND_POINTS = 1001  # where the trend is lowest: to 1e-3 of the plateau
 
 
-def neck_plateau(t: np.ndarray, h: np.ndarray, x_min: np.ndarray) -> dict:
+def neck_plateau(t: np.ndarray, h: np.ndarray, x_min: np.ndarray,
+                 w_c: np.ndarray | None = None) -> dict:
     """When the lowest point's distance from the axis (the neck, ``x_min``) first reached
     NECK_PLATEAU of its largest value and when it last left it: the span in which the neck
     sits at the rim of the flat, between the contact's spreading and its retraction, and how
@@ -141,6 +142,15 @@ def neck_plateau(t: np.ndarray, h: np.ndarray, x_min: np.ndarray) -> dict:
     neck_trend_lowest              where in the span that trend is lowest (0 the arrival,
                                    1 the departure)
 
+    and, given the centre of mass's vertical velocity ``w_c`` at the same times, when the
+    ball turns (the largest compression, where w_c first rises through zero; linear between
+    samples), which is when the turning gap assumes the neck is thinnest:
+
+    neck_turn                      where in the span the ball turns (0 the arrival)
+    neck_at_turn                   the gap there (linear between samples) over the span's
+                                   lowest sample: 1 where the neck is thinnest at the turn,
+                                   above 1 where it thinned on after it or had opened by then
+
     The undamped ball rings: at low viscosity the rim's minimum is the deepest of several
     dips, and the wiggle about the trend decides which dip wins and by how much, which is
     why it enters the ladder's noise (:func:`dragkit.fsi.io.ladder.noise_floor`).
@@ -151,6 +161,10 @@ def neck_plateau(t: np.ndarray, h: np.ndarray, x_min: np.ndarray) -> dict:
     near = np.flatnonzero(x_min >= NECK_PLATEAU * x_min.max())
     found = {"neck_arrival": float(t[near[0]]), "neck_departure": float(t[near[-1]])}
     span = slice(near[0], near[-1] + 1)
+    if w_c is not None and (turn := _turn(t, np.asarray(w_c, dtype=float))) is not None:
+        width = found["neck_departure"] - found["neck_arrival"]
+        found["neck_turn"] = float((turn - found["neck_arrival"]) / width) if width > 0 else None
+        found["neck_at_turn"] = float(np.interp(turn, t, h) / h[span].min())
     t, h = t[span], h[span]
     if t.size > WIGGLE_DEGREE + 1:
         fit = np.polynomial.Polynomial.fit(t, h, WIGGLE_DEGREE)
@@ -159,6 +173,15 @@ def neck_plateau(t: np.ndarray, h: np.ndarray, x_min: np.ndarray) -> dict:
         share = np.linspace(0.0, 1.0, TREND_POINTS)
         found["neck_trend_lowest"] = float(share[np.argmin(fit(t[0] + share * (t[-1] - t[0])))])
     return found
+
+
+def _turn(t: np.ndarray, w_c: np.ndarray) -> float | None:
+    """When ``w_c`` first rises through zero (linear between samples), None if it never does."""
+    rising = np.flatnonzero((w_c[:-1] < 0.0) & (w_c[1:] >= 0.0))
+    if not rising.size:
+        return None
+    i = rising[0]
+    return float(t[i] - w_c[i] * (t[i + 1] - t[i]) / (w_c[i + 1] - w_c[i]))
 
 
 IMPACT_GAP = 0.1  # the impact restitution is taken at this gap, in units of R
