@@ -45,8 +45,9 @@ LEGEND = ("outcome: done = reached t_end, stopped = ended by the stop_height eve
               help="Full model: run the viscosities on a Dask cluster, e.g. tcp://host:8786.")
 @click.option("--rtol", type=Number(0.0, 1.0, low_open=True), default=None,
               help="Full model: estimate every result's error from a ladder of resolutions "
-                   "0, 1, 2 (three runs per viscosity, 2-7x the cost of one at level 1); the "
-                   "JSON gives KEY_error beside h_min, t_min, restitution, ...")
+                   "0, 1, 2 and level 1 again on another time grid (four runs per "
+                   "viscosity, 2-8x the CPU of one at level 1); the JSON gives KEY_error "
+                   "beside h_min, t_min, restitution, ...")
 @click.option("--levels", default=None, metavar="K,K,...",
               help="Full model: the ladder's resolutions, e.g. 0,1,2 (instead of --rtol).")
 @click.option("--force", is_flag=True,
