@@ -37,8 +37,8 @@ def test_an_order_above_the_trusted_range_is_bounded_by_the_spread_not_the_last_
     assert found.error == pytest.approx(ladder.SAFETY * (values[0] - values[1]), rel=1e-12)
     assert found.error > abs(values[-1] - other_grid) > ladder.SAFETY * (values[1] - values[2])
     # the energy lost of the paper's run with run.adapt (benchmarks/results/fsi_ladder.json):
-    # levels 0.627304, 0.627699, 0.627714, order 4.7; covers the 2.9e-5 to level 3
-    values = [0.6273035374369488, 0.6276991814449034, 0.6277143096439521]
+    # levels 0.627304, 0.627699, 0.627714, order 4.8; covers the 2.9e-5 to level 3
+    values = [0.6273037097295836, 0.6276992208916623, 0.6277136094850637]
     found = ladder.estimate(values)
     assert found.method == "spread"
     assert found.error > abs(values[-1] - 0.6277430468571625)
