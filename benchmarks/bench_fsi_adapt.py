@@ -26,7 +26,6 @@ from __future__ import annotations
 
 import contextlib
 import dataclasses
-import functools
 import json
 import re
 import time
@@ -298,15 +297,9 @@ def _checkpoint(name: str):
     return checkpoint.load(path, _params(name)) if path.is_file() else None
 
 
-def retimed_checkpoint(params) -> Path | None:
-    """The checkpoint here of the "-frames" case whose parameters are ``params`` (a ladder's
-    retimed run, benchmarks.fsi_sweep adopts it), None without one."""
-    return _frames_checkpoints().get(params)
-
-
-@functools.cache
-def _frames_checkpoints() -> dict:
-    """{parameters: checkpoint} of the "-frames" cases (not "-rounded") with one here."""
+def frames_checkpoints() -> dict:
+    """{parameters: checkpoint here} of the "-frames" cases (not "-rounded") that have one:
+    the ladders' retimed runs, which benchmarks.fsi_sweep adopts."""
     return {_params(name): WORK / f"{name}.ckpt" for name in CASES
             if name.endswith("-frames") and ROUNDED not in name
             and (WORK / f"{name}.ckpt").is_file()}

@@ -243,16 +243,17 @@ def adopt_retimed(scene, levels, out: Path) -> list[str]:
     the store has already is left as it is."""
     from dragkit.fileio import atomic_path
 
-    from .bench_fsi_adapt import retimed_checkpoint
+    from .bench_fsi_adapt import frames_checkpoints
 
     ladder = ladder_scene(scene, levels)
     store = checkpoint_dir(ladder, out)
+    sources = frames_checkpoints()
     adopted = []
     for params in ladder.retimed:
         label = run_label(ladder, params)
         if any((store / f"{label}{end}").exists() for end in (".done", ".ckpt")):
             continue
-        source = retimed_checkpoint(params)
+        source = sources.get(params)
         if source is not None:
             store.mkdir(parents=True, exist_ok=True)
             with atomic_path(store / f"{label}.ckpt") as tmp:

@@ -36,19 +36,17 @@ def write_figures(scene, runs, out_dir: str | Path) -> list[Path]:
         written.append(plot_pressure(run.run_dir, run.run_dir / "fig8-pressure.png"))
         written.append(plot_exponent(run.run_dir, run.run_dir / "fig9-exponent.png"))
     if drawn:
-        written += _figure_2(scene, _finest(drawn), out_dir)
+        written += _figure_2(scene, _finest(scene, drawn), out_dir)
     return [path for path in written if path is not None]
 
 
-def _finest(runs) -> list:
+def _finest(scene, runs) -> list:
     """Per viscosity, in the runs' order, the run of the highest resolution that is not a
-    ladder's retimed run (a single run per viscosity: every run)."""
-    from .runs import RETIMED
-
+    ladder's retimed run (``scene.retimed``); a single run per viscosity: every run."""
     best: dict[float, object] = {}
     for run in runs:
         p = run.result.parameters
-        if run.label.endswith(f"_{RETIMED}"):
+        if p in scene.retimed:
             continue
         if p.mu not in best or p.resolution > best[p.mu].result.parameters.resolution:
             best[p.mu] = run
